@@ -1,0 +1,32 @@
+import os
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pytest  # noqa: E402
+
+import transient  # noqa: E402
+
+BASE = dict(
+    radius=5e-3,
+    cylinder_density=2500.0,
+    liquid_density=1000.0,
+    viscosity=1.0,
+    layer_thickness=1e-4,
+    shear_modulus=3e5,
+    lame_lambda=3e5,
+    angle_deg=10.0,
+    gravity=9.81,
+)
+
+
+@pytest.fixture
+def base_flat():
+    return dict(BASE)
+
+
+def params_with_lambda_star(target: float, **over) -> "transient.Parameters":
+    """Parameters whose closed-form Lambda* equals target, by scaling the layer's moduli (Lambda* ~ (2G+lambda)^(-1/5))."""
+    p = transient.Parameters.from_flat(**{**BASE, **over})
+    L0 = transient.closed_forms.buoyancy_closed_form(p).Lambda_star
+    k = (L0 / target) ** 5
+    return p.replace(shear_modulus=p.layer.shear_modulus * k, lame_lambda=p.layer.lame_lambda * k)

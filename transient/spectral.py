@@ -1,0 +1,65 @@
+"""Chebyshev-Lobatto operators on [-1, 1]: nodes, differentiation, integration, Clenshaw-Curtis weights.
+
+Built once per size with numpy (float64) and cached; the numerics pass them to JAX as constants.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+
+
+@functools.lru_cache(maxsize=None)
+def nodes(n: int) -> np.ndarray:
+    """Chebyshev-Lobatto points xi_j = -cos(pi j/n), j = 0..n, ascending."""
+    return -np.cos(np.pi * np.arange(n + 1) / n)
+
+
+@functools.lru_cache(maxsize=None)
+def differentiation(n: int) -> np.ndarray:
+    """D with (D f)_i = p'(xi_i), p the interpolant of f at the nodes (Trefethen, Spectral Methods in MATLAB)."""
+    x = nodes(n)
+    c = np.ones(n + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(n + 1)
+    dx = x[:, None] - x[None, :]
+    D = np.outer(c, 1.0 / c) / (dx + np.eye(n + 1))
+    return D - np.diag(D.sum(axis=1))
+
+
+@functools.lru_cache(maxsize=None)
+def integration(n: int) -> np.ndarray:
+    """S with (S f)_i = integral of the interpolant of f from -1 to xi_i."""
+    x = nodes(n)
+    V = C.chebvander(x, n)
+    coef_of_values = np.linalg.inv(V)
+    integ = np.stack([C.chebint(np.eye(n + 1)[k], lbnd=-1.0) for k in range(n + 1)], axis=1)
+    return C.chebvander(x, n + 1) @ integ @ coef_of_values
+
+
+@functools.lru_cache(maxsize=None)
+def weights(n: int) -> np.ndarray:
+    """Clenshaw-Curtis weights: sum_j w_j f_j = integral over [-1, 1] of the interpolant."""
+    return integration(n)[-1].copy()
+
+
+def interpolate(values: np.ndarray, xi: np.ndarray, chunk: int = 65536) -> np.ndarray:
+    """Barycentric interpolation (second form, Lobatto weights) of nodal values at points xi."""
+    n = len(values) - 1
+    x = nodes(n)
+    w = (-1.0) ** np.arange(n + 1)
+    w[0] *= 0.5
+    w[-1] *= 0.5
+    out = np.empty(len(xi))
+    for i in range(0, len(xi), chunk):
+        d = xi[i : i + chunk, None] - x[None, :]
+        exact = d == 0.0
+        d[exact] = 1.0
+        k = w / d
+        r = (k @ values) / k.sum(axis=1)
+        hit = exact.any(axis=1)
+        r[hit] = values[np.argmax(exact[hit], axis=1)]
+        out[i : i + chunk] = r
+    return out
