@@ -35,6 +35,47 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "lame_lambda_Pa": ("lame_lambda", float, True),
     },
     "incline": {"angle_deg": ("angle_deg", float, True), "gravity_m_s2": ("gravity", float, False)},
+    # run settings (used by `transient run`; defaults in transient.simulation.RunConfig)
+    "initial": {
+        "kind": (None, str, False),
+        "gap_over_steady": (None, float, False),
+        "gap_m": (None, float, False),
+        "load_ramp_s": (None, float, False),
+        "load_ramp_gap_times": (None, float, False),
+        "restart_file": (None, str, False),
+    },
+    "scene": {
+        "kind": (None, str, False),
+        "torque_N": (None, float, False),
+        "times_s": (None, list, False),
+        "gap_m": (None, list, False),
+        "speed_m_s": (None, list, False),
+    },
+    "solver": {
+        "method": (None, str, False),
+        "rtol": (None, float, False),
+        "atol": (None, float, False),
+        "root_finder": (None, str, False),
+        "grid_n": (None, int, False),
+        "domain_half_width": (None, float, False),
+        "map_scale": (None, float, False),
+        "max_steps": (None, int, False),
+        "lift_stabilisation": (None, float, False),
+    },
+    "stop": {
+        "t_end_s": (None, float, False),
+        "t_end_gap_times": (None, float, False),
+        "steady_tol": (None, float, False),
+        "contact_gap_m": (None, float, False),
+        "contact_gap_over_reference": (None, float, False),
+    },
+    "output": {
+        "path": (None, str, False),
+        "samples": (None, int, False),
+        "spacing": (None, str, False),
+        "save_pressure": (None, bool, False),
+        "first_sample_gap_times": (None, float, False),
+    },
 }
 TOP_LEVEL = {"description": str, "extends": str}
 LAYER_MODELS = ("winkler",)
@@ -93,6 +134,29 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
+def _check_type(value, typ, what: str):
+    """value converted to typ (int -> float allowed), or a ScenarioError naming the key."""
+    if typ is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{what} = {value!r} must be a number")
+        if not math.isfinite(value):
+            raise ScenarioError(f"{what} = {value!r} must be finite")
+        return float(value)
+    if typ is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{what} = {value!r} must be an integer")
+        return value
+    if typ is list:
+        if not isinstance(value, list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            raise ScenarioError(f"{what} = {value!r} must be a list of numbers")
+        if not all(math.isfinite(v) for v in value):
+            raise ScenarioError(f"{what} = {value!r} must hold finite numbers")
+        return [float(v) for v in value]
+    if not isinstance(value, typ):
+        raise ScenarioError(f"{what} = {value!r} must be a {typ.__name__}")
+    return value
+
+
 def load(path: str) -> Scenario:
     """Read and validate a scenario file."""
     table, text = _read(path)
@@ -117,15 +181,10 @@ def load(path: str) -> Scenario:
                 if required:
                     raise ScenarioError(f"{path}: missing key '{section}.{key}' (SI units: {FLAT_FIELDS.get(name, '')})")
                 continue
-            value = given[key]
-            if typ is float:
-                if isinstance(value, bool) or not isinstance(value, (int, float)):
-                    raise ScenarioError(f"{where(key)}: '{section}.{key}' = {value!r} must be a number")
-                if not math.isfinite(value):
-                    raise ScenarioError(f"{where(key)}: '{section}.{key}' = {value!r} must be finite")
-                flat[name] = float(value)
-            elif not isinstance(value, typ):
-                raise ScenarioError(f"{where(key)}: '{section}.{key}' = {value!r} must be a {typ.__name__}")
+            value = _check_type(given[key], typ, f"{where(key)}: '{section}.{key}'")
+            given[key] = value
+            if name is not None:
+                flat[name] = value
     model = table.get("layer", {}).get("model", "winkler")
     if model not in LAYER_MODELS:
         raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(LAYER_MODELS)}")

@@ -63,3 +63,42 @@ def interpolate(values: np.ndarray, xi: np.ndarray, chunk: int = 65536) -> np.nd
         r[hit] = values[np.argmax(exact[hit], axis=1)]
         out[i : i + chunk] = r
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def lobatto_nodes(n: int) -> np.ndarray:
+    """Legendre-Gauss-Lobatto points on [-1, 1], ascending: +-1 and the roots of P_n'.
+
+    Newton on f = P_{n-1} - x P_n (zero where (1 - x^2) P_n' = n f is), f' = -(n + 1) P_n.
+    """
+    leg = np.polynomial.legendre.legval
+    x = -np.cos(np.pi * np.arange(n + 1) / n)
+    for _ in range(100):
+        P = leg(x, np.eye(n + 1)[n])
+        step = (leg(x, np.eye(n + 1)[n - 1]) - x * P) / ((n + 1) * P)
+        step[0] = step[-1] = 0.0
+        x = x + step
+        if np.max(np.abs(step)) < 1e-16:
+            break
+    return x
+
+
+@functools.lru_cache(maxsize=None)
+def lobatto_weights(n: int) -> np.ndarray:
+    """LGL quadrature weights 2/(n(n+1) P_n(x_j)^2): exact for polynomials of degree 2n - 1."""
+    x = lobatto_nodes(n)
+    P = np.polynomial.legendre.legval(x, np.eye(n + 1)[n])
+    return 2.0 / (n * (n + 1) * P**2)
+
+
+@functools.lru_cache(maxsize=None)
+def lobatto_differentiation(n: int) -> np.ndarray:
+    """Collocation derivative on the LGL nodes; with W = diag(weights), W D + (W D)^T = diag(-1, 0.., 1) (SBP)."""
+    x = lobatto_nodes(n)
+    P = np.polynomial.legendre.legval(x, np.eye(n + 1)[n])
+    dx = x[:, None] - x[None, :]
+    np.fill_diagonal(dx, 1.0)
+    D = (P[:, None] / P[None, :]) / dx
+    np.fill_diagonal(D, 0.0)
+    np.fill_diagonal(D, -D.sum(axis=1))  # exact for constants, less roundoff than the closed-form diagonal
+    return D

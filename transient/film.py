@@ -1,0 +1,202 @@
+"""The time-dependent film on a truncated mapped grid with an exact far-field closure.
+
+Reference scales (`Reference`): gap h_r, speed u_r, l_r = sqrt(2 a h_r), p_r = mu u_r l_r/h_r^2,
+t_r = l_r/u_r, Lambda_r = kappa p_r/h_r. In them, with eta = h_f/h_r, V = (u_c + a Omega)/u_r,
+W = (u_c - a Omega)/u_r and H = eta + X^2 + Lambda_r P, the Reynolds equation of PHYSICS.md
+section 2 reads
+
+    Lambda_r dP/dtau = -dQ/dX - deta/dtau,      Q = -(H^3 P_X/12 + H V/2).
+
+Grid (`Truncated`): |X| <= X_L, X = c tan(s), s = s_L xi on Legendre-Gauss-Lobatto nodes xi, so the
+collocation derivative and the quadrature are summation-by-parts: sum_j w_j (D Q)_j = Q_N - Q_0
+exactly, and the scheme conserves the film volume discretely. Beyond X_L the deformation
+Lambda_r P ~ 2 Lambda_r/X_L^3 is negligible against X^2 and the film is quasi-static, so the flux
+there is Q(X) = Q_L - eta' (X - X_L) and the pressure is an integral of known functions: the tail
+fixes the boundary flux Q^cl as a linear function of the boundary pressure, eta' and V, imposed
+weakly (SAT), and the tails of int P, int X P and int tau are linear in (Q^cl, eta', V, W).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+from . import _jax  # noqa: F401
+from . import closed_forms as cf
+from . import spectral
+from .params import Parameters
+
+
+@dataclasses.dataclass(frozen=True)
+class Reference:
+    """Reference scales (SI): gap h [m], speed u [m/s]; the rest derived."""
+
+    h: float
+    u: float
+    radius: float
+    viscosity: float
+    kappa: float
+
+    @property
+    def l(self) -> float:
+        """l_r = sqrt(2 a h_r) [m]."""
+        return math.sqrt(2.0 * self.radius * self.h)
+
+    @property
+    def p(self) -> float:
+        """p_r = mu u_r l_r/h_r^2 [Pa]."""
+        return self.viscosity * self.u * self.l / self.h**2
+
+    @property
+    def t(self) -> float:
+        """t_r = l_r/u_r [s]."""
+        return self.l / self.u
+
+    @property
+    def Lambda(self) -> float:
+        """Lambda_r = kappa p_r/h_r: the compliance at the reference state."""
+        return self.kappa * self.p / self.h
+
+    @property
+    def lift(self) -> float:
+        """Force per length of unit int P dX: p_r l_r = 2 mu u_r a/h_r [N/m]."""
+        return self.p * self.l
+
+    @property
+    def shear_force(self) -> float:
+        """Force per length of unit (2 int X P + int tau) dX: mu u_r l_r/h_r [N/m]."""
+        return self.viscosity * self.u * self.l / self.h
+
+    @property
+    def torque(self) -> float:
+        """Torque per length of unit int tau dX: a mu u_r l_r/h_r [N m/m]."""
+        return self.radius * self.shear_force
+
+    @classmethod
+    def for_parameters(cls, p: Parameters, h: float | None = None) -> "Reference":
+        """The closed-form steady state for a compliant layer; for a rigid wall (or when h is
+        given) the gap h and the rigid-wall drag speed W sin(alpha) h^(1/2)/(2 sqrt(2) pi mu a^(1/2))."""
+        a, mu = p.cylinder.radius, p.liquid.viscosity
+        if h is None and p.layer.kappa > 0:
+            c = cf.buoyancy_closed_form(p)
+            return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, kappa=p.layer.kappa)
+        if h is None:
+            raise ValueError("a rigid wall has no steady gap: give the reference gap h")
+        u = p.weight * math.sin(p.incline.alpha) * math.sqrt(h) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
+        return cls(h=h, u=u, radius=a, viscosity=mu, kappa=p.layer.kappa)
+
+
+@dataclasses.dataclass(frozen=True)
+class Truncated:
+    """LGL grid on |X| <= X_L (units of l_r), X = c tan(s): n + 1 nodes clustered near the contact."""
+
+    n: int = 48
+    X_L: float = 1000.0
+    c: float = 1.0
+
+    def __post_init__(self):
+        if not 8 <= self.n <= 512:
+            raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, 512]")
+        if not 10.0 <= self.X_L <= 1e5:
+            raise ValueError(f"domain_half_width = {self.X_L} is invalid: allowed [10, 1e5] contact lengths")
+        if not 0.05 <= self.c <= 100.0:
+            raise ValueError(f"map_scale = {self.c} is invalid: allowed [0.05, 100]")
+
+    @property
+    def s_L(self) -> float:
+        return math.atan(self.X_L / self.c)
+
+    @property
+    def X(self) -> np.ndarray:
+        X = self.c * np.tan(self.s_L * spectral.lobatto_nodes(self.n))
+        X[0], X[-1] = -self.X_L, self.X_L
+        return X
+
+    @property
+    def X_xi(self) -> np.ndarray:
+        """dX/dxi at the nodes."""
+        return self.c * self.s_L / np.cos(self.s_L * spectral.lobatto_nodes(self.n)) ** 2
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Quadrature weights in X."""
+        return spectral.lobatto_weights(self.n) * self.X_xi
+
+
+_GL_U, _GL_W = np.polynomial.legendre.leggauss(24)
+_GL_U, _GL_W = 0.5 * (_GL_U + 1.0), 0.5 * _GL_W  # on (0, 1)
+
+
+class Film(eqx.Module):
+    """Semi-discrete film operator: everything is a pure function of (P, eta, u = (V, eta', W))."""
+
+    X: jnp.ndarray
+    X_xi: jnp.ndarray
+    omega: jnp.ndarray
+    D: jnp.ndarray
+    X_L: jnp.ndarray  # scalars as arrays, so that scenarios differing in values share one compilation
+    Lambda_r: jnp.ndarray
+
+    @classmethod
+    def build(cls, grid: Truncated, Lambda_r: float) -> "Film":
+        return cls(
+            X=jnp.asarray(grid.X),
+            X_xi=jnp.asarray(grid.X_xi),
+            omega=jnp.asarray(grid.omega),
+            D=jnp.asarray(spectral.lobatto_differentiation(grid.n)),
+            X_L=jnp.asarray(float(grid.X_L)),
+            Lambda_r=jnp.asarray(float(Lambda_r)),
+        )
+
+    def tail_integrals(self, eta):
+        """int_{X_L}^inf X^k/(eta + X^2)^m dX by Gauss-Legendre in u = X_L/X (smooth on [0, 1])."""
+        u, w, L = jnp.asarray(_GL_U), jnp.asarray(_GL_W), self.X_L
+        den = eta * u**2 + L**2
+
+        def I(k, m):
+            return jnp.sum(w * L ** (k + 1) * u ** (2 * m - k - 2) / den**m)
+
+        return {
+            "T0": I(0, 3), "T1": I(1, 3), "T2": I(2, 3), "T3": I(3, 3),
+            "U0": I(0, 2), "U1": I(1, 2), "U2": I(2, 2),
+            "V0": I(0, 1),
+        }
+
+    def evaluate(self, P, eta, u):
+        """Gap, fluxes, the rate R (Lambda_r dP/dtau = R) and the integrated loads, tails included."""
+        V, deta, W = u[0], u[1], u[2]
+        L = self.X_L
+        t = self.tail_integrals(eta)
+        J0, JH, K = t["T0"], t["U0"], t["T1"] - L * t["T0"]
+        H = eta + self.X**2 + self.Lambda_r * P
+        P_X = (self.D @ P) / self.X_xi
+        # Q + eta' X is smooth in s (it tends to constants in the quasi-static far field), Q itself
+        # grows like eta' X: differentiate the smooth one. -dQ/dX - eta' = -d(Q + eta' X)/dX.
+        Qs = -(H**3 * P_X / 12.0 + H * V / 2.0) + deta * self.X
+        Qn = (P[-1] + 12.0 * deta * K - 6.0 * V * JH) / (12.0 * J0)
+        Q0 = -(P[0] + 12.0 * deta * K + 6.0 * V * JH) / (12.0 * J0)
+        R = -(self.D @ Qs) / self.X_xi
+        R = R.at[-1].add((Qs[-1] - (Qn + deta * L)) / self.omega[-1])
+        R = R.at[0].add(-(Qs[0] - (Q0 - deta * L)) / self.omega[0])
+        lift_int = self.omega @ P
+        lift = lift_int + 12.0 * (Qn - Q0) * (t["T1"] - L * t["T0"]) - 24.0 * deta * (
+            t["T2"] - 2 * L * t["T1"] + L**2 * t["T0"]
+        )
+        moment = self.omega @ (self.X * P) + 6.0 * (Qn + Q0) * (t["T2"] - L**2 * t["T0"]) + 6.0 * V * (
+            t["U2"] - L**2 * t["U0"]
+        )
+        shear = self.omega @ (P_X * H / 2.0 + W / H) - 6.0 * (Qn + Q0) * t["U0"] + 2.0 * (W - 3.0 * V) * t["V0"]
+        return {
+            "H": H,
+            "R": R,
+            "lift_int": lift_int,
+            "lift": lift,
+            "moment": moment,
+            "shear": shear,
+            "drag": 2.0 * moment + shear,
+            "volume_rate": -(Qn - Q0) - 2.0 * L * deta,  # = omega @ R exactly (SBP)
+        }

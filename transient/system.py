@@ -1,0 +1,243 @@
+"""The DAE: state layout, scenes, loads and ramps, the elimination of the algebraic unknowns.
+
+State y = (P_0..P_n, eta, X_c, theta): the film pressure at the grid nodes (units p_r), the gap
+eta = h_f/h_r, the travelled distance X_c = x/l_r and the angle theta [rad], in time tau = t/t_r.
+Algebraic unknowns u = (V, eta', W), V = (u_c + a Omega)/u_r, W = (u_c - a Omega)/u_r.
+
+At every evaluation u solves three equations, affine in u, chosen by the scene:
+- lift (index-reduced): d/dtau int P dX = l_z'(tau) + gamma (l_z - int P dX). The film-volume
+  identity of the SBP scheme turns the left side into boundary fluxes and eta', so this is the
+  exact time derivative of the interior lift; gamma = 1/Lambda_r pulls the residual back, which
+  bounds the drift that the quasi-static tails (lift tail ~ 2 eta'/X_L^3) would otherwise add up.
+- drag (index 1): 2 int X P dX + int tau dX = l_x(tau), tails included (the moment tail is ~4 V/X_L).
+- torque (index 1): int tau dX = l_t(tau); or Omega = 0 (held); or, for prescribed kinematics,
+  eta' and u_c given and only the torque equation left.
+Drag and torque hold to round-off at every evaluation; the lift holds as the integrator's
+invariant, to its tolerance and the stabilisation.
+"""
+
+from __future__ import annotations
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from .film import Film
+
+SCENES = ("torque_free", "held", "torque", "prescribed")
+
+
+def smoothstep(z):
+    """C^2 ramp 0 -> 1 on z in [0, 1] (10 z^3 - 15 z^4 + 6 z^5), flat outside."""
+    z = jnp.clip(z, 0.0, 1.0)
+    return z**3 * (10.0 + z * (-15.0 + 6.0 * z))
+
+
+class Loads(eqx.Module):
+    """Loads in reference units, ramped smoothly from `start` to `end` over [t0, t0 + duration].
+
+    Components: lift l_z = W cos(alpha)/(p_r l_r), drag l_x = W sin(alpha)/(mu u_r l_r/h_r),
+    applied torque l_t = T/(a mu u_r l_r/h_r).
+    """
+
+    start: jnp.ndarray  # (3,)
+    end: jnp.ndarray  # (3,)
+    t0: jnp.ndarray
+    duration: jnp.ndarray
+
+    def __call__(self, tau):
+        s = smoothstep((tau - self.t0) / jnp.maximum(self.duration, 1e-300))
+        s = jnp.where(self.duration > 0, s, 1.0)
+        return self.start + (self.end - self.start) * s
+
+    def rate(self, tau):
+        return jax.jvp(self.__call__, (tau,), (jnp.ones_like(tau),))[1]
+
+    @property
+    def ramp_end(self):
+        return self.t0 + self.duration
+
+
+class Prescribed(eqx.Module):
+    """Prescribed gap eta(tau) and speed u_c/u_r (tau): piecewise-linear tables in reference units."""
+
+    times: jnp.ndarray
+    gap: jnp.ndarray
+    speed: jnp.ndarray
+
+    def eta(self, tau):
+        return jnp.interp(tau, self.times, self.gap)
+
+    def eta_rate(self, tau):
+        return jax.jvp(self.eta, (tau,), (jnp.ones_like(tau),))[1]
+
+    def u(self, tau):
+        return jnp.interp(tau, self.times, self.speed)
+
+
+class System(eqx.Module):
+    """Right-hand side and algebraic elimination for one scene (`scene` in SCENES)."""
+
+    film: Film
+    loads: Loads
+    theta_rate: jnp.ndarray  # l_r/(2a): dtheta/dtau = theta_rate (V - W)
+    gamma: jnp.ndarray  # lift stabilisation rate
+    prescribed: Prescribed | None
+    scene: str = eqx.field(static=True)
+
+    @property
+    def n_nodes(self) -> int:
+        return self.film.X.shape[0]
+
+    def split(self, y):
+        n = self.n_nodes
+        return y[:n], y[n], y[n + 1], y[n + 2]
+
+    def _rows(self, tau, P, eta, u):
+        ev = self.film.evaluate(P, eta, u)
+        lz, lx, lt = self.loads(tau)
+        rows = {
+            "lift": ev["volume_rate"] / self.film.Lambda_r - self.loads.rate(tau)[0] - self.gamma * (lz - ev["lift"]),
+            "drag": ev["drag"] - lx,
+            "torque": ev["shear"] - lt,
+        }
+        if self.scene == "held":
+            chosen = (rows["lift"], rows["drag"], u[0] - u[2])
+        elif self.scene == "prescribed":
+            chosen = (u[1] - self.prescribed.eta_rate(tau), 0.5 * (u[0] + u[2]) - self.prescribed.u(tau), ev["shear"])
+        else:  # torque_free and torque: the applied torque is l_t (zero for torque_free)
+            chosen = (rows["lift"], rows["drag"], rows["torque"])
+        return jnp.stack(chosen), ev
+
+    def solve(self, tau, y):
+        """Algebraic unknowns u and the film quantities at (tau, y)."""
+        P, eta, _, _ = self.split(y)
+        u0 = jnp.zeros(3, dtype=y.dtype)
+        (r0, ev0), lin = jax.linearize(lambda u: self._rows(tau, P, eta, u), u0)
+        J = jax.vmap(lambda e: lin(e)[0], out_axes=1)(jnp.eye(3, dtype=y.dtype))
+        u = jnp.linalg.solve(J, -r0)
+        dev = lin(u)[1]
+        ev = jax.tree_util.tree_map(lambda a, b: a + b, ev0, dev)  # everything is affine in u
+        return u, ev
+
+    def rhs(self, tau, y, args=None):
+        u, ev = self.solve(tau, y)
+        return self._rates(u, ev)
+
+    def _rates(self, u, ev):
+        V, deta, W = u
+        dP = ev["R"] / self.film.Lambda_r
+        return jnp.concatenate([dP, jnp.stack([deta, 0.5 * (V + W), self.theta_rate * (V - W)])])
+
+    def observe(self, tau, y):
+        """Everything recorded at a saved time, in reference units (see `Observation`)."""
+        P, eta, Xc, theta = self.split(y)
+        u, ev = self.solve(tau, y)
+        dy = self._rates(u, ev)
+        lz, lx, lt = self.loads(tau)
+        return {
+            "eta": eta,
+            "Xc": Xc,
+            "theta": theta,
+            "V": u[0],
+            "deta": u[1],
+            "W": u[2],
+            "lift": ev["lift"],
+            "drag": ev["drag"],
+            "shear": ev["shear"],
+            "load_lift": lz,
+            "load_drag": lx,
+            "load_torque": lt,
+            "min_gap": jnp.min(ev["H"]),
+            "pressure": P,
+            "steady_measure": self._steady_measure(tau, y, dy),
+        }
+
+    def _steady_measure(self, tau, y, dy):
+        """Relative rate of the gap, |dh_f/dt|/h_f, in units of the gap time 1/Lambda_r.
+
+        The gap is the slow variable: once the elastic transient (time ~ Lambda_r) is over, the
+        pressure, u_c and Omega are slaved to it, so its rate bounds theirs. The rates of the
+        pressure and of u_c are not used: the fast far-field modes carry round-off of order
+        (largest eigenvalue) x (machine epsilon), a floor of ~1e-7 on any measure built from them.
+        """
+        _, eta, _, _ = self.split(y)
+        n = self.n_nodes
+        return jnp.abs(dy[n]) / eta / self.film.Lambda_r
+
+    def steady_measure(self, tau, y):
+        return self._steady_measure(tau, y, self.rhs(tau, y))
+
+    def min_gap(self, tau, y):
+        P, eta, _, _ = self.split(y)
+        return jnp.min(eta + self.film.X**2 + self.film.Lambda_r * P)
+
+
+class RigidSystem(eqx.Module):
+    """Rigid wall (kappa = 0): the pressure is slaved to the motion and known in closed form.
+
+    With H = eta + X^2: P = (2 V X - 3 eta')/H^2, int P dX = -3 pi eta'/(2 eta^(3/2)),
+    int X P dX = pi V/eta^(1/2), int tau dX = pi (W - V)/eta^(1/2). The state is (eta, X_c, theta);
+    no pressure PDE is solved. Under buoyancy eta^(-1/2) grows linearly: h_f ~ t^(-2).
+    """
+
+    X: jnp.ndarray  # output grid for the pressure
+    loads: Loads
+    theta_rate: jnp.ndarray
+    prescribed: Prescribed | None
+    scene: str = eqx.field(static=True)
+
+    n_nodes = 0
+
+    def split(self, y):
+        return None, y[0], y[1], y[2]
+
+    def solve(self, tau, y):
+        eta = y[0]
+        lz, lx, lt = self.loads(tau)
+        r = jnp.sqrt(eta)
+        if self.scene == "prescribed":
+            deta = self.prescribed.eta_rate(tau)
+            V = W = self.prescribed.u(tau)  # torque-free: int tau = 0 gives W = V
+        else:
+            deta = -2.0 * eta**1.5 * lz / (3.0 * jnp.pi)
+            tq = 0.0 if self.scene == "held" else lt
+            # drag 2 pi V/r + pi (W - V)/r = l_x and torque pi (W - V)/r = tq (held: W = V, torque recorded)
+            V = (lx - tq) * r / (2.0 * jnp.pi)
+            W = V + tq * r / jnp.pi
+        return jnp.stack([V, deta, W])
+
+    def rhs(self, tau, y, args=None):
+        V, deta, W = self.solve(tau, y)
+        return jnp.stack([deta, 0.5 * (V + W), self.theta_rate * (V - W)])
+
+    def observe(self, tau, y):
+        eta = y[0]
+        V, deta, W = self.solve(tau, y)
+        r = jnp.sqrt(eta)
+        lz, lx, lt = self.loads(tau)
+        H = eta + self.X**2
+        shear = jnp.pi * (W - V) / r
+        return {
+            "eta": eta,
+            "Xc": y[1],
+            "theta": y[2],
+            "V": V,
+            "deta": deta,
+            "W": W,
+            "lift": -3.0 * jnp.pi * deta / (2.0 * eta**1.5),
+            "drag": 2.0 * jnp.pi * V / r + shear,
+            "shear": shear,
+            "load_lift": lz,
+            "load_drag": lx,
+            "load_torque": lt,
+            "min_gap": eta,
+            "pressure": (2.0 * V * self.X - 3.0 * deta) / H**2,
+            "steady_measure": jnp.abs(deta) / eta,
+        }
+
+    def steady_measure(self, tau, y):
+        return jnp.inf * jnp.ones_like(y[0])  # a rigid wall under buoyancy has no steady state
+
+    def min_gap(self, tau, y):
+        return y[0]
