@@ -2,6 +2,11 @@
 
 import os
 
+# equinox's runtime checks (used inside diffrax) would otherwise be host callbacks, and XLA programs
+# with host callbacks are never written to the persistent compilation cache. Failures are still
+# reported: every solve runs with throw=False and its result code is classified (integrate.py).
+os.environ.setdefault("EQX_ON_ERROR", "nan")
+
 import jax
 
 jax.config.update("jax_enable_x64", True)

@@ -41,6 +41,46 @@ def _steady(args) -> int:
     return 0
 
 
+def _run(args) -> int:
+    from .scenario import load
+    from .simulation import run
+
+    if args.output and len(args.scenarios) > 1:
+        print("transient run: -o/--output takes one scenario; give one, or set output.path in each file", file=sys.stderr)
+        return 2
+    scenarios = [load(path) for path in args.scenarios]  # all validated before any runs
+    code = 0
+    for sc in scenarios:
+        result = run(sc, out_path=args.output, quiet=args.quiet)
+        print(_summary(sc.path, result))
+        if result.status not in ("steady", "t_end"):
+            code = 1
+    return code
+
+
+def _summary(path, r) -> str:
+    s, sv = r.steady, r.solver
+    lines = [
+        f"{path} -> {r.path}",
+        f"  status: {r.status} ({r.message}) at t = {s['t_final']:.6g} s",
+        f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
+    ]
+    if "u_c_closed" in s:
+        direct = "u_c_direct" in s
+        head = f"  {'':14s} {'final':>14s}" + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "") + f" {'closed form':>14s} {'rel. diff':>10s}"
+        lines.append(head)
+        for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
+            row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
+            if direct:
+                row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
+            row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}"
+            lines.append(row)
+        lines.append(f"  Lambda = {s['Lambda']:.6g} (closed-form Lambda* = {s['Lambda_star']:.6g})")
+    else:
+        lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="verb", required=True)
@@ -54,17 +94,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario TOML file")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.set_defaults(func=_steady)
+
+    p = sub.add_parser(
+        "run",
+        help="integrate one or several scenarios in time, writing HDF5 trajectories",
+        description="Integrate the coupled film-cylinder DAE of each scenario from its initial state until "
+        "steady state, contact, the end time or a solver failure, streaming the trajectory to HDF5 "
+        "(default outputs/<scenario>.h5, or output.path in the file). Exit 0 when every run ends steady "
+        "or at its end time, 1 when one ends otherwise (contact, step limit, non-convergence: the reason "
+        "is printed and stored), 2 on a bad scenario.",
+    )
+    p.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario TOML file(s)")
+    p.add_argument("-o", "--output", help="HDF5 output path (one scenario only)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
     return parser
 
 
 def main(argv=None) -> int:
     from .params import ParameterError
     from .scenario import ScenarioError
+    from .simulation import RunSetupError
 
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, ParameterError) as e:
+    except (ScenarioError, ParameterError, RunSetupError) as e:
         print(f"transient {args.verb}: {e}", file=sys.stderr)
         return 2
 

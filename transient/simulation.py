@@ -9,6 +9,7 @@ import os
 import sys
 import time
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -295,7 +296,6 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
     setup = setup or build(scenario, out_path)
     p = scenario.parameters
     os.makedirs(os.path.dirname(os.path.abspath(setup.out_path)), exist_ok=True)
-    observe = jax.jit(jax.vmap(setup.system.observe))
     ref = setup.ref
     groups = {
         "parameters": {**p.flat(), **{f"{k}_units": u for k, u in FLAT_FIELDS.items()}},
@@ -313,7 +313,7 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
     kept = {"series": [], "pressure": []}
 
     def on_block(ts, ys):
-        obs = {k: np.asarray(v) for k, v in observe(jnp.asarray(ts), jnp.asarray(ys)).items()}
+        obs = observe(setup.system, ts, ys)
         block = to_si(setup, np.asarray(ts), obs)
         if setup.save_pressure:
             block["pressure"] = obs["pressure"] * ref.p
@@ -339,6 +339,26 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
     return RunResult(outcome.status, outcome.message, setup.out_path, series, pressure, setup.grid.X * ref.l, steady, solver, setup)
 
 
+@eqx.filter_jit
+def _observe_block(system, ts, ys):
+    return jax.vmap(system.observe)(ts, ys)
+
+
+def observe(system, ts, ys) -> dict:
+    """system.observe at each (t, y), evaluated in padded blocks of BLOCK so one compilation serves all."""
+    ts, ys = np.asarray(ts, float), np.asarray(ys, float)
+    k = len(ts)
+    pad = (-k) % BLOCK
+    tp = np.concatenate([ts, np.repeat(ts[-1:], pad)])
+    yp = np.concatenate([ys, np.repeat(ys[-1:], pad, axis=0)])
+    out = None
+    for b in range(0, len(tp), BLOCK):
+        o = _observe_block(system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
+        o = {key: np.asarray(v) for key, v in o.items()}
+        out = o if out is None else {key: np.concatenate([out[key], o[key]]) for key in o}
+    return {key: v[:k] for key, v in out.items()}
+
+
 def steady_summary(setup: Setup, series: dict, status: str) -> dict:
     """Final values beside the closed forms (and the direct Newton steady state where it applies)."""
     p = setup.scenario.parameters
@@ -350,6 +370,16 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         out["Lambda"] = cf.compliance(p.liquid.viscosity, out["u_c"], p.cylinder.radius, out["h_f"], p.layer.kappa)
+        if setup.system.scene == "torque_free":
+            from .steady import NoSteadyState, steady_state
+
+            try:
+                d = steady_state(p)
+            except NoSteadyState:
+                return out
+            out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega)
+            for k in ("u_c", "h_f", "omega"):
+                out[f"rel_diff_{k}_direct"] = out[k] / out[f"{k}_direct"] - 1.0
     return out
 
 

@@ -121,8 +121,7 @@ class System(eqx.Module):
         return u, ev
 
     def rhs(self, tau, y, args=None):
-        u, ev = self.solve(tau, y)
-        return self._rates(u, ev)
+        return _film_rhs(self, tau, y)
 
     def _rates(self, u, ev):
         V, deta, W = u
@@ -171,6 +170,14 @@ class System(eqx.Module):
     def min_gap(self, tau, y):
         P, eta, _, _ = self.split(y)
         return jnp.min(eta + self.film.X**2 + self.film.Lambda_r * P)
+
+
+@eqx.filter_jit
+def _film_rhs(system: System, tau, y):
+    # A jit boundary inside the solver's trace: the right-hand side is traced once and its jaxpr
+    # reused at every stage and Jacobian evaluation, which cuts the tracing time of a solve.
+    u, ev = system.solve(tau, y)
+    return system._rates(u, ev)
 
 
 class RigidSystem(eqx.Module):
