@@ -91,6 +91,27 @@ class Scenario:
     text: str
     description: str = ""
 
+    def resolved_toml(self) -> str:
+        """The merged table (after `extends`) as TOML text: self-contained, loadable on its own."""
+        lines = []
+        if self.description:
+            lines.append(f"description = {_toml(self.description)}")
+        for section, keys in self.table.items():
+            if isinstance(keys, dict):
+                lines.append(f"\n[{section}]")
+                lines += [f"{k} = {_toml(v)}" for k, v in keys.items()]
+        return "\n".join(lines) + "\n"
+
+
+def _toml(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    return repr(v)
+
 
 def _line_of(text: str, key: str) -> int | None:
     for i, line in enumerate(text.splitlines(), 1):

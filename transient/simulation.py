@@ -97,7 +97,8 @@ def build(scenario: Scenario, out_path: str | None = None) -> Setup:
     torque = _get(t, "scene", "torque_N", 0.0)
     if torque != 0.0 and scene != "torque":
         raise RunSetupError(f"scene.torque_N = {torque!r} needs scene.kind = 'torque'")
-    full = np.array([W * math.cos(alpha) / ref.lift, W * math.sin(alpha) / ref.shear_force, torque / ref.torque])
+    # third component: the hydrodynamic torque the balance asks for, minus the external torque
+    full = np.array([W * math.cos(alpha) / ref.lift, W * math.sin(alpha) / ref.shear_force, -torque / ref.torque])
     gap_time = 1.0 / ref.Lambda if compliant else 3.0 * math.pi / full[0]
 
     ramp_s = _get(t, "initial", "load_ramp_s", None)
@@ -237,7 +238,7 @@ def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated, complian
         raise RunSetupError(f"initial.restart_file = {path!r} holds no saved state")
     if old.pressure is None:
         raise RunSetupError(f"initial.restart_file = {path!r} was written without the pressure (output.save_pressure = false)")
-    start = np.array([old.load_lift[-1] / ref.lift, old.load_drag[-1] / ref.shear_force, old.load_torque[-1] / ref.torque])
+    start = np.array([old.load_lift[-1] / ref.lift, old.load_drag[-1] / ref.shear_force, -old.load_torque[-1] / ref.torque])
     state = [old.h_f[-1] / ref.h, old.x[-1] / ref.l, old.theta[-1]]
     if not compliant:
         return np.array(state), start
@@ -262,11 +263,22 @@ class RunResult:
 
 
 def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
-    """Observations (reference units) -> the SI series of storage.SERIES."""
+    """Observations (reference units) -> the SI series of storage.SERIES.
+
+    Residuals of the balances are relative to the full loads (the end of any ramp): lift to
+    W cos(alpha), drag and torque (over a) to W sin(alpha). A prescribed-kinematics scene imposes
+    no load, so its lift and drag residuals are 0 and its torque residual is relative to the drag.
+    """
     r, a = setup.ref, setup.scenario.parameters.cylinder.radius
-    scale = lambda v: np.maximum(np.abs(v), 1e-300)  # noqa: E731
-    loads = np.stack([obs["load_lift"], obs["load_drag"], obs["load_torque"]])
-    ref_load = np.maximum(np.abs(loads[0]), np.abs(loads[1])).max() if loads.size else 1.0
+    end = np.asarray(setup.system.loads.end)
+    if setup.system.scene == "prescribed":
+        zero = np.zeros_like(obs["lift"])
+        res_lift, res_drag = zero, zero
+        drag_scale = np.maximum(np.max(np.abs(obs["drag"])), 1e-300)
+    else:
+        res_lift = (obs["lift"] - obs["load_lift"]) / abs(end[0])
+        res_drag = (obs["drag"] - obs["load_drag"]) / abs(end[1])
+        drag_scale = abs(end[1])
     return {
         "t": ts * r.t,
         "x": obs["Xc"] * r.l,
@@ -280,12 +292,12 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
         "torque": obs["shear"] * r.torque,
         "load_lift": obs["load_lift"] * r.lift,
         "load_drag": obs["load_drag"] * r.shear_force,
-        "load_torque": obs["load_torque"] * r.torque,
+        "load_torque": -obs["load_torque"] * r.torque,  # the external torque (hydrodynamic + external = 0)
         "min_gap": obs["min_gap"] * r.h,
         "steady_measure": obs["steady_measure"],
-        "residual_lift": (obs["lift"] - obs["load_lift"]) / scale(np.maximum(np.abs(obs["load_lift"]), 1e-12 * ref_load)),
-        "residual_drag": (obs["drag"] - obs["load_drag"]) / scale(np.maximum(np.abs(obs["load_drag"]), 1e-12 * ref_load)),
-        "residual_torque": (obs["shear"] - obs["load_torque"]) / scale(np.maximum(np.abs(obs["load_drag"]), 1e-12 * ref_load)),
+        "residual_lift": res_lift,
+        "residual_drag": res_drag,
+        "residual_torque": (obs["shear"] - obs["load_torque"]) / drag_scale,
     }
 
 
@@ -308,7 +320,9 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
     }
     writer = storage.Writer(
         setup.out_path, grid_x=setup.grid.X * ref.l, save_pressure=setup.save_pressure,
-        attrs={"scenario": scenario.text, "scenario_path": scenario.path, "package_version": __version__}, groups=groups,
+        attrs={"scenario": scenario.resolved_toml(), "scenario_source": scenario.text, "scenario_path": scenario.path,
+               "package_version": __version__},
+        groups=groups,
     )
     kept = {"series": [], "pressure": []}
 

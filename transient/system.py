@@ -36,8 +36,8 @@ def smoothstep(z):
 class Loads(eqx.Module):
     """Loads in reference units, ramped smoothly from `start` to `end` over [t0, t0 + duration].
 
-    Components: lift l_z = W cos(alpha)/(p_r l_r), drag l_x = W sin(alpha)/(mu u_r l_r/h_r),
-    applied torque l_t = T/(a mu u_r l_r/h_r).
+    Components: lift l_z = W cos(alpha)/(p_r l_r), drag l_x = W sin(alpha)/(mu u_r l_r/h_r), and
+    the hydrodynamic torque l_t = -T_ext/(a mu u_r l_r/h_r) that balances an external torque T_ext.
     """
 
     start: jnp.ndarray  # (3,)
