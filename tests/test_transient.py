@@ -54,26 +54,12 @@ def test_force_and_torque_balance_along_trajectory(tmp_path):
     l = tr.groups["reference"]["l_m"]
     XL, c = sv["domain_half_width"], sv["map_scale"]
     xf = np.linspace(x[0], x[-1], 400001)
-    pf = _interp_lobatto(p, np.arctan(xf / l / c) / math.atan(XL / c))
+    from transient.film import Truncated
+
+    pf = Truncated(n=sv["grid_n"], X_L=XL, c=c).interpolate(p, xf / l)
     tail = (p[0] + p[-1]) * x[-1] / 3.0
     lift = np.trapezoid(pf, xf) + tail
     assert lift == pytest.approx(tr.load_lift[i], rel=1e-6)
-
-
-def _interp_lobatto(values, xi):
-    from transient import spectral
-
-    n = len(values) - 1
-    nodes = spectral.lobatto_nodes(n)
-    w = np.array([1.0 / np.prod([nodes[j] - nodes[k] for k in range(n + 1) if k != j]) for j in range(n + 1)])
-    d = xi[:, None] - nodes[None, :]
-    hit = d == 0
-    d[hit] = 1.0
-    k = w / d
-    out = (k @ values) / k.sum(axis=1)
-    rows = hit.any(axis=1)
-    out[rows] = values[np.argmax(hit[rows], axis=1)]
-    return out
 
 
 def test_small_compliance_trend_through_the_transient(tmp_path):
@@ -132,7 +118,7 @@ def test_transient_spin_matches_first_order_law(tmp_path, case):
     else:
         gap, speed = [h0, h0], [u0, 2.0 * u0]
     errors, lams = [], []
-    for thickness in (2.5e-5, 6.25e-6):  # Lambda(0) = 0.0125 and 0.0031
+    for thickness in (7.5e-6, 1.875e-6):  # with G = lambda = 90 kPa: Lambda(0) = 0.0125 and 0.0031
         path = write_scenario(
             tmp_path / "s.toml", "moderate_compliance.toml", layer={"thickness_m": thickness},
             scene={"kind": "prescribed", "times_s": [0.0, T], "gap_m": gap, "speed_m_s": speed},

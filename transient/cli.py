@@ -16,7 +16,10 @@ def _steady(args) -> int:
     from .steady import NoSteadyState, steady_state
     from .newton import NonConvergence
 
+    from .simulation import build
+
     scenario = load(args.scenario)
+    build(scenario, check=True)  # the run settings too: a bad file is reported by every verb
     t0 = time.perf_counter()
     try:
         s = steady_state(scenario.parameters)
@@ -81,6 +84,104 @@ def _summary(path, r) -> str:
     return "\n".join(lines)
 
 
+def _check(args) -> int:
+    from .scenario import load
+    from .simulation import build
+
+    for path in args.scenarios:
+        sc = load(path)
+        setup = build(sc, check=True)
+        p, r = sc.parameters, setup.ref
+        kind = "rigid wall" if p.layer.kappa == 0 else f"Winkler layer, Lambda* = {r.Lambda:.4g}"
+        print(f"{path}: valid ({kind}; scene {setup.system.scene}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
+              f"{len(setup.t_save)} samples to t = {setup.t_save[-1] * r.t:.4g} s; output {setup.out_path})")
+    return 0
+
+
+def _inspect(args) -> int:
+    from .analysis import analyse
+    from .storage import TrajectoryFileError, load
+
+    try:
+        tr = load(args.file)
+    except TrajectoryFileError as e:
+        print(f"transient inspect: {e}", file=sys.stderr)
+        return 2
+    a = analyse(tr)
+    if args.json:
+        a["scenario"] = tr.attrs.get("scenario", "")
+        a["parameters"] = tr.parameters.flat()
+        print(json.dumps(a, indent=2, default=_plain))
+        return 0
+    print(f"{args.file}: {a['status']} ({a['message']}); {a['samples']} samples to t = {a['t_final_s']:.6g} s")
+    print(f"  scenario: {tr.attrs.get('scenario_path', '')} (resolved text in the file's 'scenario' attribute)")
+    print("  parameters: " + ", ".join(f"{k} = {v:g}" for k, v in tr.parameters.flat().items()))
+    s, f = tr.steady, a["final"]
+    for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
+        row = f"  {k:6s} final {f[k]:.8e} {unit}"
+        if f"{k}_direct" in s:
+            row += f"; direct Newton {s[k + '_direct']:.8e} ({s['rel_diff_' + k + '_direct']:+.2e})"
+        if f"{k}_closed" in s:
+            row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
+        print(row)
+    d = a["steady_detection"]
+    print(f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}")
+    if a.get("relaxation_time_s"):
+        rt = a["relaxation_time_s"]
+        print("  late relaxation time: " + ", ".join(f"{k} {v:.4g} s" if v else f"{k} n/a" for k, v in rt.items()))
+    if a.get("spin_peak"):
+        sp = a["spin_peak"]
+        print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
+    sv = a["solver"]
+    print(f"  solver: {sv.get('method')} (root finder {sv.get('root_finder')}), rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
+          f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s")
+    print("  validity: " + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items()))
+    for w in a["warnings"]:
+        print(f"  warning: {w}")
+    return 0
+
+
+def _plain(v):
+    import numpy as np
+
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(type(v))
+
+
+def _plot(args) -> int:
+    import os
+
+    from .plots import plot_trajectory
+    from .storage import TrajectoryFileError, load
+
+    try:
+        tr = load(args.file)
+    except TrajectoryFileError as e:
+        print(f"transient plot: {e}", file=sys.stderr)
+        return 2
+    if len(tr.t) == 0:
+        print(f"transient plot: {args.file} holds no saved time", file=sys.stderr)
+        return 1
+    out = args.output or os.path.splitext(args.file)[0] + ".png"
+    info = plot_trajectory(tr, out, times=args.times)
+    print(f"{out}: h_f, u_c, omega against time; deformation at t = " + ", ".join(f"{t:.4g}" for t in info["profile_times"]) + " s")
+    return 0
+
+
+def _figures(args) -> int:
+    import os
+
+    from .plots import seed_figures
+
+    data = seed_figures(args.output)
+    for name in data:
+        print(os.path.join(args.output, name))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="verb", required=True)
@@ -108,6 +209,38 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="HDF5 output path (one scenario only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
+
+    p = sub.add_parser("check", help="validate scenario files without running them",
+                       description="Load each scenario (following 'extends'), check every key, type and range, and "
+                       "build the run without integrating. Exit 0 when all are valid, 2 otherwise (file, key, line and "
+                       "the allowed values are printed).")
+    p.add_argument("scenarios", nargs="+", metavar="SCENARIO")
+    p.set_defaults(func=_check)
+
+    p = sub.add_parser("inspect", help="summarise an HDF5 trajectory",
+                       description="Print a trajectory's scenario, status, final values against the direct steady state "
+                       "and the closed forms, how the steady state was detected, the late relaxation time, the spin peak, "
+                       "the solver statistics and the validity indicators (warnings where violated). --json for machines. "
+                       "Exit 2 if the file cannot be read (truncated, not a trajectory, unknown format version).")
+    p.add_argument("file", help="HDF5 trajectory written by 'transient run'")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_inspect)
+
+    p = sub.add_parser("plot", help="plot a trajectory to PNG",
+                       description="Plot h_f, u_c and Omega against time (final, direct-steady and closed-form values "
+                       "marked) and the deformation -kappa p at chosen times, as a PNG next to the file or at -o.")
+    p.add_argument("file", help="HDF5 trajectory")
+    p.add_argument("-o", "--output", help="PNG path (default: the trajectory's name with .png)")
+    p.add_argument("--times", type=float, nargs="+", metavar="T", help="times [s] of the deformation profiles (default: four, log-spaced)")
+    p.set_defaults(func=_plot)
+
+    p = sub.add_parser("figures", help="reproduce the seed paper's figures",
+                       description="Write the seed's four figures from this project's solvers: (a) a Omega/u_c against "
+                       "Lambda with 21/256 Lambda^2, (b) the deformation -P(X) for Lambda = 0.1, 0.4, 1, 3, (c) drag and lift "
+                       "against Lambda with their series, (d) the buoyancy-driven Omega against the layer modulus with the "
+                       "21/128 law.")
+    p.add_argument("-o", "--output", default="outputs/figures", help="output folder (default outputs/figures)")
+    p.set_defaults(func=_figures)
     return parser
 
 

@@ -126,6 +126,11 @@ class Truncated:
         """Quadrature weights in X."""
         return spectral.lobatto_weights(self.n) * self.X_xi
 
+    def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """The nodal values' polynomial interpolant in xi, evaluated at points X (|X| <= X_L)."""
+        xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
+        return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), spectral.lobatto_nodes(self.n))
+
 
 _GL_U, _GL_W = np.polynomial.legendre.leggauss(24)
 _GL_U, _GL_W = 0.5 * (_GL_U + 1.0), 0.5 * _GL_W  # on (0, 1)

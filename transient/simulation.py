@@ -60,8 +60,18 @@ class Setup:
     out_path: str
 
 
-def build(scenario: Scenario, out_path: str | None = None) -> Setup:
-    """Turn a validated scenario into a ready-to-integrate setup (errors name the scenario key)."""
+def build(scenario: Scenario, out_path: str | None = None, check: bool = False) -> Setup:
+    """Turn a validated scenario into a ready-to-integrate setup (errors name the file and the key).
+    check=True validates everything but skips the consistent initial state (no JAX work)."""
+    try:
+        return _build(scenario, out_path, check)
+    except (RunSetupError, ValueError) as e:
+        if isinstance(e, (ScenarioError, storage.TrajectoryFileError)):
+            raise
+        raise RunSetupError(f"{scenario.path}: {e}") from None
+
+
+def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     t, p = scenario.table, scenario.parameters
     kind = _get(t, "initial", "kind", "rigid_pressure")
     if kind not in INITIAL_KINDS:
@@ -152,7 +162,7 @@ def build(scenario: Scenario, out_path: str | None = None) -> Setup:
         y0 = np.concatenate([np.zeros(grid.n + 1), [eta0, 0.0, 0.0]])
     else:
         y0 = rigid_pressure_state(system, eta0, grid)
-    if compliant:
+    if compliant and not check:
         y0 = consistent(system, y0)
 
     # stopping and saving

@@ -45,13 +45,21 @@ def weights(n: int) -> np.ndarray:
     return integration(n)[-1].copy()
 
 
-def interpolate(values: np.ndarray, xi: np.ndarray, chunk: int = 65536) -> np.ndarray:
-    """Barycentric interpolation (second form, Lobatto weights) of nodal values at points xi."""
+def interpolate(values: np.ndarray, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536) -> np.ndarray:
+    """Barycentric interpolation (second form) of nodal values at points xi; the nodes are the
+    Chebyshev-Lobatto points (closed-form weights) unless `points` gives others (e.g. LGL)."""
     n = len(values) - 1
-    x = nodes(n)
-    w = (-1.0) ** np.arange(n + 1)
-    w[0] *= 0.5
-    w[-1] *= 0.5
+    if points is None:
+        x = nodes(n)
+        w = (-1.0) ** np.arange(n + 1)
+        w[0] *= 0.5
+        w[-1] *= 0.5
+    else:
+        x = np.asarray(points, dtype=float)
+        diff = x[:, None] - x[None, :]
+        np.fill_diagonal(diff, 1.0)
+        logs = np.log(np.abs(diff)).sum(axis=1)  # weights 1/prod(x_j - x_k), scaled to avoid under/overflow
+        w = np.sign(np.prod(np.sign(diff), axis=1)) * np.exp(-(logs - logs.min()))
     out = np.empty(len(xi))
     for i in range(0, len(xi), chunk):
         d = xi[i : i + chunk, None] - x[None, :]

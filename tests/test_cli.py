@@ -1,0 +1,195 @@
+"""The `transient` command: every verb on a shipped scenario, exit codes on bad input, HDF5 round trip."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from transient import closed_forms as cf
+from transient import scenario, simulation, storage
+from transient.cli import main
+
+from .helpers import SCENARIOS, write_scenario
+
+BAD = os.path.join(os.path.dirname(__file__), "scenarios")
+MODERATE = os.path.join(SCENARIOS, "moderate_compliance.toml")
+
+
+@pytest.fixture(scope="module")
+def trajectory(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run") / "moderate.h5"
+    path = write_scenario(out.parent / "s.toml", "moderate_compliance.toml", output={"samples": 60})
+    assert main(["run", path, "-o", str(out), "--quiet"]) == 0
+    return str(out)
+
+
+@pytest.mark.parametrize(
+    "name,fragments",
+    [
+        ("unknown_key.toml", ["unknown_key.toml:4", "cylinder.colour", "radius_m"]),
+        ("missing_key.toml", ["missing_key.toml", "liquid.viscosity_Pa_s"]),
+        ("wrong_type.toml", ["wrong_type.toml:3", "incline.angle_deg", "number"]),
+        ("out_of_range.toml", ["out_of_range.toml:3", "angle_deg", "(0, 90)"]),
+        ("sinks_not.toml", ["cylinder.density_kg_m3", "must sink"]),
+        ("bad_solver.toml", ["solver.method", "Kvaerno5"]),
+        ("bad_scene.toml", ["scene.kind", "torque_free"]),
+        ("bad_syntax.toml", ["bad_syntax.toml", "not valid TOML"]),
+        ("bad_extends.toml", ["no_such_file.toml", "cannot read"]),
+    ],
+)
+@pytest.mark.parametrize("verb", ["check", "steady", "run"])
+def test_bad_scenarios_exit_2_with_named_key(capsys, name, fragments, verb):
+    code = main([verb, os.path.join(BAD, name)])
+    err = capsys.readouterr().err
+    assert code == 2
+    for f in fragments:
+        assert f in err, (f, err)
+    assert "Traceback" not in err
+
+
+def test_check_valid(capsys):
+    assert main(["check", *[os.path.join(SCENARIOS, f) for f in sorted(os.listdir(SCENARIOS))]]) == 0
+    assert capsys.readouterr().out.count("valid") == 3
+
+
+def test_steady_json(capsys):
+    assert main(["steady", MODERATE, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for k in ("u_c", "h_f", "omega", "Lambda", "Lambda_star", "u_c_closed", "h_f_closed", "omega_closed"):
+        assert isinstance(d[k], float)
+    assert set(d["parameters"]) == {"radius", "cylinder_density", "liquid_density", "viscosity", "layer_thickness",
+                                    "shear_modulus", "lame_lambda", "angle_deg", "gravity"}
+    assert d["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
+
+
+def test_steady_too_soft_exits_1(tmp_path, capsys):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", layer={"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3})
+    assert main(["steady", path]) == 1
+    assert "too soft" in capsys.readouterr().err
+
+
+def test_run_round_trip(tmp_path):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 30})
+    r = simulation.run(scenario.load(path), out_path=str(tmp_path / "o.h5"))
+    tr = storage.load(r.path)
+    for k in storage.SERIES:
+        assert np.array_equal(getattr(tr, k), r.series[k]), k
+    assert np.array_equal(tr.pressure, r.pressure)
+    assert np.array_equal(tr.grid_x, r.grid_x)
+    assert tr.parameters == scenario.load(path).parameters
+    assert tr.steady["u_c"] == r.steady["u_c"]
+    # the stored scenario is self-contained: it loads and gives the same parameters
+    again = tmp_path / "again.toml"
+    again.write_text(tr.attrs["scenario"])
+    assert scenario.load(str(again)).parameters == tr.parameters
+
+
+def test_run_failure_exits_1(tmp_path, capsys):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"max_steps": 20}, output={"samples": 20})
+    assert main(["run", path, "-o", str(tmp_path / "o.h5"), "--quiet"]) == 1
+    out = capsys.readouterr().out
+    assert "step_limit" in out
+    tr = storage.load(str(tmp_path / "o.h5"))
+    assert tr.status == "step_limit" and len(tr.t) >= 1
+
+
+def test_explicit_method_on_stiff_case_says_stiff(tmp_path, capsys):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"method": "Tsit5", "max_steps": 2000},
+                          output={"samples": 20})
+    assert main(["run", path, "-o", str(tmp_path / "o.h5"), "--quiet"]) == 1
+    assert "stiff: use an implicit method" in capsys.readouterr().out
+    assert storage.load(str(tmp_path / "o.h5")).status == "stiff"
+
+
+def test_inspect(trajectory, capsys):
+    assert main(["inspect", trajectory]) == 0
+    out = capsys.readouterr().out
+    assert "steady" in out and "closed form" in out and "validity" in out and "Kvaerno5" in out
+    assert main(["inspect", trajectory, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["status"] == "steady"
+    assert d["relaxation_time_s"]["h_f"] > 0
+    assert set(d["validity"]) >= {"gap_over_radius", "reynolds", "thickness_over_contact_length", "deformation_over_thickness"}
+    assert d["closed_forms"]["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
+
+
+def test_relaxation_time_matches_the_linearised_gap_mode(trajectory):
+    """The fitted late relaxation time is the slowest eigenvalue of the DAE's Jacobian at the steady state."""
+    import jax
+
+    from transient.analysis import relaxation_time
+
+    tr = storage.load(trajectory)
+    setup = simulation.build(scenario.load(MODERATE))
+    r = simulation.run(scenario.load(MODERATE), out_path=trajectory + ".2.h5", setup=setup)
+    y_end = np.concatenate([r.pressure[-1] / setup.ref.p, [r.series["h_f"][-1] / setup.ref.h, 0.0, 0.0]])
+    J = np.asarray(jax.jacfwd(lambda y: setup.system.rhs(1e9, y))(y_end))
+    ev = np.linalg.eigvals(J)
+    slow = np.min(np.abs(ev.real[np.abs(ev) > 1e-8]))
+    assert relaxation_time(tr.t, tr.h_f) == pytest.approx(setup.ref.t / slow, rel=2e-2)
+
+
+@pytest.mark.parametrize("cut", [0.5, 0.9])
+def test_inspect_truncated_file_is_reported(trajectory, tmp_path, capsys, cut):
+    data = open(trajectory, "rb").read()
+    bad = tmp_path / "cut.h5"
+    bad.write_bytes(data[: int(len(data) * cut)])
+    assert main(["inspect", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "cut.h5" in err and "Traceback" not in err
+
+
+def test_inspect_unknown_version(trajectory, tmp_path, capsys):
+    import shutil
+
+    import h5py
+
+    other = tmp_path / "v99.h5"
+    shutil.copy(trajectory, other)
+    with h5py.File(other, "a") as f:
+        f.attrs["format_version"] = 99
+    assert main(["inspect", str(other)]) == 2
+    assert "format_version 99" in capsys.readouterr().err
+
+
+def test_plot(trajectory, tmp_path):
+    out = tmp_path / "p.png"
+    assert main(["plot", trajectory, "-o", str(out), "--times", "0.01", "1.0"]) == 0
+    assert out.stat().st_size > 10_000
+    assert main(["plot", trajectory]) == 0
+    assert os.path.exists(os.path.splitext(trajectory)[0] + ".png")
+
+
+def test_figures(tmp_path):
+    from transient import plots
+
+    assert main(["figures", "-o", str(tmp_path)]) == 0
+    for name in plots.FIGURES:
+        assert (tmp_path / name).stat().st_size > 10_000, name
+    # the data behind the figures (recomputed: same solvers, so the same numbers)
+    a = plots.figure_rotation(str(tmp_path / "a.png"))
+    assert a["beta"][0] == pytest.approx(cf.beta_series(a["Lambda"][0]), rel=1e-5)  # Lambda = 1e-3
+    assert np.all(a["beta"] < 0.1) and np.all(np.diff(a["beta"]) > 0)
+    b = plots.figure_deformation(str(tmp_path / "b.png"))
+    X = b["X"]
+    # the seed's perturbation solution (appendix A, beta_2 = 21/256), independent of this code:
+    # the remainder after three terms is O(Lambda^3), so it falls 8-fold when Lambda halves
+    P0 = 2 * X / (1 + X**2) ** 2
+    P1 = -3 * (5 * X**2 - 3) / (5 * (1 + X**2) ** 5)
+    P2 = -X * (6699 * X**10 + 39237 * X**8 + 95062 * X**6 + 121394 * X**4 + 38815 * X**2 + 87465) / (
+        5600 * (X**2 + 1) ** 8) + 2 * X * (21 / 256) / (1 + X**2) ** 2
+    from transient import sliding_coefficients
+
+    rem = [np.max(np.abs(P - (P0 + L * P1 + L**2 * P2))) for L, P in ((0.1, -b[0.1]), (0.05, sliding_coefficients(0.05).pressure(X)))]
+    assert rem[0] < 0.015
+    assert 6.5 < rem[0] / rem[1] < 9.5
+    c = plots.figure_forces(str(tmp_path / "c.png"))
+    assert c["drag"][0] == pytest.approx(cf.drag_series(0.01), rel=1e-7)
+    assert c["lift"][0] == pytest.approx(cf.lift_series(0.01), rel=1e-5)
+    assert 1.5 < c["Lambda"][np.argmax(c["lift"])] < 3.0
+    d = plots.figure_buoyancy_spin(str(tmp_path / "d.png"))
+    rel = d["omega"] / d["omega_closed"] - 1
+    assert abs(rel[0]) < 1e-3  # Lambda* = 0.01: the closed form's O(Lambda*^2) error
+    assert rel[-1] < -0.1  # the softest layers: the closed form overestimates the spin
