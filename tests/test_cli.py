@@ -193,3 +193,19 @@ def test_figures(tmp_path):
     rel = d["omega"] / d["omega_closed"] - 1
     assert abs(rel[0]) < 1e-3  # Lambda* = 0.01: the closed form's O(Lambda*^2) error
     assert rel[-1] < -0.1  # the softest layers: the closed form overestimates the spin
+
+
+def test_bench_quick_json(tmp_path, capsys):
+    """The benchmark runs and reports every method (structure and errors; no timing is asserted)."""
+    assert main(["bench", "--quick", "--json", "-o", str(tmp_path)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d["ratios"]) == {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"}
+    assert d["compile_s_second_process"] > 0
+    table = json.load(open(tmp_path / "bench.json"))
+    default = [r for r in table["rows"] if r["name"] == "default"]
+    errs = [r["error"] for r in default]
+    assert all(r["status"] == "t_end" for r in default) and all(b < a for a, b in zip(errs, errs[1:]))
+    assert errs[-1] < 1e-5  # rtol 1e-8
+    assert any(r["name"] == "tsit5" and r["status"] == "stiff" for r in table["rows"])
+    for f in ("work_precision.png", "grid.png", "bench.csv"):
+        assert (tmp_path / f).stat().st_size > 0

@@ -182,6 +182,28 @@ def _figures(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    from .bench import bench
+
+    r = bench(quick=args.quick, outdir=args.output)
+    if args.json:
+        print(json.dumps({k: r[k] for k in ("case", "machine", "ratios", "compile_s_second_process", "time_at_1e-6")}, default=float))
+        return 0
+    print(r["case"])
+    print(f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'wall [s]':>9s} {'compile [s]':>11s}")
+    for row in r["rows"]:
+        if "rtol" not in row:
+            print(f"{row['name']:16s} {row['status']}")
+            continue
+        err = f"{row['error']:.2e}" if row["error"] is not None else "-"
+        print(f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {row['wall_s']:9.3f} {row['compile_s']:11.2f}")
+    print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
+    print("ratios (above 1: the default is faster): " + ", ".join(f"{k} {v:.3g}" for k, v in r["ratios"].items()))
+    print(f"compile time of a second 'transient run' process: {r['compile_s_second_process']:.2f} s")
+    print(f"charts and table in {args.output}/")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="verb", required=True)
@@ -241,6 +263,17 @@ def build_parser() -> argparse.ArgumentParser:
                        "21/128 law.")
     p.add_argument("-o", "--output", default="outputs/figures", help="output folder (default outputs/figures)")
     p.set_defaults(func=_figures)
+
+    p = sub.add_parser("bench", help="speed against accuracy: this project's solvers against SciPy and SUNDIALS",
+                       description="On the standard relaxation case (Lambda* = 0.1 from 2 h*), time and measure the error "
+                       "of the default path (Kvaerno5 with the state-space chord root finder), diffrax's plain Kvaerno5, "
+                       "other diffrax solvers, explicit Tsit5/Dopri5, SciPy BDF/Radau with the exact JAX Jacobian and "
+                       "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
+                       "step against n, and the compile time of a second process. Writes bench.json, bench.csv and charts.")
+    p.add_argument("--quick", action="store_true", help="fewer tolerances and methods (CI-sized, ~2 min)")
+    p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
+    p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
+    p.set_defaults(func=_bench)
     return parser
 
 

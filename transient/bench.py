@@ -1,0 +1,282 @@
+"""Speed against accuracy on the standard relaxation case, in one process, side by side.
+
+Standard case (issue "Speed against accuracy"): Lambda* = 0.1, h_f(0) = 2 h* with the rigid-wall
+pressure carrying the loads, torque-free, integrated over 40 gap times; error = the largest relative
+error in h_f, u_c and Omega at 20 log-spaced sample times against a reference integrated at
+rtol = 1e-11 on the same grid (time-integration error), and the same for the grid against n = 96
+(discretisation error). Wall times exclude compilation (each method is run once to warm up) and are
+reported beside the compile times. All methods integrate the same semi-discrete ODE (the algebraic
+unknowns eliminated inside the right-hand side).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import _jax  # noqa: F401
+from . import scenario, simulation
+from .integrate import SolverOptions, StopRules, integrate
+
+STANDARD = """
+description = "benchmark: Lambda* = 0.1 relaxation from 2 h*"
+[cylinder]
+radius_m = 5.0e-3
+density_kg_m3 = 2500.0
+[liquid]
+density_kg_m3 = 1000.0
+viscosity_Pa_s = 1.0
+[layer]
+thickness_m = 3.0e-5
+shear_modulus_Pa = {modulus}
+lame_lambda_Pa = {modulus}
+[incline]
+angle_deg = 10.0
+[initial]
+gap_over_steady = 2.0
+[solver]
+grid_n = {n}
+[stop]
+t_end_gap_times = 40.0
+steady_tol = 1e-30
+[output]
+samples = 20
+first_sample_gap_times = 0.01
+"""
+
+
+def standard_setup(n: int = 64, Lambda_star: float = 0.1):
+    """The standard relaxation case as a `simulation.Setup` (reference units inside)."""
+    # moderate scenario's layer thickness; Lambda* ~ (2G + lambda)^(-1/5) fixes the modulus
+    from . import closed_forms as cf
+    from .params import Parameters
+
+    base = Parameters.from_flat(radius=5e-3, cylinder_density=2500.0, liquid_density=1000.0, viscosity=1.0,
+                                layer_thickness=3e-5, shear_modulus=9e4, lame_lambda=9e4, angle_deg=10.0)
+    modulus = 9e4 * (cf.buoyancy_closed_form(base).Lambda_star / Lambda_star) ** 5
+    d = tempfile.mkdtemp(prefix="transient-bench-")
+    path = os.path.join(d, "standard.toml")
+    with open(path, "w") as f:
+        f.write(STANDARD.format(modulus=repr(modulus), n=n))
+    return simulation.build(scenario.load(path), out_path=os.path.join(d, "out.h5"))
+
+
+def _observables(setup, ys):
+    obs = simulation.observe(setup.system, np.zeros(len(ys)), ys)
+    return np.stack([obs["eta"], 0.5 * (obs["V"] + obs["W"]), 0.5 * (obs["V"] - obs["W"])])
+
+
+def _error(obs, ref):
+    return float(np.max(np.abs(obs / ref - 1.0)))
+
+
+def run_diffrax(setup, method="Kvaerno5", root_finder="state", rtol=1e-8, atol=None, max_steps=100_000):
+    """Integrate with diffrax; returns (states at the sample times or None, status, wall_s, compile_s, steps)."""
+    options = SolverOptions(method=method, rtol=rtol, atol=rtol * 1e-3 if atol is None else atol,
+                            root_finder=root_finder, max_steps=max_steps)
+    stop = StopRules(t_end=setup.t_save[-1], steady_tol=0.0, contact_gap=1e-2)
+    out = []
+    first = integrate(setup.system, setup.y0, setup.t_save, options, stop, lambda ts, ys: None, block=len(setup.t_save))
+    o = integrate(setup.system, setup.y0, setup.t_save, options, stop, lambda ts, ys: out.append(ys), block=len(setup.t_save))
+    ys = np.concatenate(out) if out else None
+    ok = o.status == "t_end" and ys is not None and len(ys) == len(setup.t_save)
+    return (ys if ok else None), o.status, o.wall_s, first.compile_s + max(first.wall_s - o.wall_s, 0.0), o.steps
+
+
+def _numpy_functions(setup):
+    system = setup.system
+    f = jax.jit(lambda t, y: system.rhs(t, y))
+    J = jax.jit(jax.jacfwd(lambda t, y: system.rhs(t, y), argnums=1))
+    y0 = jnp.asarray(setup.y0)
+    tic = time.perf_counter()
+    jax.block_until_ready(f(0.0, y0))
+    jax.block_until_ready(J(0.0, y0))
+    compile_s = time.perf_counter() - tic
+    return (lambda t, y: np.asarray(f(t, y))), (lambda t, y: np.asarray(J(t, y))), compile_s
+
+
+def run_scipy(setup, method, rtol, fns):
+    from scipy.integrate import solve_ivp
+
+    f, J, compile_s = fns
+    tic = time.perf_counter()
+    sol = solve_ivp(f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol,
+                    atol=rtol * 1e-3, jac=J)
+    wall = time.perf_counter() - tic
+    ok = sol.success and sol.y.shape[1] == len(setup.t_save)
+    return (sol.y.T if ok else None), ("t_end" if ok else sol.message), wall, compile_s, int(sol.nfev)
+
+
+def run_sundials(setup, rtol, fns):
+    from sksundae.cvode import CVODE
+
+    f, J, compile_s = fns
+
+    def rhs(t, y, yp):
+        yp[:] = f(t, y)
+
+    def jac(t, y, yp, JJ):
+        JJ[:, :] = J(t, y)
+
+    solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=100_000)
+    tic = time.perf_counter()
+    sol = solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0)
+    wall = time.perf_counter() - tic
+    ok = bool(sol.success) and sol.y.shape[0] == len(setup.t_save) + 1
+    return (sol.y[1:] if ok else None), ("t_end" if ok else str(sol.message)), wall, compile_s, int(getattr(sol, "nfev", 0) or 0)
+
+
+def _time_at(points, target):
+    """Wall time to reach `target` error, log-log interpolated along a method's (error, wall) points."""
+    pts = sorted((e, w) for e, w in points if e is not None and math.isfinite(e) and e > 0)
+    if not pts:
+        return math.inf
+    if pts[0][0] > target:
+        return math.inf
+    for (e1, w1), (e2, w2) in zip(pts, pts[1:]):
+        if e1 <= target <= e2:
+            t = (math.log(target) - math.log(e1)) / (math.log(e2) - math.log(e1))
+            return math.exp(math.log(w1) + t * (math.log(w2) - math.log(w1)))
+    return min(w for e, w in pts if e <= target)
+
+
+def second_process_compile() -> float:
+    """compile_s of a `transient run` in a fresh process, after a first one has filled the cache."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    scen = os.path.join(here, "scenarios", "moderate_compliance.toml")
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "o.h5")
+        times = []
+        for _ in range(2):
+            subprocess.run([sys.executable, "-m", "transient.cli", "run", scen, "-o", out, "--quiet"], check=True,
+                           capture_output=True)
+            from .storage import load
+
+            times.append(float(load(out).groups["solver"]["compile_s"]))
+    return times[-1]
+
+
+def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = True) -> dict:
+    """Run the comparison; returns the table (and writes JSON, CSV and charts under outdir)."""
+    os.makedirs(outdir, exist_ok=True)
+    setup = standard_setup()
+    ref_ys, status, *_ = run_diffrax(setup, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    if ref_ys is None:
+        raise RuntimeError(f"reference solve failed: {status}")
+    ref = _observables(setup, ref_ys)
+    rtols = [1e-5, 1e-6, 1e-7, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    rows = []
+
+    def record(name, method, rtol, result):
+        ys, st, wall, comp, work = result
+        err = _error(_observables(setup, ys), ref) if ys is not None else None
+        rows.append({"name": name, "method": method, "rtol": rtol, "status": st, "error": err, "wall_s": wall,
+                     "compile_s": comp, "work": work})
+
+    diffrax_methods = [("default", "Kvaerno5", "state"), ("plain", "Kvaerno5", "diffrax")]
+    if not quick:
+        diffrax_methods += [("kvaerno4", "Kvaerno4", "state"), ("kvaerno3", "Kvaerno3", "state")]
+    for name, method, rf in diffrax_methods:
+        for rt in rtols:
+            record(name, method, rt, run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000))
+    for method in ("Tsit5",) if quick else ("Tsit5", "Dopri5"):
+        record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000))
+    fns = _numpy_functions(setup)
+    for method in ("BDF", "Radau"):
+        for rt in rtols:
+            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns))
+    try:
+        import sksundae  # noqa: F401
+
+        for rt in rtols:
+            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns))
+    except ImportError:
+        rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
+
+    target = 1e-6
+    by = {}
+    for r in rows:
+        if r.get("error") is not None:
+            by.setdefault(r["name"], []).append((r["error"], r["wall_s"]))
+    t_at = {k: _time_at(v, target) for k, v in by.items()}
+    t_def = t_at.get("default", math.inf)
+    scipy_best = min(t_at.get("scipy_bdf", math.inf), t_at.get("scipy_radau", math.inf))
+
+    # discretisation error and cost per step against n (default solver, rtol 1e-10)
+    grid = []
+    finest = standard_setup(n=96)
+    fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    fine = _observables(finest, fine_ys)
+    for n in ([24, 32, 48, 64] if quick else [16, 24, 32, 48, 64, 80]):
+        s = standard_setup(n=n)
+        ys, st, wall, comp, steps = run_diffrax(s, rtol=1e-10)
+        grid.append({"n": n, "status": st, "error_vs_n96": _error(_observables(s, ys), fine) if ys is not None else None,
+                     "wall_s": wall, "steps": steps, "per_step_ms": 1e3 * wall / max(steps, 1), "compile_s": comp})
+
+    result = {
+        "case": "Lambda* = 0.1, h_f(0) = 2 h*, torque-free, 40 gap times, 20 samples; error vs rtol = 1e-11",
+        "machine": f"{os.cpu_count()} CPU cores, {sys.platform}, jax {jax.__version__}",
+        "rows": rows,
+        "grid": grid,
+        "time_at_1e-6": t_at,
+        "ratios": {
+            "scipy_best_over_default": scipy_best / t_def,
+            "sundials_over_default": t_at.get("sundials_cvode", math.inf) / t_def,
+            "diffrax_plain_over_default": t_at.get("plain", math.inf) / t_def,
+        },
+    }
+    result["compile_s_second_process"] = second_process_compile()
+    with open(os.path.join(outdir, "bench.json"), "w") as f:
+        json.dump(result, f, indent=2, default=float)
+    with open(os.path.join(outdir, "bench.csv"), "w") as f:
+        f.write("name,method,rtol,status,error,wall_s,compile_s,work\n")
+        for r in rows:
+            f.write(",".join(str(r.get(k, "")) for k in ("name", "method", "rtol", "status", "error", "wall_s", "compile_s", "work")) + "\n")
+    if charts:
+        _charts(result, outdir)
+    return result
+
+
+def _charts(result, outdir):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.8), constrained_layout=True)
+    names = sorted({r["name"] for r in result["rows"] if r.get("error") is not None})
+    for i, name in enumerate(names):
+        pts = sorted((r["wall_s"], r["error"]) for r in result["rows"] if r["name"] == name and r.get("error") is not None)
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=f"C{i}", label=name, ms=4,
+                  lw=2.5 if name == "default" else 1)
+    failed = [f"{r['name']} (rtol {r['rtol']:g}): {r['status']}" for r in result["rows"] if r.get("error") is None and "rtol" in r]
+    ax.axhline(1e-6, color="0.6", ls=":", lw=1)
+    ax.set_xlabel("wall time (compile excluded) [s]")
+    ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
+    ax.set_title("work-precision, standard relaxation case", fontsize=10)
+    ax.legend(fontsize=8)
+    if failed:
+        ax.text(0.02, 0.02, "failed: " + "; ".join(sorted(set(f.split(" (")[0] + ": " + f.split(": ", 1)[1] for f in failed)))[:300],
+                transform=ax.transAxes, fontsize=6, va="bottom", wrap=True)
+    fig.savefig(os.path.join(outdir, "work_precision.png"), dpi=110)
+    plt.close(fig)
+
+    g = [r for r in result["grid"] if r["error_vs_n96"] is not None]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    a1.semilogy([r["n"] for r in g], [r["error_vs_n96"] for r in g], "ko-")
+    a1.set_xlabel("grid intervals n (LGL spectral)")
+    a1.set_ylabel("discretisation error vs n = 96")
+    a2.plot([r["n"] for r in g], [r["per_step_ms"] for r in g], "ko-")
+    a2.set_xlabel("grid intervals n")
+    a2.set_ylabel("cost per step [ms] (Kvaerno5, rtol 1e-10)")
+    fig.savefig(os.path.join(outdir, "grid.png"), dpi=110)
+    plt.close(fig)
