@@ -100,13 +100,9 @@ def _check(args) -> int:
 
 def _inspect(args) -> int:
     from .analysis import analyse
-    from .storage import TrajectoryFileError, load
+    from .storage import load
 
-    try:
-        tr = load(args.file)
-    except TrajectoryFileError as e:
-        print(f"transient inspect: {e}", file=sys.stderr)
-        return 2
+    tr = load(args.file)
     a = analyse(tr)
     if args.json:
         a["scenario"] = tr.attrs.get("scenario", "")
@@ -155,13 +151,9 @@ def _plot(args) -> int:
     import os
 
     from .plots import plot_trajectory
-    from .storage import TrajectoryFileError, load
+    from .storage import load
 
-    try:
-        tr = load(args.file)
-    except TrajectoryFileError as e:
-        print(f"transient plot: {e}", file=sys.stderr)
-        return 2
+    tr = load(args.file)
     if len(tr.t) == 0:
         print(f"transient plot: {args.file} holds no saved time", file=sys.stderr)
         return 1
@@ -281,11 +273,12 @@ def main(argv=None) -> int:
     from .params import ParameterError
     from .scenario import ScenarioError
     from .simulation import RunSetupError
+    from .storage import TrajectoryFileError
 
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, ParameterError, RunSetupError) as e:
+    except (ScenarioError, ParameterError, RunSetupError, TrajectoryFileError) as e:
         print(f"transient {args.verb}: {e}", file=sys.stderr)
         return 2
 

@@ -177,7 +177,7 @@ def integrate(system, y0, t_save, options: SolverOptions, stop: StopRules, on_bl
             out_ts, out_ys = np.asarray(out_ts), np.asarray(out_ys)
             done = np.isfinite(out_ts[:-1]) & (out_ts[:-1] <= out_ts[-1])
             t_last, y_last = float(out_ts[-1]), out_ys[-1]
-            status = _classify(result, mask, options, steps)
+            status = _classify(result, mask, options)
             if status is None and steps >= options.max_steps:
                 status = "step_limit" if options.implicit else "stiff"
             if status is None:  # block completed normally: the last save time is t1
@@ -199,7 +199,7 @@ def integrate(system, y0, t_save, options: SolverOptions, stop: StopRules, on_bl
     return Outcome("t_end", STATUSES["t_end"], t0, np.asarray(y), steps, rejected, time.perf_counter() - start - compile_s, compile_s)
 
 
-def _classify(result, mask, options: SolverOptions, steps: int) -> str | None:
+def _classify(result, mask, options: SolverOptions) -> str | None:
     R = dfx.RESULTS
     if result == R.successful:
         return None

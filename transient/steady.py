@@ -128,7 +128,7 @@ def _initial(grid: WholeLine) -> np.ndarray:
     return np.concatenate([P, [C, 0.0]])
 
 
-def _regrid(z: np.ndarray, old: WholeLine, new: WholeLine, extra: int) -> np.ndarray:
+def _regrid(z: np.ndarray, old: WholeLine, new: WholeLine) -> np.ndarray:
     P = old.interpolate(z[: old.n + 1], new.X[1:-1])
     return np.concatenate([[0.0], P, [0.0], z[old.n + 1 :]])
 
@@ -173,7 +173,7 @@ def _walk(n: int, mode: str, path):
     z = grid = None
     for lam in path:
         new_grid = WholeLine(n, map_scale(lam))
-        z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid, 2)
+        z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid)
         grid, c = new_grid, new_grid.c
         r = solve(lambda v: res(v, lam, c, 1.0), lambda v: jac(v, lam, c, 1.0), z, what=f"sliding at Lambda = {lam:g}")
         z = r.z

@@ -53,10 +53,6 @@ class Loads(eqx.Module):
     def rate(self, tau):
         return jax.jvp(self.__call__, (tau,), (jnp.ones_like(tau),))[1]
 
-    @property
-    def ramp_end(self):
-        return self.t0 + self.duration
-
 
 class Prescribed(eqx.Module):
     """Prescribed gap eta(tau) and speed u_c/u_r (tau): piecewise-linear tables in reference units."""
