@@ -175,6 +175,11 @@ def _figures(args) -> int:
 
 
 def _bench(args) -> int:
+    try:
+        import scipy  # noqa: F401
+    except ImportError:
+        print("transient bench: needs SciPy (and scikit-sundae for SUNDIALS): pip install -e '.[bench]'", file=sys.stderr)
+        return 2
     from .bench import bench
 
     r = bench(quick=args.quick, outdir=args.output)
