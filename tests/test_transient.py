@@ -286,3 +286,23 @@ def test_truncated_file_is_reported(tmp_path):
     bad.write_bytes(data[: len(data) // 2])
     with pytest.raises(storage.TrajectoryFileError, match="bad.h5"):
         storage.load(str(bad))
+
+
+def test_structured_jacobian_equals_autodiff_through_the_elimination():
+    """The custom JVP of the film right-hand side (affine structure in the algebraic unknowns) gives
+    the same Jacobian as differentiating through the elimination, to round-off."""
+    import jax
+    import jax.numpy as jnp
+
+    from transient.bench import standard_setup
+
+    setup = standard_setup(n=32)
+    system, y = setup.system, jnp.asarray(setup.y0)
+
+    def through_elimination(z):
+        u, ev = system.solve(0.3, z)
+        return system._rates(u, ev)
+
+    J_structured = np.asarray(jax.jacfwd(lambda z: system.rhs(0.3, z))(y))
+    J_autodiff = np.asarray(jax.jacfwd(through_elimination)(y))
+    assert np.max(np.abs(J_structured - J_autodiff)) < 1e-12 * np.max(np.abs(J_autodiff))

@@ -172,8 +172,38 @@ class System(eqx.Module):
 def _film_rhs(system: System, tau, y):
     # A jit boundary inside the solver's trace: the right-hand side is traced once and its jaxpr
     # reused at every stage and Jacobian evaluation, which cuts the tracing time of a solve.
+    return _structured_rhs(y, system=system, tau=tau)
+
+
+@eqx.filter_custom_jvp
+def _structured_rhs(y, *, system: System, tau):
     u, ev = system.solve(tau, y)
     return system._rates(u, ev)
+
+
+@_structured_rhs.def_jvp
+def _structured_rhs_jvp(primals, tangents, *, system: System, tau):
+    """The derivative in y from the structure (system and tau, keywords, are not differentiated):
+    the rows and the rates are affine in u, so df = (df/dy at fixed u) dy + (df/du) du with
+    du = -A^{-1} (d rows at fixed u), A = d rows/du. Autodiff through the elimination would push every
+    tangent through the linearisation and the 3x3 solve: a Jacobian then costs ~24 right-hand sides."""
+    (y,), (dy,) = primals, tangents
+    P, eta, _, _ = system.split(y)
+    u, ev = system.solve(tau, y)
+
+    def at_fixed_u(w):
+        Pw, etaw, _, _ = system.split(w)
+        rows, evw = system._rows(tau, Pw, etaw, u)
+        return rows, system._rates(u, evw)
+
+    def in_u(v):
+        rows, evv = system._rows(tau, P, eta, v)
+        return rows, system._rates(v, evv)
+
+    _, (drows, dout) = jax.jvp(at_fixed_u, (y,), (dy,))
+    A, B = jax.jacfwd(in_u)(u)
+    du = -jnp.linalg.solve(A, drows)
+    return system._rates(u, ev), dout + B @ du
 
 
 class RigidSystem(eqx.Module):
