@@ -1,4 +1,6 @@
-"""Chebyshev-Lobatto operators on [-1, 1]: nodes, differentiation, integration, Clenshaw-Curtis weights.
+"""Spectral operators on [-1, 1]: Chebyshev-Lobatto nodes, integration and Clenshaw-Curtis weights (steady
+solver); Legendre-Gauss-Lobatto nodes, weights and the SBP differentiation matrix (transient film);
+barycentric interpolation.
 
 Built once per size with numpy (float64) and cached; the numerics pass them to JAX as constants.
 """
@@ -15,18 +17,6 @@ from numpy.polynomial import chebyshev as C
 def nodes(n: int) -> np.ndarray:
     """Chebyshev-Lobatto points xi_j = -cos(pi j/n), j = 0..n, ascending."""
     return -np.cos(np.pi * np.arange(n + 1) / n)
-
-
-@functools.lru_cache(maxsize=None)
-def differentiation(n: int) -> np.ndarray:
-    """D with (D f)_i = p'(xi_i), p the interpolant of f at the nodes (Trefethen, Spectral Methods in MATLAB)."""
-    x = nodes(n)
-    c = np.ones(n + 1)
-    c[0] = c[-1] = 2.0
-    c *= (-1.0) ** np.arange(n + 1)
-    dx = x[:, None] - x[None, :]
-    D = np.outer(c, 1.0 / c) / (dx + np.eye(n + 1))
-    return D - np.diag(D.sum(axis=1))
 
 
 @functools.lru_cache(maxsize=None)
