@@ -86,7 +86,7 @@ class Reference:
             return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, kappa=p.layer.kappa)
         if h is None:
             raise ValueError("a rigid wall has no steady gap: give the reference gap h")
-        u = p.weight * math.sin(p.incline.alpha) * math.sqrt(h) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
+        u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag is linear in u_c
         return cls(h=h, u=u, radius=a, viscosity=mu, kappa=p.layer.kappa)
 
 

@@ -21,7 +21,7 @@ from .film import Film, Reference, Truncated
 from .integrate import SolverOptions, StopRules, integrate
 from .params import FLAT_FIELDS
 from .scenario import Scenario, ScenarioError
-from .system import SCENES, Loads, Prescribed, RigidSystem, System
+from .system import SCENES, Loads, Prescribed, RigidSystem, System, rigid_pressure, rigid_unknowns
 
 INITIAL_KINDS = ("rigid_pressure", "rest", "restart")
 SPACINGS = ("log", "linear")
@@ -65,9 +65,9 @@ def build(scenario: Scenario, out_path: str | None = None, check: bool = False) 
     check=True validates everything but skips the consistent initial state (no JAX work)."""
     try:
         return _build(scenario, out_path, check)
-    except (RunSetupError, ValueError) as e:
-        if isinstance(e, (ScenarioError, storage.TrajectoryFileError)):
-            raise
+    except ScenarioError:
+        raise
+    except ValueError as e:  # RunSetupError and the range checks of the grid and solver options
         raise RunSetupError(f"{scenario.path}: {e}") from None
 
 
@@ -197,16 +197,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
 def rigid_pressure_state(system: System, eta0: float, grid: Truncated) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
-    lz, lx, lt = (float(v) for v in system.loads(0.0))
-    if system.scene == "prescribed":
-        V = float(system.prescribed.u(0.0))
-        deta = float(system.prescribed.eta_rate(0.0))
-    else:
-        V = (lx - (lt if system.scene == "torque" else 0.0)) * math.sqrt(eta0) / (2 * math.pi)
-        deta = -2.0 * eta0**1.5 * lz / (3 * math.pi)
-    X = grid.X
-    P = (2.0 * V * X - 3.0 * deta) / (eta0 + X**2) ** 2
-    return np.concatenate([P, [eta0, 0.0, 0.0]])
+    V, deta, _ = rigid_unknowns(0.0, eta0, system.loads, system.prescribed, system.scene)
+    P = rigid_pressure(grid.X, eta0, V, deta)
+    return np.concatenate([np.asarray(P), [eta0, 0.0, 0.0]])
 
 
 def consistent(system: System, y0: np.ndarray, iterations: int = 6) -> np.ndarray:

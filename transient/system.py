@@ -206,6 +206,26 @@ def _structured_rhs_jvp(primals, tangents, *, system: System, tau):
     return system._rates(u, ev), dout + B @ du
 
 
+def rigid_unknowns(tau, eta, loads: Loads, prescribed: Prescribed | None, scene: str):
+    """(V, eta', W) on a rigid wall at gap eta: from the closed-form loads of `RigidSystem`, or the
+    prescribed kinematics (torque-free, so W = V)."""
+    if scene == "prescribed":
+        V = prescribed.u(tau)
+        return jnp.stack([V, prescribed.eta_rate(tau), V])
+    lz, lx, lt = loads(tau)
+    r = jnp.sqrt(eta)
+    deta = -2.0 * eta**1.5 * lz / (3.0 * jnp.pi)
+    tq = 0.0 if scene == "held" else lt
+    # drag 2 pi V/r + pi (W - V)/r = l_x and torque pi (W - V)/r = tq (held: W = V, torque recorded)
+    V = (lx - tq) * r / (2.0 * jnp.pi)
+    return jnp.stack([V, deta, V + tq * r / jnp.pi])
+
+
+def rigid_pressure(X, eta, V, deta):
+    """Rigid-wall lubrication pressure (units p_r) for sliding V and squeeze eta' at gap eta."""
+    return (2.0 * V * X - 3.0 * deta) / (eta + X**2) ** 2
+
+
 class RigidSystem(eqx.Module):
     """Rigid wall (kappa = 0): the pressure is slaved to the motion and known in closed form.
 
@@ -226,19 +246,7 @@ class RigidSystem(eqx.Module):
         return None, y[0], y[1], y[2]
 
     def solve(self, tau, y):
-        eta = y[0]
-        lz, lx, lt = self.loads(tau)
-        r = jnp.sqrt(eta)
-        if self.scene == "prescribed":
-            deta = self.prescribed.eta_rate(tau)
-            V = W = self.prescribed.u(tau)  # torque-free: int tau = 0 gives W = V
-        else:
-            deta = -2.0 * eta**1.5 * lz / (3.0 * jnp.pi)
-            tq = 0.0 if self.scene == "held" else lt
-            # drag 2 pi V/r + pi (W - V)/r = l_x and torque pi (W - V)/r = tq (held: W = V, torque recorded)
-            V = (lx - tq) * r / (2.0 * jnp.pi)
-            W = V + tq * r / jnp.pi
-        return jnp.stack([V, deta, W])
+        return rigid_unknowns(tau, y[0], self.loads, self.prescribed, self.scene)
 
     def rhs(self, tau, y, args=None):
         V, deta, W = self.solve(tau, y)
@@ -249,7 +257,6 @@ class RigidSystem(eqx.Module):
         V, deta, W = self.solve(tau, y)
         r = jnp.sqrt(eta)
         lz, lx, lt = self.loads(tau)
-        H = eta + self.X**2
         shear = jnp.pi * (W - V) / r
         return {
             "eta": eta,
@@ -265,7 +272,7 @@ class RigidSystem(eqx.Module):
             "load_drag": lx,
             "load_torque": lt,
             "min_gap": eta,
-            "pressure": (2.0 * V * self.X - 3.0 * deta) / H**2,
+            "pressure": rigid_pressure(self.X, eta, V, deta),
             "steady_measure": jnp.abs(deta) / eta,
         }
 
