@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
 import equinox as eqx
 import jax.numpy as jnp
@@ -90,9 +91,18 @@ class Reference:
         return cls(h=h, u=u, radius=a, viscosity=mu, kappa=p.layer.kappa)
 
 
+def _check_domain(X_L: float, c: float) -> None:
+    if not 10.0 <= X_L <= 1e5:
+        raise ValueError(f"domain_half_width = {X_L} is invalid: allowed [10, 1e5] contact lengths")
+    if not 0.05 <= c <= 100.0:
+        raise ValueError(f"map_scale = {c} is invalid: allowed [0.05, 100]")
+
+
 @dataclasses.dataclass(frozen=True)
 class Truncated:
     """LGL grid on |X| <= X_L (units of l_r), X = c tan(s): n + 1 nodes clustered near the contact."""
+
+    kind: ClassVar[str] = "spectral"
 
     n: int = 48
     X_L: float = 1000.0
@@ -101,10 +111,7 @@ class Truncated:
     def __post_init__(self):
         if not 8 <= self.n <= 512:
             raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, 512]")
-        if not 10.0 <= self.X_L <= 1e5:
-            raise ValueError(f"domain_half_width = {self.X_L} is invalid: allowed [10, 1e5] contact lengths")
-        if not 0.05 <= self.c <= 100.0:
-            raise ValueError(f"map_scale = {self.c} is invalid: allowed [0.05, 100]")
+        _check_domain(self.X_L, self.c)
 
     @property
     def s_L(self) -> float:
@@ -131,9 +138,72 @@ class Truncated:
         xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
         return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), spectral.lobatto_nodes(self.n))
 
+    def build_film(self, Lambda_r: float) -> "Film":
+        return Film.build(self, Lambda_r)
+
+
+@dataclasses.dataclass(frozen=True)
+class FiniteVolume:
+    """Second-order vertex-centred finite volumes on |X| <= X_L, X = c tan(s): n + 1 nodes uniform
+    in s, control-volume faces at the midpoints in s (half volumes at the two ends)."""
+
+    kind: ClassVar[str] = "finite_volume"
+
+    n: int = 256
+    X_L: float = 30.0
+    c: float = 1.0
+
+    def __post_init__(self):
+        if not 8 <= self.n <= 8192:
+            raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, 8192] for finite volumes")
+        _check_domain(self.X_L, self.c)
+
+    @property
+    def s_L(self) -> float:
+        return math.atan(self.X_L / self.c)
+
+    @property
+    def X(self) -> np.ndarray:
+        X = self.c * np.tan(self.s_L * np.linspace(-1.0, 1.0, self.n + 1))
+        X[0], X[-1] = -self.X_L, self.X_L
+        return X
+
+    @property
+    def faces(self) -> np.ndarray:
+        s = np.linspace(-1.0, 1.0, self.n + 1)
+        return self.c * np.tan(self.s_L * 0.5 * (s[1:] + s[:-1]))
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Control-volume widths in X (they sum to 2 X_L): the quadrature weights."""
+        edges = np.concatenate([[-self.X_L], self.faces, [self.X_L]])
+        return np.diff(edges)
+
+    def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """Piecewise-linear interpolant of the nodal values at points X (|X| <= X_L)."""
+        return np.interp(np.asarray(X, dtype=float), self.X, np.asarray(values, dtype=float))
+
+    def build_film(self, Lambda_r: float) -> "FiniteVolumeFilm":
+        return FiniteVolumeFilm.build(self, Lambda_r)
+
 
 _GL_U, _GL_W = np.polynomial.legendre.leggauss(24)
 _GL_U, _GL_W = 0.5 * (_GL_U + 1.0), 0.5 * _GL_W  # on (0, 1)
+
+
+def _tail_integrals(eta, L):
+    """int_{X_L}^inf X^k/(eta + X^2)^m dX by Gauss-Legendre in u = X_L/X (smooth on [0, 1])."""
+    u, w = jnp.asarray(_GL_U), jnp.asarray(_GL_W)
+    den = eta * u**2 + L**2
+
+    def I(k, m):
+        return jnp.sum(w * L ** (k + 1) * u ** (2 * m - k - 2) / den**m)
+
+    return {
+        "T0": I(0, 3), "T1": I(1, 3), "T2": I(2, 3), "T3": I(3, 3),
+        "U0": I(0, 2), "U1": I(1, 2), "U2": I(2, 2),
+        "V0": I(0, 1),
+    }
 
 
 class Film(eqx.Module):
@@ -157,51 +227,100 @@ class Film(eqx.Module):
             Lambda_r=jnp.asarray(float(Lambda_r)),
         )
 
-    def tail_integrals(self, eta):
-        """int_{X_L}^inf X^k/(eta + X^2)^m dX by Gauss-Legendre in u = X_L/X (smooth on [0, 1])."""
-        u, w, L = jnp.asarray(_GL_U), jnp.asarray(_GL_W), self.X_L
-        den = eta * u**2 + L**2
-
-        def I(k, m):
-            return jnp.sum(w * L ** (k + 1) * u ** (2 * m - k - 2) / den**m)
-
-        return {
-            "T0": I(0, 3), "T1": I(1, 3), "T2": I(2, 3), "T3": I(3, 3),
-            "U0": I(0, 2), "U1": I(1, 2), "U2": I(2, 2),
-            "V0": I(0, 1),
-        }
-
     def evaluate(self, P, eta, u):
         """Gap, fluxes, the rate R (Lambda_r dP/dtau = R) and the integrated loads, tails included."""
         V, deta, W = u[0], u[1], u[2]
         L = self.X_L
-        t = self.tail_integrals(eta)
-        J0, JH, K = t["T0"], t["U0"], t["T1"] - L * t["T0"]
         H = eta + self.X**2 + self.Lambda_r * P
         P_X = (self.D @ P) / self.X_xi
+        Q0, Qn, t = _closure(P[0], P[-1], eta, V, deta, L)
         # Q + eta' X is smooth in s (it tends to constants in the quasi-static far field), Q itself
         # grows like eta' X: differentiate the smooth one. -dQ/dX - eta' = -d(Q + eta' X)/dX.
         Qs = -(H**3 * P_X / 12.0 + H * V / 2.0) + deta * self.X
-        Qn = (P[-1] + 12.0 * deta * K - 6.0 * V * JH) / (12.0 * J0)
-        Q0 = -(P[0] + 12.0 * deta * K + 6.0 * V * JH) / (12.0 * J0)
         R = -(self.D @ Qs) / self.X_xi
         R = R.at[-1].add((Qs[-1] - (Qn + deta * L)) / self.omega[-1])
         R = R.at[0].add(-(Qs[0] - (Q0 - deta * L)) / self.omega[0])
-        lift_int = self.omega @ P
-        lift = lift_int + 12.0 * (Qn - Q0) * (t["T1"] - L * t["T0"]) - 24.0 * deta * (
-            t["T2"] - 2 * L * t["T1"] + L**2 * t["T0"]
+        interior = (self.omega @ P, self.omega @ (self.X * P), self.omega @ (P_X * H / 2.0 + W / H))
+        return _with_tails(H, R, interior, Q0, Qn, t, V, deta, W, L)
+
+
+def _closure(P0, Pn, eta, V, deta, L):
+    """Boundary fluxes (Q(-X_L), Q(X_L)) of the quasi-static far field, linear in the boundary
+    pressures, eta' and V, and the tail integrals they need."""
+    t = _tail_integrals(eta, L)
+    J0, JH, K = t["T0"], t["U0"], t["T1"] - L * t["T0"]
+    Qn = (Pn + 12.0 * deta * K - 6.0 * V * JH) / (12.0 * J0)
+    Q0 = -(P0 + 12.0 * deta * K + 6.0 * V * JH) / (12.0 * J0)
+    return Q0, Qn, t
+
+
+def _with_tails(H, R, interior, Q0, Qn, t, V, deta, W, L):
+    """The evaluation's dictionary: the interior integrals (int P, int X P, int tau over |X| <= X_L)
+    completed by the far-field tails."""
+    lift_int, moment_int, shear_int = interior
+    lift = lift_int + 12.0 * (Qn - Q0) * (t["T1"] - L * t["T0"]) - 24.0 * deta * (
+        t["T2"] - 2 * L * t["T1"] + L**2 * t["T0"]
+    )
+    moment = moment_int + 6.0 * (Qn + Q0) * (t["T2"] - L**2 * t["T0"]) + 6.0 * V * (t["U2"] - L**2 * t["U0"])
+    shear = shear_int - 6.0 * (Qn + Q0) * t["U0"] + 2.0 * (W - 3.0 * V) * t["V0"]
+    return {
+        "H": H,
+        "R": R,
+        "lift_int": lift_int,
+        "lift": lift,
+        "moment": moment,
+        "shear": shear,
+        "drag": 2.0 * moment + shear,
+        "volume_rate": -(Qn - Q0) - 2.0 * L * deta,  # = sum of (weights x R) exactly: the schemes conserve volume
+    }
+
+
+class FiniteVolumeFilm(eqx.Module):
+    """The same film on `FiniteVolume` cells: fluxes at the faces from two-point differences and the
+    face gap (the mean pressure there), the far-field closure fluxes at X = +-X_L; integrals by the
+    midpoint rule in s. Every rate depends on three neighbouring pressures, eta and u."""
+
+    X: jnp.ndarray
+    faces: jnp.ndarray
+    dX: jnp.ndarray  # node spacings X_{i+1} - X_i
+    omega: jnp.ndarray
+    X_L: jnp.ndarray
+    Lambda_r: jnp.ndarray
+
+    @classmethod
+    def build(cls, grid: FiniteVolume, Lambda_r: float) -> "FiniteVolumeFilm":
+        X = grid.X
+        return cls(
+            X=jnp.asarray(X),
+            faces=jnp.asarray(grid.faces),
+            dX=jnp.asarray(np.diff(X)),
+            omega=jnp.asarray(grid.omega),
+            X_L=jnp.asarray(float(grid.X_L)),
+            Lambda_r=jnp.asarray(float(Lambda_r)),
         )
-        moment = self.omega @ (self.X * P) + 6.0 * (Qn + Q0) * (t["T2"] - L**2 * t["T0"]) + 6.0 * V * (
-            t["U2"] - L**2 * t["U0"]
-        )
-        shear = self.omega @ (P_X * H / 2.0 + W / H) - 6.0 * (Qn + Q0) * t["U0"] + 2.0 * (W - 3.0 * V) * t["V0"]
-        return {
-            "H": H,
-            "R": R,
-            "lift_int": lift_int,
-            "lift": lift,
-            "moment": moment,
-            "shear": shear,
-            "drag": 2.0 * moment + shear,
-            "volume_rate": -(Qn - Q0) - 2.0 * L * deta,  # = omega @ R exactly (SBP)
-        }
+
+    def evaluate(self, P, eta, u):
+        """As `Film.evaluate`."""
+        V, deta, W = u[0], u[1], u[2]
+        L = self.X_L
+        H = eta + self.X**2 + self.Lambda_r * P
+        dP = P[1:] - P[:-1]
+        Hf = eta + self.faces**2 + self.Lambda_r * 0.5 * (P[1:] + P[:-1])
+        Qf = -(Hf**3 * dP / self.dX / 12.0 + Hf * V / 2.0)
+        Q0, Qn, t = _closure(P[0], P[-1], eta, V, deta, L)
+        Q = jnp.concatenate([Q0[None], Qf, Qn[None]])
+        R = -(Q[1:] - Q[:-1]) / self.omega - deta
+        interior = (self.omega @ P, self.omega @ (self.X * P), jnp.sum(dP * Hf) / 2.0 + self.omega @ (W / H))
+        return _with_tails(H, R, interior, Q0, Qn, t, V, deta, W, L)
+
+
+GRIDS = {"spectral": Truncated, "finite_volume": FiniteVolume}
+
+
+def make_grid(discretisation: str = "spectral", n: int | None = None, X_L: float = 30.0, c: float = 1.0):
+    """The grid of a discretisation (`GRIDS`); n defaults to 64 (spectral) or 512 (finite volumes)."""
+    if discretisation not in GRIDS:
+        raise ValueError(f"solver.discretisation = {discretisation!r} is invalid: allowed {list(GRIDS)}")
+    n = {"spectral": 64, "finite_volume": 512}[discretisation] if n is None else n
+    return GRIDS[discretisation](n=n, X_L=X_L, c=c)
+

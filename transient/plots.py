@@ -47,10 +47,10 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
         if times is None:
             times = np.geomspace(t[t > 0][0], t[-1], 4)
         idx = sorted({int(np.argmin(np.abs(t - ti))) for ti in times})
-        from .film import Truncated
+        from .film import make_grid
 
         sv, l_ref = tr.groups["solver"], tr.groups["reference"]["l_m"]
-        grid = Truncated(n=int(sv["grid_n"]), X_L=float(sv["domain_half_width"]), c=float(sv["map_scale"]))
+        grid = make_grid(str(sv.get("discretisation", "spectral")), int(sv["grid_n"]), float(sv["domain_half_width"]), float(sv["map_scale"]))
         X = np.linspace(-6.0, 6.0, 601)
         for i in idx:
             delta = -tr.parameters.layer.kappa * grid.interpolate(tr.pressure[i], X)

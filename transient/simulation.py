@@ -17,7 +17,7 @@ import numpy as np
 from . import _jax  # noqa: F401
 from . import closed_forms as cf
 from . import storage
-from .film import Film, Reference, Truncated
+from .film import FiniteVolume, Reference, Truncated, make_grid
 from .integrate import SolverOptions, StopRules, integrate
 from .params import FLAT_FIELDS
 from .scenario import Scenario, ScenarioError
@@ -54,7 +54,7 @@ class Setup:
     t_save: np.ndarray
     stop: StopRules
     options: SolverOptions
-    grid: Truncated
+    grid: Truncated | FiniteVolume
     gap_time: float  # tau units
     save_pressure: bool
     out_path: str
@@ -119,9 +119,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
 
     # grid and system
     sv = t.get("solver", {})
-    grid = Truncated(n=sv.get("grid_n", 64), X_L=sv.get("domain_half_width", 30.0), c=sv.get("map_scale", 1.0))
+    grid = make_grid(sv.get("discretisation", "spectral"), sv.get("grid_n"), sv.get("domain_half_width", 30.0), sv.get("map_scale", 1.0))
     options = SolverOptions(
-        method=sv.get("method", "Kvaerno5"),
+        method=sv.get("method", SolverOptions.method),
         rtol=sv.get("rtol", 1e-8),
         atol=sv.get("atol", 1e-11),
         root_finder=sv.get("root_finder", "state"),
@@ -146,7 +146,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     loads = Loads(start=jnp.asarray(start), end=jnp.asarray(full), t0=jnp.asarray(0.0), duration=jnp.asarray(ramp))
     theta_rate = jnp.asarray(ref.l / (2.0 * a))
     if compliant:
-        film = Film.build(grid, ref.Lambda)
+        film = grid.build_film(ref.Lambda)
         stab = sv.get("lift_stabilisation", 1e10)
         system = System(film=film, loads=loads, theta_rate=theta_rate, gamma=jnp.asarray(_positive(stab, "solver.lift_stabilisation", 0, 1e12) / ref.Lambda),
                         prescribed=prescribed, scene=scene)
@@ -194,7 +194,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     return Setup(scenario, ref, system, np.asarray(y0), t_save, stop, options, grid, gap_time, out.get("save_pressure", True), out_path)
 
 
-def rigid_pressure_state(system: System, eta0: float, grid: Truncated) -> np.ndarray:
+def rigid_pressure_state(system: System, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
     V, deta, _ = rigid_unknowns(0.0, eta0, system.loads, system.prescribed, system.scene)
@@ -225,7 +225,7 @@ def consistent(system: System, y0: np.ndarray, iterations: int = 6) -> np.ndarra
     return np.asarray(y0.at[:n].add(alpha * shape))
 
 
-def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated, compliant: bool):
+def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated | FiniteVolume, compliant: bool):
     """Start (c): the last state of an earlier trajectory, interpolated onto this grid; returns the
     state and the earlier run's loads (reference units of this run), the start of the ramp."""
     path = scenario.table.get("initial", {}).get("restart_file")
@@ -317,7 +317,7 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
         "reference": {"h_m": ref.h, "u_m_s": ref.u, "l_m": ref.l, "p_Pa": ref.p, "t_s": ref.t, "Lambda": ref.Lambda},
         "solver": {
             "method": setup.options.method, "rtol": setup.options.rtol, "atol": setup.options.atol,
-            "root_finder": setup.options.root_finder, "grid_n": setup.grid.n,
+            "root_finder": setup.options.root_finder, "discretisation": setup.grid.kind, "grid_n": setup.grid.n,
             "domain_half_width": setup.grid.X_L, "map_scale": setup.grid.c, "model": "film" if p.layer.kappa > 0 else "rigid",
         },
     }
