@@ -106,7 +106,7 @@ def test_explicit_method_on_stiff_case_says_stiff(tmp_path, capsys):
 def test_inspect(trajectory, capsys):
     assert main(["inspect", trajectory]) == 0
     out = capsys.readouterr().out
-    assert "steady" in out and "closed form" in out and "validity" in out and "Kvaerno5" in out
+    assert "steady" in out and "closed form" in out and "validity" in out and "Rodas5" in out
     assert main(["inspect", trajectory, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "steady"
@@ -199,13 +199,17 @@ def test_bench_quick_json(tmp_path, capsys):
     """The benchmark runs and reports every method (structure and errors; no timing is asserted)."""
     assert main(["bench", "--quick", "--json", "-o", str(tmp_path)]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert set(d["ratios"]) == {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"}
+    assert {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"} <= set(d["ratios"])
     assert d["compile_s_second_process"] > 0
     table = json.load(open(tmp_path / "bench.json"))
     default = [r for r in table["rows"] if r["name"] == "default"]
     errs = [r["error"] for r in default]
-    assert all(r["status"] == "t_end" for r in default) and all(b < a for a, b in zip(errs, errs[1:]))
-    assert errs[-1] < 1e-5  # rtol 1e-8
+    assert all(r["status"] == "t_end" for r in default)
+    assert errs[-1] < errs[0] / 10 and errs[-1] < 1e-5  # rtol 1e-5 -> 1e-8
+    # second-order finite volumes: the total error falls ~4x from n = 64 to 128 (a convergence study
+    # against the spectral solution; 3x allowed for the pre-asymptotic far field)
+    fv = {r["n"]: r["total_error"] for r in table["rows"] if r["name"].startswith("fv_plain") and r["rtol"] == 1e-6}
+    assert fv[64] / fv[128] > 3.0, fv
     assert any(r["name"] == "tsit5" and r["status"] == "stiff" for r in table["rows"])
     for f in ("work_precision.png", "grid.png", "bench.csv"):
         assert (tmp_path / f).stat().st_size > 0

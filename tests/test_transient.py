@@ -145,10 +145,17 @@ def test_transient_spin_matches_first_order_law(tmp_path, case):
     assert 0.85 < order < 1.2  # the neglected terms are one order higher in the compliance
 
 
-def test_time_tolerance_convergence(tmp_path):
+@pytest.mark.parametrize("method", ["Rodas5", "Kvaerno5"])
+def test_time_tolerance_convergence(tmp_path, method):
+    """Against a run at rtol = 1e-11 (same grid): the error falls monotonically with the tolerance.
+    Kvaerno5's error is close to proportional to it (measured order 0.71); Rodas5 is far more accurate
+    than its tolerance at loose settings (8e-7 at rtol = 1e-4) and then falls more slowly (order ~0.3:
+    the stage-order-1 error of the stiff components, as on the Prothero-Robinson problem), so for it
+    the test asks for the monotone fall and convergence below 1e-7 at rtol = 1e-8."""
     base = dict(stop={"t_end_gap_times": 5.0, "steady_tol": 1e-30}, output={"samples": 20, "spacing": "linear"})
     def series(rtol):
-        path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"rtol": rtol, "atol": rtol * 1e-3}, **base)
+        path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml",
+                              solver={"rtol": rtol, "atol": rtol * 1e-3, "method": method}, **base)
         return run(path, tmp_path / "o.h5").series
     ref = series(1e-11)
     rtols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
@@ -160,7 +167,10 @@ def test_time_tolerance_convergence(tmp_path):
     print("\nrtol:", rtols, "\nmax relative trajectory error (h_f, u_c, omega):", [f"{e:.2e}" for e in errs],
           f"\nobserved order in the tolerance: {slope:.2f}")
     assert all(b < a for a, b in zip(errs, errs[1:]))
-    assert slope > 0.6
+    if method == "Kvaerno5":
+        assert slope > 0.6
+    else:
+        assert errs[-1] < 1e-7
 
 
 def test_grid_convergence(tmp_path):
@@ -306,3 +316,25 @@ def test_structured_jacobian_equals_autodiff_through_the_elimination():
     J_structured = np.asarray(jax.jacfwd(lambda z: system.rhs(0.3, z))(y))
     J_autodiff = np.asarray(jax.jacfwd(through_elimination)(y))
     assert np.max(np.abs(J_structured - J_autodiff)) < 1e-12 * np.max(np.abs(J_autodiff))
+
+
+def test_structured_time_derivative_equals_autodiff_during_a_load_ramp(tmp_path):
+    """d f/d tau (Rosenbrock methods need it) from the structured JVP equals differentiating through
+    the elimination, while the loads ramp (where it is non-zero)."""
+    import jax
+    import jax.numpy as jnp
+
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", initial={"kind": "rest", "load_ramp_gap_times": 1.0},
+                          solver={"grid_n": 24})
+    setup = simulation.build(scenario.load(path))
+    system, y = setup.system, jnp.asarray(setup.y0) + 0.01
+    tau = 0.5 * setup.gap_time
+
+    def through_elimination(t):
+        u, ev = system.solve(t, y)
+        return system._rates(u, ev)
+
+    dT_structured = np.asarray(jax.jvp(lambda t: system.rhs(t, y), (tau,), (1.0,))[1])
+    dT_autodiff = np.asarray(jax.jvp(through_elimination, (tau,), (1.0,))[1])
+    assert np.max(np.abs(dT_autodiff)) > 0
+    assert np.max(np.abs(dT_structured - dT_autodiff)) < 1e-12 * np.max(np.abs(dT_autodiff))

@@ -129,7 +129,8 @@ def _inspect(args) -> int:
         sp = a["spin_peak"]
         print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
     sv = a["solver"]
-    print(f"  solver: {sv.get('method')} (root finder {sv.get('root_finder')}), rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
+    rf = f" (root finder {sv.get('root_finder')})" if str(sv.get("method", "")).startswith("Kvaerno") else ""
+    print(f"  solver: {sv.get('method')}{rf}, {sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
           f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s")
     print("  validity: " + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items()))
     for w in a["warnings"]:
@@ -201,6 +202,24 @@ def _bench(args) -> int:
     return 0
 
 
+def _stability(args) -> int:
+    import os
+
+    from .stability import stability_map, summary_lines
+
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        print(f"transient stability: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
+        return 2
+    r = stability_map(quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    code = 1 if any(row["class"] == "internal_error" for row in r["rows"] + r["controls"]) else 0
+    if args.json:
+        print(json.dumps({k: r[k] for k in ("case", "machine", "grid", "counts", "cases", "wall_s_total")}, default=float))
+        return code
+    print("\n".join(summary_lines(r)))
+    print(f"table and chart in {args.output}/ (stability.json, stability.csv, stability.png)")
+    return code
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="verb", required=True)
@@ -263,14 +282,27 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="speed against accuracy: this project's solvers against SciPy and SUNDIALS",
                        description="On the standard relaxation case (Lambda* = 0.1 from 2 h*), time and measure the error "
-                       "of the default path (Kvaerno5 with the state-space chord root finder), diffrax's plain Kvaerno5, "
-                       "other diffrax solvers, explicit Tsit5/Dopri5, SciPy BDF/Radau with the exact JAX Jacobian and "
+                       "of the default path (Rodas5, a Rosenbrock method with the structured exact Jacobian), Kvaerno5 with the "
+                       "state-space chord root finder, diffrax's plain Kvaerno5, other diffrax solvers, explicit Tsit5/Dopri5, "
+                       "second-order finite volumes, SciPy BDF/Radau with the exact JAX Jacobian and "
                        "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
                        "step against n, and the compile time of a second process. Writes bench.json, bench.csv and charts.")
     p.add_argument("--quick", action="store_true", help="fewer tolerances and methods (CI-sized, ~2 min)")
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
     p.set_defaults(func=_bench)
+
+    p = sub.add_parser("stability", help="where methods fail: a stability map over compliance, grid and tolerance",
+                       description="Run the standard relaxation case over Lambda*, grid n and rtol with Kvaerno5 + StateChord "
+                       "(default), Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
+                       "(success, stiff, step_limit, step_size_underflow, divergence, non_finite, non_physical) apart from "
+                       "physics (contact reproduced at 2n and rtol/100, a state indented below the undeformed layer, the "
+                       "validity limits). Writes stability.json, stability.csv and stability.png. Exit 0 when the map is "
+                       "written (failing methods are results), 1 when a run ended with an internal error, 2 on bad input.")
+    p.add_argument("--quick", action="store_true", help="a CI-sized map (Lambda* 0.01, 3, 10; n = 32; rtol 1e-6; default and Tsit5)")
+    p.add_argument("--json", action="store_true", help="print one JSON object (counts per class and method, the cases)")
+    p.add_argument("-o", "--output", default="outputs/stability", help="output folder (default outputs/stability)")
+    p.set_defaults(func=_stability)
     return parser
 
 

@@ -17,11 +17,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import _jax  # noqa: F401
+from . import rosenbrock
 from .rootfind import StateChord
 
 IMPLICIT = ("Kvaerno3", "Kvaerno4", "Kvaerno5", "ImplicitEuler")
+LINEARLY_IMPLICIT = ("Rodas5", "Rodas4")  # Rosenbrock: exact Jacobian, no nonlinear iteration (transient.rosenbrock)
 EXPLICIT = ("Tsit5", "Dopri5", "Dopri8", "Bosh3")
-METHODS = IMPLICIT + EXPLICIT
+METHODS = LINEARLY_IMPLICIT + IMPLICIT + EXPLICIT
 ROOT_FINDERS = ("state", "diffrax")
 STATUSES = {
     "steady": "steady state reached (relative rates below the tolerance)",
@@ -41,7 +43,7 @@ STATUSES = {
 class SolverOptions:
     """Integrator settings; tolerances apply to the state in reference units (P in p_r, eta in h_r)."""
 
-    method: str = "Kvaerno5"
+    method: str = "Rodas5"
     rtol: float = 1e-8
     atol: float = 1e-11
     root_finder: str = "state"
@@ -63,11 +65,14 @@ class SolverOptions:
 
     @property
     def implicit(self) -> bool:
-        return self.method in IMPLICIT
+        """Whether the method handles stiffness (a step limit then is not a stiffness diagnosis)."""
+        return self.method in IMPLICIT + LINEARLY_IMPLICIT
 
     def build(self):
-        cls = getattr(dfx, self.method)
-        if self.implicit:
+        if self.method in LINEARLY_IMPLICIT:
+            solver = getattr(rosenbrock, self.method)()
+        elif self.method in IMPLICIT:
+            cls = getattr(dfx, self.method)
             rf = (
                 StateChord(rtol=self.rtol, atol=self.atol)
                 if self.root_finder == "state"
@@ -75,7 +80,7 @@ class SolverOptions:
             )
             solver = cls(root_finder=rf)
         else:
-            solver = cls()
+            solver = getattr(dfx, self.method)()
         controller = dfx.PIDController(rtol=self.rtol, atol=self.atol, pcoeff=self.pcoeff, icoeff=self.icoeff)
         return solver, controller
 
@@ -133,6 +138,10 @@ def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
         return ~jnp.all(jnp.isfinite(y))
 
     event = dfx.Event((steady, contact, nonfinite))
+    if getattr(solver, "lands_on_save_times", False):
+        # no dense output that is accurate for the stiff components: step onto the save times
+        c = controller
+        controller = dfx.PIDController(rtol=c.rtol, atol=c.atol, pcoeff=c.pcoeff, icoeff=c.icoeff, step_ts=ts)
     sol = dfx.diffeqsolve(
         dfx.ODETerm(system.rhs),
         solver,

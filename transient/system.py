@@ -172,35 +172,40 @@ class System(eqx.Module):
 def _film_rhs(system: System, tau, y):
     # A jit boundary inside the solver's trace: the right-hand side is traced once and its jaxpr
     # reused at every stage and Jacobian evaluation, which cuts the tracing time of a solve.
-    return _structured_rhs(y, system=system, tau=tau)
+    return _structured_rhs(y, tau, system=system)
 
 
 @eqx.filter_custom_jvp
-def _structured_rhs(y, *, system: System, tau):
+def _structured_rhs(y, tau, *, system: System):
     u, ev = system.solve(tau, y)
     return system._rates(u, ev)
 
 
 @_structured_rhs.def_jvp
-def _structured_rhs_jvp(primals, tangents, *, system: System, tau):
-    """The derivative in y from the structure (system and tau, keywords, are not differentiated):
-    the rows and the rates are affine in u, so df = (df/dy at fixed u) dy + (df/du) du with
-    du = -A^{-1} (d rows at fixed u), A = d rows/du. Autodiff through the elimination would push every
-    tangent through the linearisation and the 3x3 solve: a Jacobian then costs ~24 right-hand sides."""
-    (y,), (dy,) = primals, tangents
+def _structured_rhs_jvp(primals, tangents, *, system: System):
+    """The derivative in (y, tau) from the structure (the system, a keyword, is not differentiated):
+    the rows and the rates are affine in u, so df = (df/dy at fixed u) dy + (df/dtau at fixed u) dtau
+    + (df/du) du with du = -A^{-1} (d rows at fixed u), A = d rows/du. Autodiff through the elimination
+    would push every tangent through the linearisation and the 3x3 solve: a Jacobian then costs ~24
+    right-hand sides. tau enters through the loads and the prescribed kinematics (Rosenbrock methods
+    need df/dtau)."""
+    (y, tau), (dy, dtau) = primals, tangents
+    dy = jnp.zeros_like(y) if dy is None else dy
+    tau = jnp.asarray(tau, dtype=y.dtype)
+    dtau = jnp.zeros_like(tau) if dtau is None else jnp.asarray(dtau, dtype=y.dtype)
     P, eta, _, _ = system.split(y)
     u, ev = system.solve(tau, y)
 
-    def at_fixed_u(w):
+    def at_fixed_u(w, s):
         Pw, etaw, _, _ = system.split(w)
-        rows, evw = system._rows(tau, Pw, etaw, u)
+        rows, evw = system._rows(s, Pw, etaw, u)
         return rows, system._rates(u, evw)
 
     def in_u(v):
         rows, evv = system._rows(tau, P, eta, v)
         return rows, system._rates(v, evv)
 
-    _, (drows, dout) = jax.jvp(at_fixed_u, (y,), (dy,))
+    _, (drows, dout) = jax.jvp(at_fixed_u, (y, tau), (dy, dtau))
     A, B = jax.jacfwd(in_u)(u)
     du = -jnp.linalg.solve(A, drows)
     return system._rates(u, ev), dout + B @ du
