@@ -25,6 +25,7 @@ LINEARLY_IMPLICIT = ("Rodas5", "Rodas4")  # Rosenbrock: exact Jacobian, no nonli
 EXPLICIT = ("Tsit5", "Dopri5", "Dopri8", "Bosh3")
 METHODS = LINEARLY_IMPLICIT + IMPLICIT + EXPLICIT
 ROOT_FINDERS = ("state", "diffrax")
+LINEAR_SOLVERS = ("dense", "woodbury")  # dense LU of the Jacobian; tridiagonal + rank 4 (finite volumes)
 STATUSES = {
     "steady": "steady state reached (relative rates below the tolerance)",
     "contact": "contact: the minimum gap fell below the contact threshold",
@@ -50,10 +51,16 @@ class SolverOptions:
     max_steps: int = 200_000
     pcoeff: float = 0.3
     icoeff: float = 0.3
+    linear_solver: str = "dense"
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"solver.method = {self.method!r} is invalid: allowed {list(METHODS)}")
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"solver.linear_solver = {self.linear_solver!r} is invalid: allowed {list(LINEAR_SOLVERS)}")
+        if self.linear_solver == "woodbury" and self.method not in LINEARLY_IMPLICIT:
+            raise ValueError(f"solver.linear_solver = 'woodbury' needs a Rosenbrock method {list(LINEARLY_IMPLICIT)}, "
+                             f"not solver.method = {self.method!r}")
         if self.root_finder not in ROOT_FINDERS:
             raise ValueError(f"solver.root_finder = {self.root_finder!r} is invalid: allowed {list(ROOT_FINDERS)}")
         for name in ("rtol", "atol"):
@@ -70,7 +77,7 @@ class SolverOptions:
 
     def build(self):
         if self.method in LINEARLY_IMPLICIT:
-            solver = getattr(rosenbrock, self.method)()
+            solver = getattr(rosenbrock, self.method)(self.linear_solver)
         elif self.method in IMPLICIT:
             cls = getattr(dfx, self.method)
             rf = (
@@ -153,6 +160,7 @@ def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
         stepsize_controller=controller,
         max_steps=max_steps,
         event=event,
+        args=system,  # structured linear solves ask the system (Rosenbrock with linear_solver = "woodbury")
         throw=False,
     )
     return sol.ts, sol.ys, sol.result, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"]

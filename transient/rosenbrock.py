@@ -126,6 +126,7 @@ class Rosenbrock(dfx.AbstractAdaptiveSolver):
     the start of each step; for ODE terms dy/dt = f(t, y) with a flat array state."""
 
     tableau: Tableau = RODAS4
+    linear_solver: str = eqx.field(static=True, default="dense")  # or "woodbury": args.shifted_solver
     term_structure: ClassVar = dfx.AbstractTerm
     interpolation_cls: ClassVar = RodasInterpolation
 
@@ -153,8 +154,12 @@ class Rosenbrock(dfx.AbstractAdaptiveSolver):
             return terms.vf(t, y, args)
 
         f0, f_t = jax.jvp(lambda t: f(t, y0), (t0,), (jnp.ones_like(t0),))
-        J = jax.jacfwd(lambda y: f(t0, y))(y0)
-        lu = jsl.lu_factor(jnp.eye(y0.shape[0], dtype=y0.dtype) / (h * tb.gamma) - J)
+        if self.linear_solver == "woodbury":
+            solve = args.shifted_solver(t0, y0, 1.0 / (h * tb.gamma))
+        else:
+            J = jax.jacfwd(lambda y: f(t0, y))(y0)
+            lu = jsl.lu_factor(jnp.eye(y0.shape[0], dtype=y0.dtype) / (h * tb.gamma) - J)
+            solve = lambda b: jsl.lu_solve(lu, b)  # noqa: E731
         U, yi = [], y0
         for i in range(len(tb.nodes)):
             if i == 0:
@@ -165,7 +170,7 @@ class Rosenbrock(dfx.AbstractAdaptiveSolver):
             rhs = fi + (h * tb.d[i]) * f_t
             if i:
                 rhs = rhs + sum((c / h) * u for c, u in zip(tb.c[i - 1], U))
-            U.append(jsl.lu_solve(lu, rhs))
+            U.append(solve(rhs))
         y1 = yi + U[-1]
         if tb.dense is not None:
             k_a, k_b = (sum(c * u for c, u in zip(row, U)) for row in tb.dense)
@@ -180,12 +185,12 @@ class Rosenbrock(dfx.AbstractAdaptiveSolver):
         return terms.vf(t0, y0, args)
 
 
-def Rodas4() -> Rosenbrock:
-    return Rosenbrock(RODAS4)
+def Rodas4(linear_solver: str = "dense") -> Rosenbrock:
+    return Rosenbrock(RODAS4, linear_solver)
 
 
-def Rodas5() -> Rosenbrock:
-    return Rosenbrock(RODAS5)
+def Rodas5(linear_solver: str = "dense") -> Rosenbrock:
+    return Rosenbrock(RODAS5, linear_solver)
 
 
 __all__ = ["RODAS4", "RODAS5", "Rodas4", "Rodas5", "Rosenbrock", "RodasInterpolation", "Tableau"]

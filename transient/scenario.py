@@ -56,6 +56,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "rtol": (None, float, False),
         "atol": (None, float, False),
         "root_finder": (None, str, False),
+        "linear_solver": (None, str, False),
         "discretisation": (None, str, False),
         "grid_n": (None, int, False),
         "domain_half_width": (None, float, False),

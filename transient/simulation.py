@@ -18,7 +18,7 @@ from . import _jax  # noqa: F401
 from . import closed_forms as cf
 from . import storage
 from .film import FiniteVolume, Reference, Truncated, make_grid
-from .integrate import SolverOptions, StopRules, integrate
+from .integrate import LINEARLY_IMPLICIT, SolverOptions, StopRules, integrate
 from .params import FLAT_FIELDS
 from .scenario import Scenario, ScenarioError
 from .system import SCENES, Loads, Prescribed, RigidSystem, System, rigid_pressure, rigid_unknowns
@@ -120,8 +120,11 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     # grid and system
     sv = t.get("solver", {})
     grid = make_grid(sv.get("discretisation", "spectral"), sv.get("grid_n"), sv.get("domain_half_width", 30.0), sv.get("map_scale", 1.0))
+    method = sv.get("method", SolverOptions.method)
+    structured = grid.kind == "finite_volume" and method in LINEARLY_IMPLICIT
     options = SolverOptions(
-        method=sv.get("method", SolverOptions.method),
+        method=method,
+        linear_solver=sv.get("linear_solver", "woodbury" if structured else "dense"),
         rtol=sv.get("rtol", 1e-8),
         atol=sv.get("atol", 1e-11),
         root_finder=sv.get("root_finder", "state"),
@@ -317,7 +320,7 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
         "reference": {"h_m": ref.h, "u_m_s": ref.u, "l_m": ref.l, "p_Pa": ref.p, "t_s": ref.t, "Lambda": ref.Lambda},
         "solver": {
             "method": setup.options.method, "rtol": setup.options.rtol, "atol": setup.options.atol,
-            "root_finder": setup.options.root_finder, "discretisation": setup.grid.kind, "grid_n": setup.grid.n,
+            "root_finder": setup.options.root_finder, "linear_solver": setup.options.linear_solver, "discretisation": setup.grid.kind, "grid_n": setup.grid.n,
             "domain_half_width": setup.grid.X_L, "map_scale": setup.grid.c, "model": "film" if p.layer.kappa > 0 else "rigid",
         },
     }

@@ -22,7 +22,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
-from .film import Film
+from .film import Film, FiniteVolumeFilm
 
 SCENES = ("torque_free", "held", "torque", "prescribed")
 
@@ -74,7 +74,7 @@ class Prescribed(eqx.Module):
 class System(eqx.Module):
     """Right-hand side and algebraic elimination for one scene (`scene` in SCENES)."""
 
-    film: Film
+    film: Film | FiniteVolumeFilm
     loads: Loads
     theta_rate: jnp.ndarray  # l_r/(2a): dtheta/dtau = theta_rate (V - W)
     gamma: jnp.ndarray  # lift stabilisation rate
@@ -118,6 +118,13 @@ class System(eqx.Module):
 
     def rhs(self, tau, y, args=None):
         return _film_rhs(self, tau, y)
+
+    def shifted_solver(self, tau, y, shift):
+        """A callable b -> (shift I - df/dy)^{-1} b at (tau, y) that exploits the grid's structure
+        (finite volumes: tridiagonal plus rank 4, `WoodburySolve`)."""
+        if not isinstance(self.film, FiniteVolumeFilm):
+            raise ValueError("solver.linear_solver = 'woodbury' needs solver.discretisation = 'finite_volume'")
+        return woodbury_solver(self, tau, y, shift)
 
     def _rates(self, u, ev):
         V, deta, W = u
@@ -168,6 +175,71 @@ class System(eqx.Module):
         return jnp.min(eta + self.film.X**2 + self.film.Lambda_r * P)
 
 
+def _inv3(A):
+    # the 3x3 inverse, to apply to many right-hand sides: inside a while loop XLA's CPU solve with a
+    # wide right-hand side (3 x N, or batched by jacfwd) is pathologically slow (16 ms at N = 1000)
+    return jnp.linalg.inv(A)
+
+
+class WoodburySolve(eqx.Module):
+    """x = (shift I - J)^{-1} b for a finite-volume film, from J = T + U V^T: T tridiagonal (the pressure
+    rates at fixed eta and u depend on three neighbouring pressures), U V^T of rank 4 (the gap column, and
+    the unknowns u, which depend on every pressure through the load integrals). Woodbury:
+    x = B^{-1} b + Z K^{-1} V^T B^{-1} b with B = shift I - T, Z = B^{-1} U, K = I - V^T Z. O(N) per solve."""
+
+    dl: jax.Array
+    d: jax.Array
+    du: jax.Array
+    Z: jax.Array
+    V: jax.Array  # (4, N)
+    K_lu: tuple
+
+    def __call__(self, b):
+        x0 = jax.lax.linalg.tridiagonal_solve(self.dl, self.d, self.du, b[:, None])[:, 0]
+        return x0 + self.Z @ jax.scipy.linalg.lu_solve(self.K_lu, self.V @ x0)
+
+
+def woodbury_solver(system: System, tau, y, shift) -> WoodburySolve:
+    """The structured solve of (shift I - df/dy) at (tau, y) for a `FiniteVolumeFilm` system."""
+    n = system.n_nodes
+    N = y.shape[0]
+    P, eta, _, _ = system.split(y)
+    u, _ = system.solve(tau, y)
+    Lr = system.film.Lambda_r
+
+    def f_P(Pw):
+        return system.film.evaluate(Pw, eta, u)["R"] / Lr
+
+    # tridiagonal of d f_P/dP at fixed (eta, u), by three JVPs with every third node seeded
+    idx = jnp.arange(n)
+    probes = [jax.jvp(f_P, (P,), ((idx % 3 == k).astype(y.dtype),))[1] for k in range(3)]
+    def pick(offset):  # row i's entry in column i + offset lies in the probe seeded at (i + offset) mod 3
+        k = (idx + offset) % 3
+        return jnp.where(k == 0, probes[0], jnp.where(k == 1, probes[1], probes[2]))
+
+    T_d, T_up, T_lo = pick(0), pick(1), pick(-1)
+    dl = jnp.concatenate([jnp.zeros(1, y.dtype), -T_lo[1:], jnp.zeros(N - n, y.dtype)])
+    du = jnp.concatenate([-T_up[:-1], jnp.zeros(N - n + 1, y.dtype)])
+    d = jnp.concatenate([shift - T_d, jnp.full(N - n, shift, y.dtype)])
+
+    # U: the gap column at fixed u and the response to u; V^T: e_eta and du/dy = -A^{-1} d rows/dy
+    def rates_at(w, v):
+        Pw, etaw, _, _ = system.split(w)
+        return system._rates(v, system.film.evaluate(Pw, etaw, v))
+
+    e_eta = jnp.zeros(N, y.dtype).at[n].set(1.0)
+    col_eta = jax.jvp(lambda e: rates_at(y.at[n].set(e), u), (eta,), (jnp.ones_like(eta),))[1]
+    col_u = jax.jacfwd(lambda v: rates_at(y, v))(u)  # (N, 3)
+    rows_y = jax.jacrev(lambda w: system._rows(tau, *system.split(w)[:2], u)[0])(y)  # (3, N)
+    A = jax.jacfwd(lambda v: system._rows(tau, P, eta, v)[0])(u)
+    du_dy = -_inv3(A) @ rows_y
+    U = jnp.concatenate([col_eta[:, None], col_u], axis=1)
+    V = jnp.concatenate([e_eta[None, :], du_dy], axis=0)
+    Z = jax.lax.linalg.tridiagonal_solve(dl, d, du, U)
+    K = jnp.eye(4, dtype=y.dtype) - V @ Z
+    return WoodburySolve(dl, d, du, Z, V, jax.scipy.linalg.lu_factor(K))
+
+
 @eqx.filter_jit
 def _film_rhs(system: System, tau, y):
     # A jit boundary inside the solver's trace: the right-hand side is traced once and its jaxpr
@@ -207,7 +279,7 @@ def _structured_rhs_jvp(primals, tangents, *, system: System):
 
     _, (drows, dout) = jax.jvp(at_fixed_u, (y, tau), (dy, dtau))
     A, B = jax.jacfwd(in_u)(u)
-    du = -jnp.linalg.solve(A, drows)
+    du = -_inv3(A) @ drows
     return system._rates(u, ev), dout + B @ du
 
 
