@@ -3,10 +3,13 @@
 Standard case (issue "Speed against accuracy"): Lambda* = 0.1, h_f(0) = 2 h* with the rigid-wall
 pressure carrying the loads, torque-free, integrated over 40 gap times; error = the largest relative
 error in h_f, u_c and Omega at 20 log-spaced sample times against a reference integrated at
-rtol = 1e-11 on the same grid (time-integration error), and the same for the grid against n = 96
-(discretisation error). Wall times exclude compilation (each method is run once to warm up) and are
-reported beside the compile times. All methods integrate the same semi-discrete ODE (the algebraic
-unknowns eliminated inside the right-hand side).
+rtol = 1e-11 on the same grid (time-integration error), and against the spectral n = 96 solution at
+rtol = 1e-11 (total error: grid plus time). Methods on the spectral n = 64 grid: the default (Rodas5),
+Rodas4, Kvaerno3/4/5 with `StateChord`, plain Kvaerno5 (diffrax's VeryChord), Tsit5/Dopri5, SciPy
+BDF/Radau with the exact JAX Jacobian, SUNDIALS CVODE with the same; on second-order finite volumes
+(n = 64 to 8192): the default with the Woodbury solve and plain Kvaerno5 (dense). Wall times exclude
+compilation (each method is run once to warm up) and are reported beside the compile times. All
+methods integrate the same semi-discrete ODE (the algebraic unknowns eliminated inside the right-hand side).
 """
 
 from __future__ import annotations
@@ -44,7 +47,9 @@ angle_deg = 10.0
 [initial]
 gap_over_steady = 2.0
 [solver]
+discretisation = "{discretisation}"
 grid_n = {n}
+map_scale = {map_scale}
 [stop]
 t_end_gap_times = 40.0
 steady_tol = 1e-30
@@ -54,8 +59,10 @@ first_sample_gap_times = 0.01
 """
 
 
-def standard_setup(n: int = 64, Lambda_star: float = 0.1):
-    """The standard relaxation case as a `simulation.Setup` (reference units inside)."""
+def standard_setup(n: int = 64, Lambda_star: float = 0.1, discretisation: str = "spectral"):
+    """The standard relaxation case as a `simulation.Setup` (reference units inside). Finite volumes use
+    map scale c = 3 (their far-field cells are then 4x finer than with c = 1, which the spectral grid
+    does not need)."""
     # moderate scenario's layer thickness; Lambda* ~ (2G + lambda)^(-1/5) fixes the modulus
     from . import closed_forms as cf
     from .params import Parameters
@@ -66,7 +73,8 @@ def standard_setup(n: int = 64, Lambda_star: float = 0.1):
     d = tempfile.mkdtemp(prefix="transient-bench-")
     path = os.path.join(d, "standard.toml")
     with open(path, "w") as f:
-        f.write(STANDARD.format(modulus=repr(modulus), n=n))
+        f.write(STANDARD.format(modulus=repr(modulus), n=n, discretisation=discretisation,
+                                map_scale=3.0 if discretisation == "finite_volume" else 1.0))
     return simulation.build(scenario.load(path), out_path=os.path.join(d, "out.h5"))
 
 
@@ -79,10 +87,11 @@ def _error(obs, ref):
     return float(np.max(np.abs(obs / ref - 1.0)))
 
 
-def run_diffrax(setup, method="Kvaerno5", root_finder="state", rtol=1e-8, atol=None, max_steps=100_000):
+def run_diffrax(setup, method=SolverOptions.method, root_finder="state", rtol=1e-8, atol=None, max_steps=100_000,
+                linear_solver="dense"):
     """Integrate with diffrax; returns (states at the sample times or None, status, wall_s, compile_s, steps)."""
     options = SolverOptions(method=method, rtol=rtol, atol=rtol * 1e-3 if atol is None else atol,
-                            root_finder=root_finder, max_steps=max_steps)
+                            root_finder=root_finder, max_steps=max_steps, linear_solver=linear_solver)
     stop = StopRules(t_end=setup.t_save[-1], steady_tol=0.0, contact_gap=1e-2)
     out = []
     first = integrate(setup.system, setup.y0, setup.t_save, options, stop, lambda ts, ys: None, block=len(setup.t_save))
@@ -173,18 +182,25 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     if ref_ys is None:
         raise RuntimeError(f"reference solve failed: {status}")
     ref = _observables(setup, ref_ys)
+    # the converged solution of the semi-discrete problem: the finest spectral grid, tightest tolerance
+    finest = standard_setup(n=96)
+    fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    fine = _observables(finest, fine_ys)
     rtols = [1e-5, 1e-6, 1e-7, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
     rows = []
 
-    def record(name, method, rtol, result):
+    def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
         ys, st, wall, comp, work = result
-        err = _error(_observables(setup, ys), ref) if ys is not None else None
-        rows.append({"name": name, "method": method, "rtol": rtol, "status": st, "error": err, "wall_s": wall,
-                     "compile_s": comp, "work": work})
+        obs = _observables(s, ys) if ys is not None else None
+        rows.append({"name": name, "method": method, "discretisation": discretisation, "n": s.grid.n, "rtol": rtol,
+                     "status": st, "error": _error(obs, same_grid_ref) if obs is not None and same_grid_ref is not None else None,
+                     "total_error": _error(obs, fine) if obs is not None else None, "wall_s": wall, "compile_s": comp,
+                     "work": work})
 
-    diffrax_methods = [("default", "Kvaerno5", "state"), ("plain", "Kvaerno5", "diffrax")]
+    diffrax_methods = [("default", SolverOptions.method, "state"), ("kvaerno5", "Kvaerno5", "state"),
+                       ("plain", "Kvaerno5", "diffrax")]
     if not quick:
-        diffrax_methods += [("kvaerno4", "Kvaerno4", "state"), ("kvaerno3", "Kvaerno3", "state")]
+        diffrax_methods += [("rodas4", "Rodas4", "state"), ("kvaerno4", "Kvaerno4", "state"), ("kvaerno3", "Kvaerno3", "state")]
     for name, method, rf in diffrax_methods:
         for rt in rtols:
             record(name, method, rt, run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000))
@@ -202,48 +218,96 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     except ImportError:
         rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
 
+    # second-order finite volumes: total error (against the converged spectral solution) and cost; the
+    # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 256
+    fv_runs = [("fv_default", SolverOptions.method, "state", "woodbury", [128, 512] if quick else [128, 512, 2048, 8192]),
+               ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128] if quick else [64, 128, 256])]
+    for name, method, rf, lin, ns in fv_runs:
+        for n in ns:
+            s = standard_setup(n=n, discretisation="finite_volume")
+            for rt in ([1e-6] if quick or (lin == "dense" and n >= 256) else [1e-6, 1e-8]):
+                record(f"{name}_n{n}", method, rt, run_diffrax(s, method, rf, rt, max_steps=20_000, linear_solver=lin), s=s,
+                       same_grid_ref=None, discretisation="finite_volume")
+
     target = 1e-6
-    by = {}
-    for r in rows:
-        if r.get("error") is not None:
-            by.setdefault(r["name"], []).append((r["error"], r["wall_s"]))
-    t_at = {k: _time_at(v, target) for k, v in by.items()}
+    t_at = {k: _time_at(v, target) for k, v in _points(rows, "error").items()}
+    t_total = {k: _time_at(v, target) for k, v in _points(rows, "total_error").items()}
     t_def = t_at.get("default", math.inf)
     scipy_best = min(t_at.get("scipy_bdf", math.inf), t_at.get("scipy_radau", math.inf))
 
-    # discretisation error and cost per step against n (default solver, rtol 1e-10)
+    # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
+    # from their runs above (cost per step at rtol 1e-6)
     grid = []
-    finest = standard_setup(n=96)
-    fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
-    fine = _observables(finest, fine_ys)
     for n in ([24, 32, 48, 64] if quick else [16, 24, 32, 48, 64, 80]):
         s = standard_setup(n=n)
         ys, st, wall, comp, steps = run_diffrax(s, rtol=1e-10)
-        grid.append({"n": n, "status": st, "error_vs_n96": _error(_observables(s, ys), fine) if ys is not None else None,
+        grid.append({"discretisation": "spectral", "n": n, "status": st,
+                     "error_vs_n96": _error(_observables(s, ys), fine) if ys is not None else None,
                      "wall_s": wall, "steps": steps, "per_step_ms": 1e3 * wall / max(steps, 1), "compile_s": comp})
+    for r in rows:
+        if r.get("discretisation") == "finite_volume" and r["rtol"] == 1e-6:
+            grid.append({"discretisation": "finite_volume", "method": r["method"], "solver": r["name"].rsplit("_n", 1)[0],
+                         "n": r["n"], "status": r["status"],
+                         "error_vs_n96": r["total_error"], "wall_s": r["wall_s"], "steps": r["work"],
+                         "per_step_ms": 1e3 * r["wall_s"] / max(r["work"], 1), "compile_s": r["compile_s"]})
 
     result = {
-        "case": "Lambda* = 0.1, h_f(0) = 2 h*, torque-free, 40 gap times, 20 samples; error vs rtol = 1e-11",
+        "case": "Lambda* = 0.1, h_f(0) = 2 h*, torque-free, 40 gap times, 20 samples; error vs rtol = 1e-11 on the "
+                "same grid; total_error vs the spectral n = 96 solution at rtol = 1e-11",
         "machine": f"{os.cpu_count()} CPU cores, {sys.platform}, jax {jax.__version__}",
+        "default_method": SolverOptions.method,
         "rows": rows,
         "grid": grid,
         "time_at_1e-6": t_at,
+        "time_at_1e-6_total_error": t_total,
+        "finite_volume_extrapolation": {k: _fv_extrapolation(grid, target, k) for k in ("fv_plain", "fv_default")},
         "ratios": {
             "scipy_best_over_default": scipy_best / t_def,
             "sundials_over_default": t_at.get("sundials_cvode", math.inf) / t_def,
             "diffrax_plain_over_default": t_at.get("plain", math.inf) / t_def,
+            "kvaerno5_statechord_over_default": t_at.get("kvaerno5", math.inf) / t_def,
         },
     }
+    for k in ("fv_plain", "fv_default"):
+        fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
+        result["ratios"][f"{k}_over_default_total_error_lower_bound"] = fv_time / t_total.get("default", math.inf)
     result["compile_s_second_process"] = second_process_compile()
     with open(os.path.join(outdir, "bench.json"), "w") as f:
         json.dump(result, f, indent=2, default=float)
+    keys = ("name", "method", "discretisation", "n", "rtol", "status", "error", "total_error", "wall_s", "compile_s", "work")
     with open(os.path.join(outdir, "bench.csv"), "w") as f:
-        f.write("name,method,rtol,status,error,wall_s,compile_s,work\n")
+        f.write(",".join(keys) + "\n")
         for r in rows:
-            f.write(",".join(str(r.get(k, "")) for k in ("name", "method", "rtol", "status", "error", "wall_s", "compile_s", "work")) + "\n")
+            f.write(",".join(str(r.get(k, "")) for k in keys) + "\n")
     if charts:
         _charts(result, outdir)
     return result
+
+
+def _points(rows, key):
+    by = {}
+    for r in rows:
+        if r.get(key) is not None:
+            by.setdefault(r["name"], []).append((r[key], r["wall_s"]))
+    return by
+
+
+def _fv_extrapolation(grid, target, solver):
+    """Where second-order finite volumes would reach `target` total error with `solver` (fv_plain or
+    fv_default): a power-law fit of their error against n, and of the cost per step over the two largest
+    n with its exponent floored at 1 (a step touches every unknown; the dense LU tends to 3), times the
+    step count of the largest run: a lower bound on the time."""
+    g = sorted((r["n"], r["error_vs_n96"], r["per_step_ms"], r["steps"]) for r in grid
+               if r["discretisation"] == "finite_volume" and r.get("solver") == solver and r["error_vs_n96"])
+    if len(g) < 2:
+        return {"time_s_lower_bound": math.inf}
+    n, e, c, st = (np.array(x, dtype=float) for x in zip(*g))
+    order = -np.polyfit(np.log(n), np.log(e), 1)[0]
+    cost_exp = max(1.0, np.polyfit(np.log(n[-2:]), np.log(c[-2:]), 1)[0])
+    n_needed = n[-1] * (e[-1] / target) ** (1.0 / order)
+    per_step_s = 1e-3 * c[-1] * (n_needed / n[-1]) ** cost_exp
+    return {"error_order": float(order), "cost_per_step_exponent": float(cost_exp), "n_needed": float(n_needed),
+            "time_s_lower_bound": float(per_step_s * st[-1]), "largest_n_run": int(n[-1]), "its_error": float(e[-1])}
 
 
 def _charts(result, outdir):
@@ -252,31 +316,49 @@ def _charts(result, outdir):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.8), constrained_layout=True)
-    names = sorted({r["name"] for r in result["rows"] if r.get("error") is not None})
-    for i, name in enumerate(names):
-        pts = sorted((r["wall_s"], r["error"]) for r in result["rows"] if r["name"] == name and r.get("error") is not None)
-        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=f"C{i}", label=name, ms=4,
-                  lw=2.5 if name == "default" else 1)
-    failed = [f"{r['name']} (rtol {r['rtol']:g}): {r['status']}" for r in result["rows"] if r.get("error") is None and "rtol" in r]
-    ax.axhline(1e-6, color="0.6", ls=":", lw=1)
-    ax.set_xlabel("wall time (compile excluded) [s]")
-    ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
-    ax.set_title("work-precision, standard relaxation case", fontsize=10)
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True)
+    for ax, key, title in ((axes[0], "error", "time-integration error (same grid, n = 64)"),
+                           (axes[1], "total_error", "total error (against spectral n = 96), both discretisations")):
+        # one line per method; finite volumes: one line per solver and tolerance through the grid sizes
+        def label(r):
+            if r["name"].startswith("fv"):
+                return f"{r['name'].rsplit('_n', 1)[0]} (n varies, rtol {r['rtol']:g})"
+            return r["name"]
+
+        names = sorted({label(r) for r in result["rows"] if r.get(key) is not None}, key=lambda x: (x.startswith("fv"), x))
+        for i, name in enumerate(names):
+            pts = sorted((r["wall_s"], r[key]) for r in result["rows"] if r.get(key) is not None and label(r) == name)
+            style = "s--" if name.startswith("fv") else "o-"
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], style, color=f"C{i % 10}", label=name, ms=4,
+                      lw=2.5 if name == "default" else 1)
+        ax.axhline(1e-6, color="0.6", ls=":", lw=1)
+        ax.set_xlabel("wall time (compile excluded) [s]")
+        ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=7, ncol=2)
+    failed = sorted({f"{r['name']}: {r['status']}" for r in result["rows"] if r.get("total_error") is None and "rtol" in r})
     if failed:
-        ax.text(0.02, 0.02, "failed: " + "; ".join(sorted(set(f.split(" (")[0] + ": " + f.split(": ", 1)[1] for f in failed)))[:300],
-                transform=ax.transAxes, fontsize=6, va="bottom", wrap=True)
+        axes[0].text(0.02, 0.02, "failed: " + "; ".join(failed)[:300], transform=axes[0].transAxes, fontsize=7, va="bottom")
+    fig.suptitle(f"work-precision, standard relaxation case (default: {result['default_method']})", fontsize=11)
     fig.savefig(os.path.join(outdir, "work_precision.png"), dpi=110)
     plt.close(fig)
 
-    g = [r for r in result["grid"] if r["error_vs_n96"] is not None]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
-    a1.semilogy([r["n"] for r in g], [r["error_vs_n96"] for r in g], "ko-")
-    a1.set_xlabel("grid intervals n (LGL spectral)")
-    a1.set_ylabel("discretisation error vs n = 96")
-    a2.plot([r["n"] for r in g], [r["per_step_ms"] for r in g], "ko-")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    series = (("spectral", None, "ko-", "LGL spectral (default method)"),
+              ("finite_volume", "fv_default", "bs--", "finite volumes, Rodas5 + Woodbury"),
+              ("finite_volume", "fv_plain", "r^--", "finite volumes, Kvaerno5 plain (dense)"))
+    for disc, solver, style, label in series:
+        g = sorted((r["n"], r["error_vs_n96"], r["per_step_ms"]) for r in result["grid"]
+                   if r["discretisation"] == disc and r.get("solver") == solver and r["error_vs_n96"] is not None)
+        if g:
+            a1.loglog([x[0] for x in g], [x[1] for x in g], style, label=label)
+            a2.loglog([x[0] for x in g], [x[2] for x in g], style, label=label)
+    a1.set_xlabel("grid intervals n")
+    a1.set_ylabel("discretisation error vs spectral n = 96")
+    a1.legend(fontsize=8)
     a2.set_xlabel("grid intervals n")
-    a2.set_ylabel("cost per step [ms] (Kvaerno5, rtol 1e-10)")
+    a2.set_ylabel("cost per step [ms]")
+    a2.set_title("spectral: rtol 1e-10; finite volumes: rtol 1e-6", fontsize=8)
+    a2.legend(fontsize=8)
     fig.savefig(os.path.join(outdir, "grid.png"), dpi=110)
     plt.close(fig)

@@ -76,19 +76,21 @@ class SolverOptions:
         return self.method in IMPLICIT + LINEARLY_IMPLICIT
 
     def build(self):
+        # tolerances as arrays: traced values, so a new tolerance reuses the compiled solve
+        rtol, atol = jnp.asarray(self.rtol), jnp.asarray(self.atol)
         if self.method in LINEARLY_IMPLICIT:
             solver = getattr(rosenbrock, self.method)(self.linear_solver)
         elif self.method in IMPLICIT:
             cls = getattr(dfx, self.method)
             rf = (
-                StateChord(rtol=self.rtol, atol=self.atol)
+                StateChord(rtol=rtol, atol=atol)
                 if self.root_finder == "state"
-                else dfx.VeryChord(rtol=self.rtol, atol=self.atol)
+                else dfx.VeryChord(rtol=rtol, atol=atol)
             )
             solver = cls(root_finder=rf)
         else:
             solver = getattr(dfx, self.method)()
-        controller = dfx.PIDController(rtol=self.rtol, atol=self.atol, pcoeff=self.pcoeff, icoeff=self.icoeff)
+        controller = dfx.PIDController(rtol=rtol, atol=atol, pcoeff=self.pcoeff, icoeff=self.icoeff)
         return solver, controller
 
 
