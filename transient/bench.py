@@ -158,20 +158,24 @@ def _time_at(points, target):
     return min(w for e, w in pts if e <= target)
 
 
-def second_process_compile() -> float:
-    """compile_s of a `transient run` in a fresh process, after a first one has filled the cache."""
+def process_compile_times() -> dict:
+    """Wall time and compile_s of `transient run` on the default scenario in two fresh processes sharing a
+    fresh persistent cache: the first process compiles everything, the second reads XLA's output back."""
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     scen = os.path.join(here, "scenarios", "moderate_compliance.toml")
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "o.h5")
-        times = []
-        for _ in range(2):
-            subprocess.run([sys.executable, "-m", "transient.cli", "run", scen, "-o", out, "--quiet"], check=True,
-                           capture_output=True)
-            from .storage import load
+    from .storage import load
 
-            times.append(float(load(out).groups["solver"]["compile_s"]))
-    return times[-1]
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        env = {**os.environ, "TRANSIENT_JAX_CACHE": os.path.join(d, "cache")}
+        h5 = os.path.join(d, "o.h5")
+        for which in ("first", "second"):
+            tic = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "transient.cli", "run", scen, "-o", h5, "--quiet"], check=True,
+                           capture_output=True, env=env)
+            out[f"wall_s_{which}_process"] = time.perf_counter() - tic
+            out[f"compile_s_{which}_process"] = float(load(h5).groups["solver"]["compile_s"])
+    return out
 
 
 def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = True) -> dict:
@@ -271,7 +275,8 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     for k in ("fv_plain", "fv_default"):
         fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
         result["ratios"][f"{k}_over_default_total_error_lower_bound"] = fv_time / t_total.get("default", math.inf)
-    result["compile_s_second_process"] = second_process_compile()
+    result["start_up"] = process_compile_times()
+    result["compile_s_second_process"] = result["start_up"]["compile_s_second_process"]
     with open(os.path.join(outdir, "bench.json"), "w") as f:
         json.dump(result, f, indent=2, default=float)
     keys = ("name", "method", "discretisation", "n", "rtol", "status", "error", "total_error", "wall_s", "compile_s", "work")

@@ -185,19 +185,23 @@ def _bench(args) -> int:
 
     r = bench(quick=args.quick, outdir=args.output)
     if args.json:
-        print(json.dumps({k: r[k] for k in ("case", "machine", "ratios", "compile_s_second_process", "time_at_1e-6")}, default=float))
+        print(json.dumps({k: r[k] for k in ("case", "machine", "ratios", "compile_s_second_process", "start_up", "time_at_1e-6")}, default=float))
         return 0
     print(r["case"])
-    print(f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'wall [s]':>9s} {'compile [s]':>11s}")
+    print(f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'total err':>10s} {'wall [s]':>9s} {'compile [s]':>11s}")
     for row in r["rows"]:
         if "rtol" not in row:
             print(f"{row['name']:16s} {row['status']}")
             continue
-        err = f"{row['error']:.2e}" if row["error"] is not None else "-"
-        print(f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {row['wall_s']:9.3f} {row['compile_s']:11.2f}")
+        err, tot = (f"{row[k]:.2e}" if row.get(k) is not None else "-" for k in ("error", "total_error"))
+        print(f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {tot:>10s} {row['wall_s']:9.3f} "
+              f"{row['compile_s']:11.2f}")
     print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
     print("ratios (above 1: the default is faster): " + ", ".join(f"{k} {v:.3g}" for k, v in r["ratios"].items()))
-    print(f"compile time of a second 'transient run' process: {r['compile_s_second_process']:.2f} s")
+    su = r["start_up"]
+    print(f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
+          f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
+          f"(wall {su['wall_s_second_process']:.2f} s)")
     print(f"charts and table in {args.output}/")
     return 0
 

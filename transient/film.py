@@ -99,19 +99,23 @@ def _check_domain(X_L: float, c: float) -> None:
 
 
 @dataclasses.dataclass(frozen=True)
-class Truncated:
-    """LGL grid on |X| <= X_L (units of l_r), X = c tan(s): n + 1 nodes clustered near the contact."""
+class _Mapped:
+    """Nodes xi in [-1, 1] on |X| <= X_L (units of l_r) through X = c tan(s), s = s_L xi."""
 
-    kind: ClassVar[str] = "spectral"
-
-    n: int = 48
-    X_L: float = 1000.0
+    kind: ClassVar[str]
+    n_max: ClassVar[int]
+    n: int
+    X_L: float = 30.0
     c: float = 1.0
 
     def __post_init__(self):
-        if not 8 <= self.n <= 512:
-            raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, 512]")
+        if not 8 <= self.n <= self.n_max:
+            raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, {self.n_max}] for the {self.kind} grid")
         _check_domain(self.X_L, self.c)
+
+    @property
+    def xi(self) -> np.ndarray:
+        raise NotImplementedError
 
     @property
     def s_L(self) -> float:
@@ -119,14 +123,27 @@ class Truncated:
 
     @property
     def X(self) -> np.ndarray:
-        X = self.c * np.tan(self.s_L * spectral.lobatto_nodes(self.n))
+        X = self.c * np.tan(self.s_L * self.xi)
         X[0], X[-1] = -self.X_L, self.X_L
         return X
+
+
+@dataclasses.dataclass(frozen=True)
+class Truncated(_Mapped):
+    """LGL grid: n + 1 Legendre-Gauss-Lobatto nodes in xi, clustered near the contact in X."""
+
+    kind: ClassVar[str] = "spectral"
+    n_max: ClassVar[int] = 512
+    n: int = 64
+
+    @property
+    def xi(self) -> np.ndarray:
+        return spectral.lobatto_nodes(self.n)
 
     @property
     def X_xi(self) -> np.ndarray:
         """dX/dxi at the nodes."""
-        return self.c * self.s_L / np.cos(self.s_L * spectral.lobatto_nodes(self.n)) ** 2
+        return self.c * self.s_L / np.cos(self.s_L * self.xi) ** 2
 
     @property
     def omega(self) -> np.ndarray:
@@ -136,42 +153,29 @@ class Truncated:
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """The nodal values' polynomial interpolant in xi, evaluated at points X (|X| <= X_L)."""
         xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
-        return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), spectral.lobatto_nodes(self.n))
+        return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), self.xi)
 
     def build_film(self, Lambda_r: float) -> "Film":
         return Film.build(self, Lambda_r)
 
 
 @dataclasses.dataclass(frozen=True)
-class FiniteVolume:
-    """Second-order vertex-centred finite volumes on |X| <= X_L, X = c tan(s): n + 1 nodes uniform
-    in s, control-volume faces at the midpoints in s (half volumes at the two ends)."""
+class FiniteVolume(_Mapped):
+    """Second-order vertex-centred finite volumes: n + 1 nodes uniform in xi, control-volume faces at the
+    midpoints in xi (half volumes at the two ends)."""
 
     kind: ClassVar[str] = "finite_volume"
-
-    n: int = 256
-    X_L: float = 30.0
-    c: float = 1.0
-
-    def __post_init__(self):
-        if not 8 <= self.n <= 8192:
-            raise ValueError(f"grid_n = {self.n} is invalid: allowed [8, 8192] for finite volumes")
-        _check_domain(self.X_L, self.c)
+    n_max: ClassVar[int] = 8192
+    n: int = 512
 
     @property
-    def s_L(self) -> float:
-        return math.atan(self.X_L / self.c)
-
-    @property
-    def X(self) -> np.ndarray:
-        X = self.c * np.tan(self.s_L * np.linspace(-1.0, 1.0, self.n + 1))
-        X[0], X[-1] = -self.X_L, self.X_L
-        return X
+    def xi(self) -> np.ndarray:
+        return np.linspace(-1.0, 1.0, self.n + 1)
 
     @property
     def faces(self) -> np.ndarray:
-        s = np.linspace(-1.0, 1.0, self.n + 1)
-        return self.c * np.tan(self.s_L * 0.5 * (s[1:] + s[:-1]))
+        xi = self.xi
+        return self.c * np.tan(self.s_L * 0.5 * (xi[1:] + xi[:-1]))
 
     @property
     def omega(self) -> np.ndarray:
@@ -321,6 +325,6 @@ def make_grid(discretisation: str = "spectral", n: int | None = None, X_L: float
     """The grid of a discretisation (`GRIDS`); n defaults to 64 (spectral) or 512 (finite volumes)."""
     if discretisation not in GRIDS:
         raise ValueError(f"solver.discretisation = {discretisation!r} is invalid: allowed {list(GRIDS)}")
-    n = {"spectral": 64, "finite_volume": 512}[discretisation] if n is None else n
-    return GRIDS[discretisation](n=n, X_L=X_L, c=c)
+    grid = GRIDS[discretisation]
+    return grid(X_L=X_L, c=c) if n is None else grid(n=n, X_L=X_L, c=c)
 
