@@ -1,7 +1,6 @@
 """The `transient` command: every verb on a shipped scenario, exit codes on bad input, HDF5 round trip."""
 
 import json
-import math
 import os
 
 import numpy as np
@@ -65,9 +64,10 @@ def test_steady_json(capsys):
 
 
 def test_steady_too_soft_exits_1(tmp_path, capsys):
+    """No steady state with h_f > 0 and Lambda <= 100 (the steady solver's family): exit 1 with the reason."""
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", layer={"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3})
     assert main(["steady", path]) == 1
-    assert "too soft" in capsys.readouterr().err
+    assert "no buoyancy steady state" in capsys.readouterr().err
 
 
 def test_run_round_trip(tmp_path):

@@ -154,7 +154,7 @@ def test_buoyancy_steady_matches_sliding_solution():
 
 
 def test_too_soft_layer_has_no_steady_state():
-    with pytest.raises(transient.steady.NoSteadyState, match="too soft"):
+    with pytest.raises(transient.steady.NoSteadyState, match="no buoyancy steady state with Lambda <= 100"):
         steady_state(params_with_lambda_star(1.5))
 
 

@@ -34,7 +34,8 @@ def validity(tr: Trajectory) -> dict:
     """Largest value over the trajectory of each indicator, its limit and whether it is violated."""
     p = tr.parameters
     a, mu, rho_f = p.cylinder.radius, p.liquid.viscosity, p.liquid.density
-    h, u = tr.h_f, np.abs(tr.u_c)
+    # where h_f <= 0 (the cylinder below the undeformed surface) the film's scale is its minimum thickness
+    h, u = np.where(tr.h_f > 0, tr.h_f, tr.min_gap), np.abs(tr.u_c)
     l = np.sqrt(2.0 * a * h)
     out = {
         "gap_over_radius": float(np.max(h / a)),

@@ -43,7 +43,7 @@ thickness_m = 3.0e-5
 shear_modulus_Pa = {modulus}
 lame_lambda_Pa = {modulus}
 [incline]
-angle_deg = 10.0
+angle_deg = {angle}
 [initial]
 gap_over_steady = 2.0
 [solver]
@@ -59,23 +59,24 @@ first_sample_gap_times = 0.01
 """
 
 
-def standard_setup(n: int = 64, Lambda_star: float = 0.1, discretisation: str = "spectral"):
+def standard_setup(n: int = 64, Lambda_star: float = 0.1, discretisation: str = "spectral", angle_deg: float = 10.0):
     """The standard relaxation case as a `simulation.Setup` (reference units inside). Finite volumes use
     map scale c = 3 (their far-field cells are then 4x finer than with c = 1, which the spectral grid
-    does not need)."""
+    does not need). The incline angle changes only SI values: in reference units the case depends on
+    Lambda* alone."""
     # moderate scenario's layer thickness; Lambda* ~ (2G + lambda)^(-1/5) fixes the modulus
     from . import closed_forms as cf
     from .params import Parameters
 
     base = Parameters.from_flat(radius=5e-3, cylinder_density=2500.0, liquid_density=1000.0, viscosity=1.0,
-                                layer_thickness=3e-5, shear_modulus=9e4, lame_lambda=9e4, angle_deg=10.0)
+                                layer_thickness=3e-5, shear_modulus=9e4, lame_lambda=9e4, angle_deg=angle_deg)
     modulus = 9e4 * (cf.buoyancy_closed_form(base).Lambda_star / Lambda_star) ** 5
-    d = tempfile.mkdtemp(prefix="transient-bench-")
-    path = os.path.join(d, "standard.toml")
-    with open(path, "w") as f:
-        f.write(STANDARD.format(modulus=repr(modulus), n=n, discretisation=discretisation,
-                                map_scale=3.0 if discretisation == "finite_volume" else 1.0))
-    return simulation.build(scenario.load(path), out_path=os.path.join(d, "out.h5"))
+    with tempfile.TemporaryDirectory(prefix="transient-bench-") as d:
+        path = os.path.join(d, "standard.toml")
+        with open(path, "w") as f:
+            f.write(STANDARD.format(modulus=repr(modulus), n=n, discretisation=discretisation, angle=repr(float(angle_deg)),
+                                    map_scale=3.0 if discretisation == "finite_volume" else 1.0))
+        return simulation.build(scenario.load(path), out_path=os.path.join(d, "out.h5"))
 
 
 def _observables(setup, ys):
@@ -223,13 +224,13 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
 
     # second-order finite volumes: total error (against the converged spectral solution) and cost; the
-    # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 256
+    # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
     fv_runs = [("fv_default", SolverOptions.method, "state", "woodbury", [128, 512] if quick else [128, 512, 2048, 8192]),
-               ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128] if quick else [64, 128, 256])]
+               ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128])]  # n = 256: 48 s run, 88 s compile
     for name, method, rf, lin, ns in fv_runs:
         for n in ns:
             s = standard_setup(n=n, discretisation="finite_volume")
-            for rt in ([1e-6] if quick or (lin == "dense" and n >= 256) else [1e-6, 1e-8]):
+            for rt in ([1e-6] if quick else [1e-6, 1e-8]):
                 record(f"{name}_n{n}", method, rt, run_diffrax(s, method, rf, rt, max_steps=20_000, linear_solver=lin), s=s,
                        same_grid_ref=None, discretisation="finite_volume")
 
@@ -300,7 +301,7 @@ def _points(rows, key):
 def _fv_extrapolation(grid, target, solver):
     """Where second-order finite volumes would reach `target` total error with `solver` (fv_plain or
     fv_default): a power-law fit of their error against n, and of the cost per step over the two largest
-    n with its exponent floored at 1 (a step touches every unknown; the dense LU tends to 3), times the
+    n with its exponent clipped to [1, 3] (a step touches every unknown; a dense LU costs N^3), times the
     step count of the largest run: a lower bound on the time."""
     g = sorted((r["n"], r["error_vs_n96"], r["per_step_ms"], r["steps"]) for r in grid
                if r["discretisation"] == "finite_volume" and r.get("solver") == solver and r["error_vs_n96"])
@@ -308,7 +309,7 @@ def _fv_extrapolation(grid, target, solver):
         return {"time_s_lower_bound": math.inf}
     n, e, c, st = (np.array(x, dtype=float) for x in zip(*g))
     order = -np.polyfit(np.log(n), np.log(e), 1)[0]
-    cost_exp = max(1.0, np.polyfit(np.log(n[-2:]), np.log(c[-2:]), 1)[0])
+    cost_exp = float(np.clip(np.polyfit(np.log(n[-2:]), np.log(c[-2:]), 1)[0], 1.0, 3.0))
     n_needed = n[-1] * (e[-1] / target) ** (1.0 / order)
     per_step_s = 1e-3 * c[-1] * (n_needed / n[-1]) ** cost_exp
     return {"error_order": float(order), "cost_per_step_exponent": float(cost_exp), "n_needed": float(n_needed),

@@ -297,8 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_bench)
 
     p = sub.add_parser("stability", help="where methods fail: a stability map over compliance, grid and tolerance",
-                       description="Run the standard relaxation case over Lambda*, grid n and rtol with Kvaerno5 + StateChord "
-                       "(default), Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
+                       description="Run the standard relaxation case over Lambda*, grid n and rtol with the default method (Rodas5), "
+                       "Kvaerno5 + StateChord, Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
                        "(success, stiff, step_limit, step_size_underflow, divergence, non_finite, non_physical) apart from "
                        "physics (contact reproduced at 2n and rtol/100, a state indented below the undeformed layer, the "
                        "validity limits). Writes stability.json, stability.csv and stability.png. Exit 0 when the map is "

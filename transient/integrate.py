@@ -205,6 +205,9 @@ def integrate(system, y0, t_save, options: SolverOptions, stop: StopRules, on_bl
                 if progress:
                     progress(t0, y)
                 continue
+            if not np.isfinite(t_last):  # diffrax leaves the t1 slot empty after an event: the stop state is in ts
+                last = np.nonzero(done)[0]
+                t_last, y_last = (float(out_ts[last[-1]]), out_ys[last[-1]]) if len(last) else (t0, np.asarray(y))
             keep = done & (out_ts[:-1] < t_last)
             ts_out = np.concatenate([out_ts[:-1][keep], [t_last]])
             ys_out = np.concatenate([out_ys[:-1][keep], [y_last]])

@@ -5,7 +5,6 @@ Each figure function returns the data it drew (so tests check numbers, not pixel
 
 from __future__ import annotations
 
-import math
 import os
 
 import matplotlib

@@ -16,7 +16,7 @@ The nonlinear-solve arguments are diffrax's documented tuple for implicit stages
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Callable
 
 import equinox as eqx
 import jax

@@ -195,7 +195,7 @@ MAX_STEADY_LAMBDA = 100.0
 
 
 class NoSteadyState(ValueError):
-    """The loads cannot be balanced at a compliance within the searched range."""
+    """The loads cannot be balanced by a steady state of the solver's family (h_f > 0, Lambda <= 100)."""
 
 
 def _bracket_compliance(target: float) -> float:
@@ -221,7 +221,8 @@ def _bracket_compliance(target: float) -> float:
     raise NoSteadyState(
         f"no buoyancy steady state with Lambda <= {MAX_STEADY_LAMBDA:g}: the loads need "
         f"Lambda lift^4/drag^3 = {target:.4g} but it reaches only {prev[1]:.4g} "
-        f"(closed-form Lambda* = {Lstar:.3g}; the layer is too soft for this model)"
+        f"(closed-form Lambda* = {Lstar:.3g}). Softer layers settle with h_f < 0, the cylinder indenting the "
+        f"layer (found by `transient run`, outside this solver's family) where the Winkler model is not valid"
     )
 
 

@@ -165,7 +165,7 @@ class System(eqx.Module):
         """
         _, eta, _, _ = self.split(y)
         n = self.n_nodes
-        return jnp.abs(dy[n]) / eta / self.film.Lambda_r
+        return jnp.abs(dy[n]) / jnp.abs(eta) / self.film.Lambda_r  # |eta|: soft layers settle with h_f < 0
 
     def steady_measure(self, tau, y):
         return self._steady_measure(tau, y, self.rhs(tau, y))
