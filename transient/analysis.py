@@ -36,7 +36,8 @@ def validity(tr: Trajectory) -> dict:
     a, mu, rho_f = p.cylinder.radius, p.liquid.viscosity, p.liquid.density
     # where h_f <= 0 (the cylinder below the undeformed surface) the film's scale is its minimum thickness
     h, u = np.where(tr.h_f > 0, tr.h_f, tr.min_gap), np.abs(tr.u_c)
-    l = np.sqrt(2.0 * a * h)
+    with np.errstate(invalid="ignore"):  # a film jumped negative (a non-physical state): NaN, not a warning
+        l = np.sqrt(2.0 * a * h)
     out = {
         "gap_over_radius": float(np.max(h / a)),
         "reynolds": float(np.max(rho_f * u * h / mu)),
