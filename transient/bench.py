@@ -276,6 +276,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     for k in ("fv_plain", "fv_default"):
         fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
         result["ratios"][f"{k}_over_default_total_error_lower_bound"] = fv_time / t_total.get("default", math.inf)
+    result["pareto_dominated_default_points"] = _dominated(rows, "default", "total_error")
     result["start_up"] = process_compile_times()
     result["compile_s_second_process"] = result["start_up"]["compile_s_second_process"]
     with open(os.path.join(outdir, "bench.json"), "w") as f:
@@ -288,6 +289,20 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     if charts:
         _charts(result, outdir)
     return result
+
+
+def _dominated(rows, name, key):
+    """The points of method `name` that another method beats on both axes (lower or equal wall time and
+    error, one strictly): an empty list means `name` lies on the work-precision Pareto front."""
+    pts = [r for r in rows if r.get(key) is not None]
+    out = []
+    for r in (r for r in pts if r["name"] == name):
+        for q in pts:
+            if q["name"] != name and q["wall_s"] <= r["wall_s"] and q[key] <= r[key] and (q["wall_s"], q[key]) != (r["wall_s"], r[key]):
+                out.append({"rtol": r["rtol"], "error": r[key], "wall_s": r["wall_s"], "beaten_by": q["name"], "its_rtol": q["rtol"],
+                            "its_error": q[key], "its_wall_s": q["wall_s"]})
+                break
+    return out
 
 
 def _points(rows, key):
@@ -322,7 +337,7 @@ def _charts(result, outdir):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(15, 5.2), constrained_layout=True)
     for ax, key, title in ((axes[0], "error", "time-integration error (same grid, n = 64)"),
                            (axes[1], "total_error", "total error (against spectral n = 96), both discretisations")):
         # one line per method; finite volumes: one line per solver and tolerance through the grid sizes
@@ -341,10 +356,13 @@ def _charts(result, outdir):
         ax.set_xlabel("wall time (compile excluded) [s]")
         ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
         ax.set_title(title, fontsize=10)
-        ax.legend(fontsize=7, ncol=2)
+        if key == "error":
+            ax.legend(fontsize=7, ncol=2, loc="lower left")
+        else:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     failed = sorted({f"{r['name']}: {r['status']}" for r in result["rows"] if r.get("total_error") is None and "rtol" in r})
     if failed:
-        axes[0].text(0.02, 0.02, "failed: " + "; ".join(failed)[:300], transform=axes[0].transAxes, fontsize=7, va="bottom")
+        axes[0].text(0.02, 0.98, "failed: " + "; ".join(failed)[:300], transform=axes[0].transAxes, fontsize=7, va="top")
     fig.suptitle(f"work-precision, standard relaxation case (default: {result['default_method']})", fontsize=11)
     fig.savefig(os.path.join(outdir, "work_precision.png"), dpi=110)
     plt.close(fig)

@@ -198,6 +198,10 @@ def _bench(args) -> int:
               f"{row['compile_s']:11.2f}")
     print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
     print("ratios (above 1: the default is faster): " + ", ".join(f"{k} {v:.3g}" for k, v in r["ratios"].items()))
+    dom = r["pareto_dominated_default_points"]
+    print("default on the Pareto front (total error against wall time)" + (": yes" if not dom else ", except: " + "; ".join(
+        f"rtol {d['rtol']:g} ({d['error']:.2e} in {d['wall_s']:.3f} s) beaten by {d['beaten_by']} ({d['its_error']:.2e} in "
+        f"{d['its_wall_s']:.3f} s)" for d in dom)))
     su = r["start_up"]
     print(f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
           f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
