@@ -100,14 +100,14 @@ def _check(args) -> int:
 
 def _inspect(args) -> int:
     from .analysis import analyse
-    from .storage import load
+    from .storage import json_default, load
 
     tr = load(args.file)
     a = analyse(tr)
     if args.json:
         a["scenario"] = tr.attrs.get("scenario", "")
         a["parameters"] = tr.parameters.flat()
-        print(json.dumps(a, indent=2, default=_plain))
+        print(json.dumps(a, indent=2, default=json_default))
         return 0
     print(f"{args.file}: {a['status']} ({a['message']}); {a['samples']} samples to t = {a['t_final_s']:.6g} s")
     print(f"  scenario: {tr.attrs.get('scenario_path', '')} (resolved text in the file's 'scenario' attribute)")
@@ -136,16 +136,6 @@ def _inspect(args) -> int:
     for w in a["warnings"]:
         print(f"  warning: {w}")
     return 0
-
-
-def _plain(v):
-    import numpy as np
-
-    if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    raise TypeError(type(v))
 
 
 def _plot(args) -> int:

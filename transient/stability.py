@@ -37,7 +37,7 @@ from . import _jax  # noqa: F401
 from . import analysis, bench, scenario, simulation
 from . import closed_forms as cf
 from .integrate import EXPLICIT, STATUSES, SolverOptions, StopRules, integrate
-from .storage import Trajectory
+from .storage import Trajectory, json_default
 
 METHODS = {  # name -> (solver, root finder); "default" is the project's default method (SolverOptions.method)
     "default": (SolverOptions.method, "state"),
@@ -373,7 +373,7 @@ def stability_map(quick: bool = False, outdir: str = "outputs/stability", charts
         _chart(result, os.path.join(outdir, "stability.png"))
     result["wall_s_total"] = time.perf_counter() - start
     with open(os.path.join(outdir, "stability.json"), "w") as f:
-        json.dump(result, f, indent=1, default=_plain)
+        json.dump(result, f, indent=1, default=json_default)
     return result
 
 
@@ -386,14 +386,6 @@ def _reference_row(rows, L):
     return min(ok, key=lambda r: (r["method"] != "default", -r["n"], r["rtol"]))
 
 
-def _plain(v):
-    if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    raise TypeError(type(v))
-
-
 CSV_FIELDS = ("method", "solver", "root_finder", "Lambda_star", "n", "rtol", "status", "numerics", "physics", "kind",
               "class", "steps", "rejected", "wall_s", "compile_s", "t_final_gap_times", "t_contact_gap_times", "horizon_gap_times",
               "h_f_over_hstar", "min_gap_over_hstar", "rel_err_direct", "violated", "reason")
@@ -401,7 +393,7 @@ CSV_FIELDS = ("method", "solver", "root_finder", "Lambda_star", "n", "rtol", "st
 
 def _write(result, outdir):
     with open(os.path.join(outdir, "stability.json"), "w") as f:
-        json.dump(result, f, indent=1, default=_plain)
+        json.dump(result, f, indent=1, default=json_default)
     with open(os.path.join(outdir, "stability.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(("set",) + CSV_FIELDS)

@@ -42,6 +42,15 @@ SERIES = {
 """Datasets under /trajectory (1-D, one value per saved time) and their units."""
 
 
+def json_default(v):
+    """`json.dump(..., default=json_default)`: numpy scalars and arrays as plain numbers and lists."""
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(f"not JSON serialisable: {type(v).__name__}")
+
+
 class TrajectoryFileError(RuntimeError):
     """A trajectory file that cannot be read: missing, truncated, or of an unknown format version."""
 
