@@ -33,6 +33,7 @@ def trajectory(tmp_path_factory):
         ("out_of_range.toml", ["out_of_range.toml:3", "angle_deg", "(0, 90)"]),
         ("sinks_not.toml", ["cylinder.density_kg_m3", "must sink"]),
         ("bad_solver.toml", ["solver.method", "Kvaerno5"]),
+        ("bad_linear_solver.toml", ["solver.linear_solver", "finite_volume", "allowed 'dense'"]),
         ("bad_scene.toml", ["scene.kind", "torque_free"]),
         ("bad_syntax.toml", ["bad_syntax.toml", "not valid TOML"]),
         ("bad_extends.toml", ["no_such_file.toml", "cannot read"]),

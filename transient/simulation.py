@@ -130,6 +130,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         root_finder=sv.get("root_finder", "state"),
         max_steps=sv.get("max_steps", 200_000),
     )
+    if options.linear_solver == "woodbury" and grid.kind != "finite_volume":
+        raise RunSetupError(f"solver.linear_solver = 'woodbury' needs solver.discretisation = 'finite_volume', "
+                            f"not {grid.kind!r}: allowed 'dense' on the spectral grid")
     a = p.cylinder.radius
     prescribed = None
     if scene == "prescribed":
