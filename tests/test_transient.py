@@ -338,3 +338,18 @@ def test_structured_time_derivative_equals_autodiff_during_a_load_ramp(tmp_path)
     dT_autodiff = np.asarray(jax.jvp(through_elimination, (tau,), (1.0,))[1])
     assert np.max(np.abs(dT_autodiff)) > 0
     assert np.max(np.abs(dT_structured - dT_autodiff)) < 1e-12 * np.max(np.abs(dT_autodiff))
+
+
+def test_default_grid_grows_for_soft_layers(tmp_path):
+    """n = 64 by default; n = 128 above closed-form Lambda* = 0.6, where n = 64's relaxed state is off by
+    7e-8 (Lambda* = 0.7) to 2e-6 (Lambda* = 1) against the direct steady state (simulation.SOFT_LAMBDA_STAR)."""
+    moderate = simulation.build(scenario.load(write_scenario(tmp_path / "m.toml", "moderate_compliance.toml")))
+    assert moderate.grid.n == 64 and moderate.ref.Lambda < simulation.SOFT_LAMBDA_STAR
+    # Lambda* ~ (2G + lambda)^(-1/5): moduli / 20 give Lambda* = 0.495 x 20^0.2 = 0.89
+    soft = simulation.build(scenario.load(write_scenario(tmp_path / "s.toml", "moderate_compliance.toml",
+                                                         layer={"shear_modulus_Pa": 4.5e3, "lame_lambda_Pa": 4.5e3})))
+    assert soft.ref.Lambda > simulation.SOFT_LAMBDA_STAR and soft.grid.n == 128
+    explicit = simulation.build(scenario.load(write_scenario(tmp_path / "e.toml", "moderate_compliance.toml",
+                                                             layer={"shear_modulus_Pa": 4.5e3, "lame_lambda_Pa": 4.5e3},
+                                                             solver={"grid_n": 48})))
+    assert explicit.grid.n == 48

@@ -28,6 +28,12 @@ SPACINGS = ("log", "linear")
 BLOCK = 10
 
 
+# Above this closed-form Lambda* the default spectral grid is n = 128, not 64. Measured relaxed-state error of
+# n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at Lambda* = 0.495, 7e-8 at 0.7,
+# 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
+SOFT_LAMBDA_STAR = 0.6
+
+
 class RunSetupError(ValueError):
     """A scenario whose run settings are inconsistent (names the key and what is allowed)."""
 
@@ -119,7 +125,11 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
 
     # grid and system
     sv = t.get("solver", {})
-    grid = make_grid(sv.get("discretisation", "spectral"), sv.get("grid_n"), sv.get("domain_half_width", 30.0), sv.get("map_scale", 1.0))
+    discretisation = sv.get("discretisation", "spectral")
+    grid_n = sv.get("grid_n")
+    if grid_n is None and discretisation == "spectral" and compliant and ref.Lambda > SOFT_LAMBDA_STAR:
+        grid_n = 128  # the deformation sharpens the pressure: see SOFT_LAMBDA_STAR
+    grid = make_grid(discretisation, grid_n, sv.get("domain_half_width", 30.0), sv.get("map_scale", 1.0))
     method = sv.get("method", SolverOptions.method)
     structured = grid.kind == "finite_volume" and method in LINEARLY_IMPLICIT
     options = SolverOptions(
