@@ -14,6 +14,9 @@ Lambda_r P ~ 2 Lambda_r/X_L^3 is negligible against X^2 and the film is quasi-st
 there is Q(X) = Q_L - eta' (X - X_L) and the pressure is an integral of known functions: the tail
 fixes the boundary flux Q^cl as a linear function of the boundary pressure, eta' and V, imposed
 weakly (SAT), and the tails of int P, int X P and int tau are linear in (Q^cl, eta', V, W).
+
+Second grid, for comparison (`FiniteVolume`, `FiniteVolumeFilm`): second-order vertex-centred volumes
+uniform in s, the same far-field closure imposed as the boundary fluxes.
 """
 
 from __future__ import annotations

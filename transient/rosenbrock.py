@@ -1,23 +1,23 @@
-"""Rodas4: a linearly implicit (Rosenbrock) solver for diffrax, for small dense stiff systems.
+"""Rosenbrock (linearly implicit) solvers for diffrax, for small dense or structured stiff systems.
 
 Why: on this film (68 unknowns at n = 64) diffrax's Kvaerno5 spends ~220 us of machinery per step
 even on a trivial linear problem of that size (the optimistix root-find loops, the lineax operator,
 the conditional Jacobian), against ~8 us for an explicit Tsit5 step. A Rosenbrock step has no
-Newton iteration at all: one Jacobian (the structured one of `system`, ~90 us), one LU of
-I/(h gamma) - J, and six right-hand sides each followed by a pair of triangular solves. The order
+Newton iteration at all: one Jacobian (the structured one of `system`), one LU of I/(h gamma) - J
+(or the system's structured solve), and one right-hand side plus one solve per stage. The order
 conditions assume the exact Jacobian at (t0, y0), which the structured JVP supplies, and the
 non-autonomous term h d_i df/dt, which it supplies too (the loads ramp in time).
 
-Method: RODAS (Hairer & Wanner, Solving ODEs II, 2nd ed., section VI.4; the coefficients of their
-code `rodas.f`, set 1): 6 stages, order 4 with an embedded order 3, stiffly accurate and
-L-stable, with a third-order dense output. In the transformed variables U_i:
+Methods (`Tableau`): RODAS (Hairer & Wanner, Solving ODEs II, 2nd ed., section VI.4; code rodas.f,
+coefficient set 1; 6 stages, order 4(3), third-order dense output) and RODAS5 (Di Marzo 1993;
+8 stages, order 5(4), no dense output of its own), both stiffly accurate and L-stable. In the
+transformed variables U_i:
 
     (I/(h gamma) - J) U_i = f(t0 + c_i h, y0 + sum_j a_ij U_j) + sum_j (C_ij/h) U_j + h d_i f_t,
-    y1 = y0 + sum_j a_6j U_j + U_6 (the last two stages are the solution itself: a_6j = a_5j + [j = 5]),
 
-and the error estimate is U_6 (the difference from the embedded order-3 solution).
+where the stages after the last row of a are the solution itself (y_i = y_{i-1} + U_{i-1}),
+y1 = y_last + U_last, and the error estimate is U_last (the difference from the embedded solution).
 """
-
 from __future__ import annotations
 
 from typing import ClassVar, NamedTuple
@@ -30,6 +30,7 @@ import jax.scipy.linalg as jsl
 from diffrax._local_interpolation import AbstractLocalInterpolation
 
 from . import _jax  # noqa: F401
+
 
 class Tableau(NamedTuple):
     """A stiffly accurate Rosenbrock method in the transformed form of the module docstring: rows of
