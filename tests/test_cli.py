@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from transient import closed_forms as cf
-from transient import scenario, simulation, storage
+from transient import simulation
 from transient.cli import main
+from transient.io import scenario, storage
 
 from .helpers import SCENARIOS, write_scenario
 
@@ -59,14 +60,25 @@ def test_steady_json(capsys):
     d = json.loads(capsys.readouterr().out)
     for k in ("u_c", "h_f", "omega", "Lambda", "Lambda_star", "u_c_closed", "h_f_closed", "omega_closed"):
         assert isinstance(d[k], float)
-    assert set(d["parameters"]) == {"radius", "cylinder_density", "liquid_density", "viscosity", "layer_thickness",
-                                    "shear_modulus", "lame_lambda", "angle_deg", "gravity"}
+    assert set(d["parameters"]) == {
+        "radius",
+        "cylinder_density",
+        "liquid_density",
+        "viscosity",
+        "layer_thickness",
+        "shear_modulus",
+        "lame_lambda",
+        "angle_deg",
+        "gravity",
+    }
     assert d["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
 
 
 def test_steady_too_soft_exits_1(tmp_path, capsys):
     """No steady state with h_f > 0 and Lambda <= 100 (the steady solver's family): exit 1 with the reason."""
-    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", layer={"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3})
+    path = write_scenario(
+        tmp_path / "s.toml", "moderate_compliance.toml", layer={"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3}
+    )
     assert main(["steady", path]) == 1
     assert "no buoyancy steady state" in capsys.readouterr().err
 
@@ -88,7 +100,9 @@ def test_run_round_trip(tmp_path):
 
 
 def test_run_failure_exits_1(tmp_path, capsys):
-    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"max_steps": 20}, output={"samples": 20})
+    path = write_scenario(
+        tmp_path / "s.toml", "moderate_compliance.toml", solver={"max_steps": 20}, output={"samples": 20}
+    )
     assert main(["run", path, "-o", str(tmp_path / "o.h5"), "--quiet"]) == 1
     out = capsys.readouterr().out
     assert "step_limit" in out
@@ -97,8 +111,12 @@ def test_run_failure_exits_1(tmp_path, capsys):
 
 
 def test_explicit_method_on_stiff_case_says_stiff(tmp_path, capsys):
-    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"method": "Tsit5", "max_steps": 2000},
-                          output={"samples": 20})
+    path = write_scenario(
+        tmp_path / "s.toml",
+        "moderate_compliance.toml",
+        solver={"method": "Tsit5", "max_steps": 2000},
+        output={"samples": 20},
+    )
     assert main(["run", path, "-o", str(tmp_path / "o.h5"), "--quiet"]) == 1
     assert "stiff: use an implicit method" in capsys.readouterr().out
     assert storage.load(str(tmp_path / "o.h5")).status == "stiff"
@@ -112,7 +130,12 @@ def test_inspect(trajectory, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "steady"
     assert d["relaxation_time_s"]["h_f"] > 0
-    assert set(d["validity"]) >= {"gap_over_radius", "reynolds", "thickness_over_contact_length", "deformation_over_thickness"}
+    assert set(d["validity"]) >= {
+        "gap_over_radius",
+        "reynolds",
+        "thickness_over_contact_length",
+        "deformation_over_thickness",
+    }
     assert d["closed_forms"]["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
 
 
@@ -120,7 +143,7 @@ def test_relaxation_time_matches_the_linearised_gap_mode(trajectory):
     """The fitted late relaxation time is the slowest eigenvalue of the DAE's Jacobian at the steady state."""
     import jax
 
-    from transient.analysis import relaxation_time
+    from transient.post.analysis import relaxation_time
 
     tr = storage.load(trajectory)
     setup = simulation.build(scenario.load(MODERATE))
@@ -163,8 +186,22 @@ def test_plot(trajectory, tmp_path):
     assert os.path.exists(os.path.splitext(trajectory)[0] + ".png")
 
 
+def test_plot_output_paths(trajectory, tmp_path, capsys):
+    """-o DIR (as `figures -o DIR` takes) writes DIR/<name>.png; a missing folder or a non-PNG name is exit 2
+    with a one-line reason, not a matplotlib traceback."""
+    folder = tmp_path / "figs"
+    folder.mkdir()
+    assert main(["plot", trajectory, "-o", str(folder)]) == 0
+    assert (folder / "moderate.png").stat().st_size > 10_000
+    capsys.readouterr()
+    for bad, reason in ((tmp_path / "missing" / "p.png", "does not exist"), (tmp_path / "p.txt", "allowed a .png")):
+        assert main(["plot", trajectory, "-o", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert reason in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
 def test_figures(tmp_path):
-    from transient import plots
+    from transient.post import plots
 
     assert main(["figures", "-o", str(tmp_path)]) == 0
     for name in plots.FIGURES:
@@ -179,11 +216,18 @@ def test_figures(tmp_path):
     # the remainder after three terms is O(Lambda^3), so it falls 8-fold when Lambda halves
     P0 = 2 * X / (1 + X**2) ** 2
     P1 = -3 * (5 * X**2 - 3) / (5 * (1 + X**2) ** 5)
-    P2 = -X * (6699 * X**10 + 39237 * X**8 + 95062 * X**6 + 121394 * X**4 + 38815 * X**2 + 87465) / (
-        5600 * (X**2 + 1) ** 8) + 2 * X * (21 / 256) / (1 + X**2) ** 2
+    P2 = (
+        -X
+        * (6699 * X**10 + 39237 * X**8 + 95062 * X**6 + 121394 * X**4 + 38815 * X**2 + 87465)
+        / (5600 * (X**2 + 1) ** 8)
+        + 2 * X * (21 / 256) / (1 + X**2) ** 2
+    )
     from transient import sliding_coefficients
 
-    rem = [np.max(np.abs(P - (P0 + L * P1 + L**2 * P2))) for L, P in ((0.1, -b[0.1]), (0.05, sliding_coefficients(0.05).pressure(X)))]
+    rem = [
+        np.max(np.abs(P - (P0 + L * P1 + L**2 * P2)))
+        for L, P in ((0.1, -b[0.1]), (0.05, sliding_coefficients(0.05).pressure(X)))
+    ]
     assert rem[0] < 0.015
     assert 6.5 < rem[0] / rem[1] < 9.5
     c = plots.figure_forces(str(tmp_path / "c.png"))
@@ -194,23 +238,3 @@ def test_figures(tmp_path):
     rel = d["omega"] / d["omega_closed"] - 1
     assert abs(rel[0]) < 1e-3  # Lambda* = 0.01: the closed form's O(Lambda*^2) error
     assert rel[-1] < -0.1  # the softest layers: the closed form overestimates the spin
-
-
-def test_bench_quick_json(tmp_path, capsys):
-    """The benchmark runs and reports every method (structure and errors; no timing is asserted)."""
-    assert main(["bench", "--quick", "--json", "-o", str(tmp_path)]) == 0
-    d = json.loads(capsys.readouterr().out)
-    assert {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"} <= set(d["ratios"])
-    assert d["compile_s_second_process"] > 0
-    table = json.load(open(tmp_path / "bench.json"))
-    default = [r for r in table["rows"] if r["name"] == "default"]
-    errs = [r["error"] for r in default]
-    assert all(r["status"] == "t_end" for r in default)
-    assert errs[-1] < errs[0] / 10 and errs[-1] < 1e-5  # rtol 1e-5 -> 1e-8
-    # second-order finite volumes: the total error falls ~4x from n = 64 to 128 (a convergence study
-    # against the spectral solution; 3x allowed for the pre-asymptotic far field)
-    fv = {r["n"]: r["total_error"] for r in table["rows"] if r["name"].startswith("fv_plain") and r["rtol"] == 1e-6}
-    assert fv[64] / fv[128] > 3.0, fv
-    assert any(r["name"] == "tsit5" and r["status"] == "stiff" for r in table["rows"])
-    for f in ("work_precision.png", "grid.png", "bench.csv"):
-        assert (tmp_path / f).stat().st_size > 0

@@ -1,24 +1,93 @@
-"""transient: time-dependent soft lubrication of a cylinder sliding down a soft-coated incline."""
+"""transient: time-dependent soft lubrication of a cylinder sliding down a soft-coated incline.
 
-from . import _jax  # noqa: F401  (float64 and the compilation cache, before any JAX use)
-from . import closed_forms
-from .newton import NonConvergence
-from .params import Cylinder, Incline, Layer, Liquid, ParameterError, Parameters
-from .steady import SlidingSolution, SteadyState, sliding_coefficients, steady_state
+The public API (imported on first use, so `import transient` loads neither JAX nor h5py):
 
-__version__ = "0.1.0"
+- `load_scenario(path)` -> `Scenario` (validated parameters and typed run settings)
+- `run(scenario_or_path, out_path=None, quiet=True)` -> `RunResult` (integrates, writes HDF5)
+- `load(path)` -> `Trajectory` (an HDF5 trajectory read back)
+- `steady_state(parameters)`, `sliding_coefficients(Lambda)`: the direct steady solves
+- `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`.
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from ._lazy import exports
+from .errors import (
+    NonConvergence,
+    NoSteadyState,
+    ParameterError,
+    ScenarioError,
+    SettingError,
+    TrajectoryFileError,
+    TransientError,
+)
+
+try:
+    __version__ = version("transient")
+except PackageNotFoundError:  # pragma: no cover - a source tree that was never installed
+    __version__ = "0+unknown"
+
+
+def load_scenario(path: str):
+    """Read and validate a scenario file: `Scenario` with `parameters`, `initial`, `scene`, `solver`, `stop`, `output`."""
+    from .io.scenario import load as _load
+
+    return _load(path)
+
+
+def load(path: str):
+    """Read an HDF5 trajectory written by `run`; raises `TrajectoryFileError` with the reason if it cannot."""
+    from .io.storage import load as _load
+
+    return _load(path)
+
+
+def run(scenario, out_path: str | None = None, quiet: bool = True):
+    """Integrate a scenario (a `Scenario` or a path to its TOML file), writing its trajectory to HDF5."""
+    from .simulation import run as _run
+
+    if isinstance(scenario, str) or hasattr(scenario, "__fspath__"):
+        scenario = load_scenario(str(scenario))
+    return _run(scenario, out_path=out_path, quiet=quiet)
+
 
 __all__ = [
     "Cylinder",
     "Incline",
     "Layer",
     "Liquid",
+    "NoSteadyState",
     "NonConvergence",
     "ParameterError",
     "Parameters",
+    "ScenarioError",
+    "SettingError",
     "SlidingSolution",
     "SteadyState",
+    "TrajectoryFileError",
+    "TransientError",
+    "__version__",
     "closed_forms",
+    "load",
+    "load_scenario",
+    "run",
     "sliding_coefficients",
     "steady_state",
 ]
+__getattr__, __dir__ = exports(
+    __name__,
+    {
+        "Cylinder": ".physics.params",
+        "Incline": ".physics.params",
+        "Layer": ".physics.params",
+        "Liquid": ".physics.params",
+        "Parameters": ".physics.params",
+        "closed_forms": ".physics.closed_forms",
+        "SlidingSolution": ".models.steady",
+        "SteadyState": ".models.steady",
+        "sliding_coefficients": ".models.steady",
+        "steady_state": ".models.steady",
+    },
+)

@@ -1,11 +1,8 @@
-"""JAX set-up shared by every numerical module: float64 and the persistent compilation cache."""
+"""JAX set-up shared by every numerical module: float64 and the persistent compilation cache (JAX's own config,
+no environment variable is changed; equinox's runtime checks are made NaN-valued only while the integrator is
+traced, in `transient.integration.integrate`)."""
 
 import os
-
-# equinox's runtime checks (used inside diffrax) would otherwise be host callbacks, and XLA programs
-# with host callbacks are never written to the persistent compilation cache. Failures are still
-# reported: every solve runs with throw=False and its result code is classified (integrate.py).
-os.environ.setdefault("EQX_ON_ERROR", "nan")
 
 import jax
 

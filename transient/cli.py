@@ -12,10 +12,9 @@ import time
 
 
 def _steady(args) -> int:
-    from .scenario import load
-    from .steady import NoSteadyState, steady_state
-    from .newton import NonConvergence
-
+    from .errors import NonConvergence, NoSteadyState
+    from .io.scenario import load
+    from .models.steady import steady_state
     from .simulation import build
 
     scenario = load(args.scenario)
@@ -32,7 +31,9 @@ def _steady(args) -> int:
         print(json.dumps(out, indent=2))
     else:
         d = s.relative_differences
-        print(f"{scenario.path}: buoyancy-driven steady state (Lambda = {s.Lambda:.6g}, Lambda* = {s.closed.Lambda_star:.6g})")
+        print(
+            f"{scenario.path}: buoyancy-driven steady state (Lambda = {s.Lambda:.6g}, Lambda* = {s.closed.Lambda_star:.6g})"
+        )
         print(f"  {'':8s} {'numerical':>14s} {'closed form':>14s} {'rel. diff':>11s}")
         for name, unit, num, closed in (
             ("u_c", "m/s", s.u_c, s.closed.u_c),
@@ -40,23 +41,27 @@ def _steady(args) -> int:
             ("omega", "rad/s", s.omega, s.closed.omega),
         ):
             print(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {closed:14.8e} {d[name]:+11.3e}")
-        print(f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n})")
+        print(
+            f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n})"
+        )
     return 0
 
 
 def _run(args) -> int:
-    from .scenario import load
+    from .io.scenario import load
     from .simulation import run
 
     if args.output and len(args.scenarios) > 1:
-        print("transient run: -o/--output takes one scenario; give one, or set output.path in each file", file=sys.stderr)
+        print(
+            "transient run: -o/--output takes one scenario; give one, or set output.path in each file", file=sys.stderr
+        )
         return 2
     scenarios = [load(path) for path in args.scenarios]  # all validated before any runs
     code = 0
     for sc in scenarios:
         result = run(sc, out_path=args.output, quiet=args.quiet)
         print(_summary(sc.path, result))
-        if result.status not in ("steady", "t_end"):
+        if not result.status.succeeded:
             code = 1
     return code
 
@@ -70,7 +75,11 @@ def _summary(path, r) -> str:
     ]
     if "u_c_closed" in s:
         direct = "u_c_direct" in s
-        head = f"  {'':14s} {'final':>14s}" + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "") + f" {'closed form':>14s} {'rel. diff':>10s}"
+        head = (
+            f"  {'':14s} {'final':>14s}"
+            + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "")
+            + f" {'closed form':>14s} {'rel. diff':>10s}"
+        )
         lines.append(head)
         for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
             row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
@@ -85,7 +94,7 @@ def _summary(path, r) -> str:
 
 
 def _check(args) -> int:
-    from .scenario import load
+    from .io.scenario import load
     from .simulation import build
 
     for path in args.scenarios:
@@ -93,14 +102,16 @@ def _check(args) -> int:
         setup = build(sc, check=True)
         p, r = sc.parameters, setup.ref
         kind = "rigid wall" if p.layer.kappa == 0 else f"Winkler layer, Lambda* = {r.Lambda:.4g}"
-        print(f"{path}: valid ({kind}; scene {setup.system.scene}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
-              f"{len(setup.t_save)} samples to t = {setup.t_save[-1] * r.t:.4g} s; output {setup.out_path})")
+        print(
+            f"{path}: valid ({kind}; scene {setup.system.scene}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
+            f"{len(setup.t_save)} samples to t = {setup.t_save[-1] * r.t:.4g} s; output {setup.out_path})"
+        )
     return 0
 
 
 def _inspect(args) -> int:
-    from .analysis import analyse
-    from .storage import json_default, load
+    from .io.storage import json_default, load
+    from .post.analysis import analyse
 
     tr = load(args.file)
     a = analyse(tr)
@@ -121,7 +132,9 @@ def _inspect(args) -> int:
             row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
         print(row)
     d = a["steady_detection"]
-    print(f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}")
+    print(
+        f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}"
+    )
     if a.get("relaxation_time_s"):
         rt = a["relaxation_time_s"]
         print("  late relaxation time: " + ", ".join(f"{k} {v:.4g} s" if v else f"{k} n/a" for k, v in rt.items()))
@@ -130,9 +143,14 @@ def _inspect(args) -> int:
         print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
     sv = a["solver"]
     rf = f" (root finder {sv.get('root_finder')})" if str(sv.get("method", "")).startswith("Kvaerno") else ""
-    print(f"  solver: {sv.get('method')}{rf}, {sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
-          f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s")
-    print("  validity: " + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items()))
+    print(
+        f"  solver: {sv.get('method')}{rf}, {sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
+        f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s"
+    )
+    print(
+        "  validity: "
+        + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items())
+    )
     for w in a["warnings"]:
         print(f"  warning: {w}")
     return 0
@@ -141,23 +159,39 @@ def _inspect(args) -> int:
 def _plot(args) -> int:
     import os
 
-    from .plots import plot_trajectory
-    from .storage import load
+    from .io.storage import load
+    from .post.plots import plot_trajectory
 
     tr = load(args.file)
     if len(tr.t) == 0:
         print(f"transient plot: {args.file} holds no saved time", file=sys.stderr)
         return 1
-    out = args.output or os.path.splitext(args.file)[0] + ".png"
+    name = os.path.splitext(os.path.basename(args.file))[0] + ".png"
+    out = args.output or os.path.join(os.path.dirname(args.file), name)
+    if os.path.isdir(out) or out.endswith(os.sep):  # a folder, as `figures -o DIR` takes
+        out = os.path.join(out, name)
+    folder = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(folder):
+        print(f"transient plot: -o/--output = {args.output!r}: folder {folder!r} does not exist", file=sys.stderr)
+        return 2
+    if not out.lower().endswith(".png"):
+        print(
+            f"transient plot: -o/--output = {args.output!r}: allowed a .png file or an existing folder", file=sys.stderr
+        )
+        return 2
     info = plot_trajectory(tr, out, times=args.times)
-    print(f"{out}: h_f, u_c, omega against time; deformation at t = " + ", ".join(f"{t:.4g}" for t in info["profile_times"]) + " s")
+    print(
+        f"{out}: h_f, u_c, omega against time; deformation at t = "
+        + ", ".join(f"{t:.4g}" for t in info["profile_times"])
+        + " s"
+    )
     return 0
 
 
 def _figures(args) -> int:
     import os
 
-    from .plots import seed_figures
+    from .post.plots import seed_figures
 
     data = seed_figures(args.output)
     for name in data:
@@ -169,33 +203,54 @@ def _bench(args) -> int:
     try:
         import scipy  # noqa: F401
     except ImportError:
-        print("transient bench: needs SciPy (and scikit-sundae for SUNDIALS): pip install -e '.[bench]'", file=sys.stderr)
+        print(
+            "transient bench: needs SciPy (and scikit-sundae for SUNDIALS): pip install -e '.[bench]'", file=sys.stderr
+        )
         return 2
-    from .bench import bench
+    from .studies.bench import bench
 
     r = bench(quick=args.quick, outdir=args.output)
     if args.json:
-        print(json.dumps({k: r[k] for k in ("case", "machine", "ratios", "compile_s_second_process", "start_up", "time_at_1e-6")}, default=float))
+        from .io.storage import json_default
+
+        keys = ("case", "machine", "ratios", "compile_s_second_process", "start_up", "time_at_1e-6")
+        print(json.dumps({k: r[k] for k in keys}, default=json_default))
         return 0
     print(r["case"])
-    print(f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'total err':>10s} {'wall [s]':>9s} {'compile [s]':>11s}")
+    print(
+        f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'total err':>10s} {'wall [s]':>9s} {'compile [s]':>11s}"
+    )
     for row in r["rows"]:
         if "rtol" not in row:
             print(f"{row['name']:16s} {row['status']}")
             continue
         err, tot = (f"{row[k]:.2e}" if row.get(k) is not None else "-" for k in ("error", "total_error"))
-        print(f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {tot:>10s} {row['wall_s']:9.3f} "
-              f"{row['compile_s']:11.2f}")
+        print(
+            f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {tot:>10s} {row['wall_s']:9.3f} "
+            f"{row['compile_s']:11.2f}"
+        )
     print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
     print("ratios (above 1: the default is faster): " + ", ".join(f"{k} {v:.3g}" for k, v in r["ratios"].items()))
     dom = r["pareto_dominated_default_points"]
-    print("default on the Pareto front (total error against wall time)" + (": yes" if not dom else ", except: " + "; ".join(
-        f"rtol {d['rtol']:g} ({d['error']:.2e} in {d['wall_s']:.3f} s) beaten by {d['beaten_by']} ({d['its_error']:.2e} in "
-        f"{d['its_wall_s']:.3f} s)" for d in dom)))
+    print(
+        "default on the Pareto front (total error against wall time)"
+        + (
+            ": yes"
+            if not dom
+            else ", except: "
+            + "; ".join(
+                f"rtol {d['rtol']:g} ({d['error']:.2e} in {d['wall_s']:.3f} s) beaten by {d['beaten_by']} ({d['its_error']:.2e} in "
+                f"{d['its_wall_s']:.3f} s)"
+                for d in dom
+            )
+        )
+    )
     su = r["start_up"]
-    print(f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
-          f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
-          f"(wall {su['wall_s_second_process']:.2f} s)")
+    print(
+        f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
+        f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
+        f"(wall {su['wall_s_second_process']:.2f} s)"
+    )
     print(f"charts and table in {args.output}/")
     return 0
 
@@ -203,15 +258,20 @@ def _bench(args) -> int:
 def _stability(args) -> int:
     import os
 
-    from .stability import stability_map, summary_lines
+    from .studies.stability import stability_map, summary_lines
 
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         print(f"transient stability: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
         return 2
-    r = stability_map(quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    r = stability_map(
+        quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True)
+    )
     code = 1 if any(row["class"] == "internal_error" for row in r["rows"] + r["controls"]) else 0
     if args.json:
-        print(json.dumps({k: r[k] for k in ("case", "machine", "grid", "counts", "cases", "wall_s_total")}, default=float))
+        from .io.storage import json_default
+
+        keys = ("case", "machine", "grid", "counts", "cases", "wall_s_total")
+        print(json.dumps({k: r[k] for k in keys}, default=json_default))
         return code
     print("\n".join(summary_lines(r)))
     print(f"table and chart in {args.output}/ (stability.json, stability.csv, stability.png)")
@@ -246,58 +306,86 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
-    p = sub.add_parser("check", help="validate scenario files without running them",
-                       description="Load each scenario (following 'extends'), check every key, type and range, and "
-                       "build the run without integrating. Exit 0 when all are valid, 2 otherwise (file, key, line and "
-                       "the allowed values are printed).")
+    p = sub.add_parser(
+        "check",
+        help="validate scenario files without running them",
+        description="Load each scenario (following 'extends'), check every key, type and range, and "
+        "build the run without integrating. Exit 0 when all are valid, 2 otherwise (file, key, line and "
+        "the allowed values are printed).",
+    )
     p.add_argument("scenarios", nargs="+", metavar="SCENARIO")
     p.set_defaults(func=_check)
 
-    p = sub.add_parser("inspect", help="summarise an HDF5 trajectory",
-                       description="Print a trajectory's scenario, status, final values against the direct steady state "
-                       "and the closed forms, how the steady state was detected, the late relaxation time, the spin peak, "
-                       "the solver statistics and the validity indicators (warnings where violated). --json for machines. "
-                       "Exit 2 if the file cannot be read (truncated, not a trajectory, unknown format version).")
+    p = sub.add_parser(
+        "inspect",
+        help="summarise an HDF5 trajectory",
+        description="Print a trajectory's scenario, status, final values against the direct steady state "
+        "and the closed forms, how the steady state was detected, the late relaxation time, the spin peak, "
+        "the solver statistics and the validity indicators (warnings where violated). --json for machines. "
+        "Exit 2 if the file cannot be read (truncated, not a trajectory, unknown format version).",
+    )
     p.add_argument("file", help="HDF5 trajectory written by 'transient run'")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_inspect)
 
-    p = sub.add_parser("plot", help="plot a trajectory to PNG",
-                       description="Plot h_f, u_c and Omega against time (final, direct-steady and closed-form values "
-                       "marked) and the deformation -kappa p at chosen times, as a PNG next to the file or at -o.")
+    p = sub.add_parser(
+        "plot",
+        help="plot a trajectory to PNG",
+        description="Plot h_f, u_c and Omega against time (final, direct-steady and closed-form values "
+        "marked) and the deformation -kappa p at chosen times, as a PNG next to the file or at -o.",
+    )
     p.add_argument("file", help="HDF5 trajectory")
     p.add_argument("-o", "--output", help="PNG path (default: the trajectory's name with .png)")
-    p.add_argument("--times", type=float, nargs="+", metavar="T", help="times [s] of the deformation profiles (default: four, log-spaced)")
+    p.add_argument(
+        "--times",
+        type=float,
+        nargs="+",
+        metavar="T",
+        help="times [s] of the deformation profiles (default: four, log-spaced)",
+    )
     p.set_defaults(func=_plot)
 
-    p = sub.add_parser("figures", help="reproduce the seed paper's figures",
-                       description="Write the seed's four figures from this project's solvers: (a) a Omega/u_c against "
-                       "Lambda with 21/256 Lambda^2, (b) the deformation -P(X) for Lambda = 0.1, 0.4, 1, 3, (c) drag and lift "
-                       "against Lambda with their series, (d) the buoyancy-driven Omega against the layer modulus with the "
-                       "21/128 law.")
+    p = sub.add_parser(
+        "figures",
+        help="reproduce the seed paper's figures",
+        description="Write the seed's four figures from this project's solvers: (a) a Omega/u_c against "
+        "Lambda with 21/256 Lambda^2, (b) the deformation -P(X) for Lambda = 0.1, 0.4, 1, 3, (c) drag and lift "
+        "against Lambda with their series, (d) the buoyancy-driven Omega against the layer modulus with the "
+        "21/128 law.",
+    )
     p.add_argument("-o", "--output", default="outputs/figures", help="output folder (default outputs/figures)")
     p.set_defaults(func=_figures)
 
-    p = sub.add_parser("bench", help="speed against accuracy: this project's solvers against SciPy and SUNDIALS",
-                       description="On the standard relaxation case (Lambda* = 0.1 from 2 h*), time and measure the error "
-                       "of the default path (Rodas5, a Rosenbrock method with the structured exact Jacobian), Kvaerno5 with the "
-                       "state-space chord root finder, diffrax's plain Kvaerno5, other diffrax solvers, explicit Tsit5/Dopri5, "
-                       "second-order finite volumes, SciPy BDF/Radau with the exact JAX Jacobian and "
-                       "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
-                       "step against n, and the compile time of a second process. Writes bench.json, bench.csv and charts.")
+    p = sub.add_parser(
+        "bench",
+        help="speed against accuracy: this project's solvers against SciPy and SUNDIALS",
+        description="On the standard relaxation case (Lambda* = 0.1 from 2 h*), time and measure the error "
+        "of the default path (Rodas5, a Rosenbrock method with the structured exact Jacobian), Kvaerno5 with the "
+        "state-space chord root finder, diffrax's plain Kvaerno5, other diffrax solvers, explicit Tsit5/Dopri5, "
+        "second-order finite volumes, SciPy BDF/Radau with the exact JAX Jacobian and "
+        "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
+        "step against n, and the compile time of a second process. Writes bench.json, bench.csv and charts.",
+    )
     p.add_argument("--quick", action="store_true", help="fewer tolerances and methods (CI-sized, ~2 min)")
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
     p.set_defaults(func=_bench)
 
-    p = sub.add_parser("stability", help="where methods fail: a stability map over compliance, grid and tolerance",
-                       description="Run the standard relaxation case over Lambda*, grid n and rtol with the default method (Rodas5), "
-                       "Kvaerno5 + StateChord, Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
-                       "(success, stiff, step_limit, step_size_underflow, divergence, non_finite, non_physical) apart from "
-                       "physics (contact reproduced at 2n and rtol/100, a state indented below the undeformed layer, the "
-                       "validity limits). Writes stability.json, stability.csv and stability.png. Exit 0 when the map is "
-                       "written (failing methods are results), 1 when a run ended with an internal error, 2 on bad input.")
-    p.add_argument("--quick", action="store_true", help="a CI-sized map (Lambda* 0.01, 3, 10; n = 32; rtol 1e-6; default and Tsit5)")
+    p = sub.add_parser(
+        "stability",
+        help="where methods fail: a stability map over compliance, grid and tolerance",
+        description="Run the standard relaxation case over Lambda*, grid n and rtol with the default method (Rodas5), "
+        "Kvaerno5 + StateChord, Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
+        "(success, stiff, step_limit, step_size_underflow, divergence, non_finite, non_physical) apart from "
+        "physics (contact reproduced at 2n and rtol/100, a state indented below the undeformed layer, the "
+        "validity limits). Writes stability.json, stability.csv and stability.png. Exit 0 when the map is "
+        "written (failing methods are results), 1 when a run ended with an internal error, 2 on bad input.",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a CI-sized map (Lambda* 0.01, 3, 10; n = 32; rtol 1e-6; default and Tsit5)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object (counts per class and method, the cases)")
     p.add_argument("-o", "--output", default="outputs/stability", help="output folder (default outputs/stability)")
     p.set_defaults(func=_stability)
@@ -305,15 +393,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from .params import ParameterError
-    from .scenario import ScenarioError
-    from .simulation import RunSetupError
-    from .storage import TrajectoryFileError
+    from .errors import NonConvergence, NoSteadyState, TransientError
 
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, ParameterError, RunSetupError, TrajectoryFileError) as e:
+    except (NonConvergence, NoSteadyState) as e:
+        print(f"transient {args.verb}: {e}", file=sys.stderr)
+        return 1
+    except TransientError as e:  # bad input: a scenario, a setting, a parameter, a trajectory file
         print(f"transient {args.verb}: {e}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,72 @@
+"""SIGINT at every stage of a run ends it as interrupted, exit 1, with a valid file."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from transient.integration.interrupts import HOOK_VARIABLE
+from transient.io import storage
+
+from ..helpers import write_scenario
+
+
+def test_sigint_leaves_valid_file(tmp_path):
+    path = write_scenario(
+        tmp_path / "s.toml",
+        "moderate_compliance.toml",
+        stop={"t_end_gap_times": 1e4, "steady_tol": 1e-30},
+        output={"samples": 200000, "spacing": "linear"},
+    )
+    out = tmp_path / "o.h5"
+    env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "transient.cli", "run", path, "-o", str(out)],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        env=env,
+        text=True,
+    )
+    seen = 0
+    deadline = time.time() + 300
+    while seen < 3 and time.time() < deadline:  # wait for three progress lines: integration under way
+        line = proc.stderr.readline()
+        if not line:
+            break
+        seen += line.startswith("[")
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 1
+    assert "interrupted" in stdout
+    tr = storage.load(str(out))
+    assert tr.status == "interrupted"
+    assert len(tr.t) > 1 and np.all(np.isfinite(tr.h_f))
+
+
+@pytest.mark.parametrize("stage, samples", [("startup", 1), ("compile", 1), ("block", 11), ("finish", None)])
+def test_sigint_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, stage, samples):
+    """The process signals itself at a chosen stage (`transient.integration.interrupts.stage`), so the test does
+    not depend on timing: start-up done, integrator compiled, first block recorded, integration finished."""
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 40})
+    out = tmp_path / "o.h5"
+    env = {**os.environ, HOOK_VARIABLE: stage}
+    proc = subprocess.run(
+        [sys.executable, "-m", "transient.cli", "run", path, "-o", str(out), "--quiet"],
+        capture_output=True,
+        env=env,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "status: interrupted" in proc.stdout and "Traceback" not in proc.stderr
+    tr = storage.load(str(out))
+    assert tr.status == "interrupted"
+    assert np.all(np.isfinite(tr.h_f)) and np.all(np.isfinite(tr.u_c))
+    if samples is None:  # interrupted while writing the end: everything computed is kept
+        assert len(tr.t) > 11
+    else:
+        assert len(tr.t) == samples

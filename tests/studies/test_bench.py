@@ -1,0 +1,25 @@
+"""The quick benchmark through the CLI."""
+
+import json
+
+from transient.cli import main
+
+
+def test_bench_quick_json(tmp_path, capsys):
+    """The benchmark runs and reports every method (structure and errors; no timing is asserted)."""
+    assert main(["bench", "--quick", "--json", "-o", str(tmp_path)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"} <= set(d["ratios"])
+    assert d["compile_s_second_process"] > 0
+    table = json.load(open(tmp_path / "bench.json"))
+    default = [r for r in table["rows"] if r["name"] == "default"]
+    errs = [r["error"] for r in default]
+    assert all(r["status"] == "t_end" for r in default)
+    assert errs[-1] < errs[0] / 10 and errs[-1] < 1e-5  # rtol 1e-5 -> 1e-8
+    # second-order finite volumes: the total error falls ~4x from n = 64 to 128 (a convergence study
+    # against the spectral solution; 3x allowed for the pre-asymptotic far field)
+    fv = {r["n"]: r["total_error"] for r in table["rows"] if r["name"].startswith("fv_plain") and r["rtol"] == 1e-6}
+    assert fv[64] / fv[128] > 3.0, fv
+    assert any(r["name"] == "tsit5" and r["status"] == "stiff" for r in table["rows"])
+    for f in ("work_precision.png", "grid.png", "bench.csv"):
+        assert (tmp_path / f).stat().st_size > 0

@@ -1,0 +1,80 @@
+"""The public API of `transient/__init__.py`, and what importing the package does (and does not do) to a process."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import transient
+
+from .helpers import write_scenario
+
+
+def test_public_names():
+    for name in (
+        "load",
+        "load_scenario",
+        "run",
+        "steady_state",
+        "sliding_coefficients",
+        "ParameterError",
+        "ScenarioError",
+        "SettingError",
+        "TrajectoryFileError",
+        "NonConvergence",
+        "NoSteadyState",
+        "TransientError",
+        "Parameters",
+        "closed_forms",
+        "__version__",
+    ):
+        assert hasattr(transient, name), name
+    assert set(transient.__all__) <= set(dir(transient))
+    from importlib.metadata import version
+
+    assert transient.__version__ == version("transient")
+
+
+def test_import_changes_no_environment_variable_and_loads_no_jax():
+    """`import transient` must leave os.environ alone (EQX_ON_ERROR used to be set) and import neither JAX
+    nor matplotlib's pyplot (the verbs that integrate nothing stay light)."""
+    code = (
+        "import json, os, sys; before = dict(os.environ); import transient; "
+        "print(json.dumps({'env': dict(os.environ) == before, 'mods': sorted(m for m in ('jax', 'matplotlib.pyplot', "
+        "'h5py', 'equinox') if m in sys.modules)}))"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "EQX_ON_ERROR"}
+    out = json.loads(
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True).stdout
+    )
+    assert out == {"env": True, "mods": []}
+
+
+def test_run_and_load_round_trip(tmp_path):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 20})
+    sc = transient.load_scenario(path)
+    assert sc.solver.method == "Rodas5" and sc.output.samples == 20 and sc.scene.kind == "torque_free"
+    r = transient.run(path, out_path=str(tmp_path / "o.h5"))
+    tr = transient.load(r.path)
+    assert tr.status == r.status == "steady"
+    for k, v in r.series.items():
+        np.testing.assert_array_equal(tr.series[k], v)
+    np.testing.assert_array_equal(tr.pressure, r.pressure)
+    assert tr.parameters == sc.parameters
+
+
+def test_errors_are_one_family():
+    for cls in (
+        transient.ParameterError,
+        transient.ScenarioError,
+        transient.SettingError,
+        transient.TrajectoryFileError,
+        transient.NonConvergence,
+        transient.NoSteadyState,
+    ):
+        assert issubclass(cls, transient.TransientError)
+    with pytest.raises(transient.TrajectoryFileError, match="no_such.h5"):
+        transient.load("no_such.h5")

@@ -1,0 +1,59 @@
+"""The stage packages import only what the README's architecture table allows (checked on the source, by AST)."""
+
+import ast
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent / "transient"
+
+# package -> packages it may import (besides itself and the private helpers _jax and _lazy); README "Architecture"
+ALLOWED = {
+    "errors": set(),
+    "physics": {"errors"},
+    "discretisation": {"physics", "errors"},
+    "integration": {"errors", "io.recorders"},
+    "models": {"physics", "discretisation", "integration", "errors"},
+    "io": {"physics", "errors", "discretisation.grids", "integration.methods", "models.scenes"},
+    "post": {"io", "physics", "errors", "discretisation", "models.steady"},
+    "simulation": {"physics", "discretisation", "integration", "models", "io", "errors"},
+    "studies": {"physics", "discretisation", "integration", "models", "io", "post", "simulation", "errors"},
+    "cli": {"physics", "discretisation", "integration", "models", "io", "post", "simulation", "studies", "errors"},
+}
+PRIVATE = {"_jax", "_lazy", "__version__"}  # private helpers, and the version defined once at the root
+
+
+def _imports(path: pathlib.Path):
+    """Absolute dotted names (relative to the package root) of the package modules `path` imports."""
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+        here = parts
+    else:
+        here = parts[:-1]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = here[: len(here) - (node.level - 1)] if node.level > 1 else here
+            target = base + (node.module.split(".") if node.module else [])
+            if node.module is None:
+                for alias in node.names:
+                    yield ".".join(target + [alias.name])
+            else:
+                yield ".".join(target)
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("transient"):
+            yield node.module.split(".", 1)[1] if "." in node.module else ""
+
+
+def test_stage_imports_follow_the_table():
+    bad = []
+    for path in ROOT.rglob("*.py"):
+        rel = path.relative_to(ROOT).with_suffix("")
+        owner = rel.parts[0] if len(rel.parts) > 1 else rel.parts[0]
+        if owner in PRIVATE or owner == "__init__":
+            continue
+        allowed = ALLOWED[owner]
+        for name in _imports(path):
+            if not name or name.split(".")[0] in PRIVATE or name.split(".")[0] == owner:
+                continue
+            if not any(name == a or name.startswith(a + ".") for a in allowed):
+                bad.append(f"{rel}: imports {name}")
+    assert not bad, "\n".join(bad)

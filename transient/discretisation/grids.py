@@ -1,0 +1,185 @@
+"""Grids in the lubrication coordinate X = x/l (units of the contact length), all built on the map X = c tan(s).
+
+- `WholeLine` (steady problems): s = (pi/2) xi on Chebyshev-Lobatto nodes xi. The map sends the ends to
+  X = +-inf, so no domain truncation: P ~ 1/X^3 becomes P ~ cos^3 s, analytic at s = +-pi/2, and
+  1 + X^2 = sec^2 s for c = 1, so the rigid-wall pressure 2 sin s cos^3 s is entire in s. Every integrand
+  the steady problem needs is written without division by cos s (`transient.models.steady`), so the
+  spectral accuracy survives at the ends.
+- `Truncated` (the transient film): |X| <= X_L, s = s_L xi on Legendre-Gauss-Lobatto nodes xi, so the
+  collocation derivative and the quadrature are summation-by-parts; the far field beyond X_L is closed
+  exactly by the film (`films`).
+- `FiniteVolume` (for comparison): n + 1 nodes uniform in xi on the same truncated map, faces at the
+  midpoints.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import SettingError, check_range
+from . import spectral
+
+DOMAIN_HALF_WIDTH = (10.0, 1e5)
+"""Allowed X_L [contact lengths], closed."""
+MAP_SCALE = (0.05, 100.0)
+"""Allowed map scale c [contact lengths], closed."""
+
+
+@dataclasses.dataclass(frozen=True)
+class WholeLine:
+    """Mapped Chebyshev grid over the whole line: n + 1 nodes, map scale c (in units of l)."""
+
+    n: int
+    c: float = 1.0
+
+    def __post_init__(self):
+        if self.n < 4:
+            raise ValueError(f"grid size n = {self.n} is invalid: allowed [4, inf)")
+        if not self.c > 0:
+            raise ValueError(f"map scale c = {self.c} is invalid: allowed (0, inf)")
+
+    @property
+    def s(self) -> np.ndarray:
+        """Mapped coordinate s in [-pi/2, pi/2]."""
+        return 0.5 * math.pi * spectral.nodes(self.n)
+
+    @property
+    def cos2(self) -> np.ndarray:
+        """cos^2 s, exactly 0 at the ends."""
+        g = np.cos(self.s) ** 2
+        g[0] = g[-1] = 0.0
+        return g
+
+    @property
+    def sin(self) -> np.ndarray:
+        return np.sin(self.s)
+
+    @property
+    def sincos(self) -> np.ndarray:
+        sc = np.sin(self.s) * np.cos(self.s)
+        sc[0] = sc[-1] = 0.0
+        return sc
+
+    @property
+    def X(self) -> np.ndarray:
+        """X at the nodes (+-inf at the ends)."""
+        X = self.c * np.tan(self.s)
+        X[0], X[-1] = -np.inf, np.inf
+        return X
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Quadrature weights in s: sum_j w_j f(s_j) ~ integral of f ds over [-pi/2, pi/2]."""
+        return 0.5 * math.pi * spectral.weights(self.n)
+
+    @property
+    def integration(self) -> np.ndarray:
+        """Integration from s = -pi/2 to each node, in s."""
+        return 0.5 * math.pi * spectral.integration(self.n)
+
+    def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """Evaluate the polynomial interpolant (in xi) of nodal values at points X (barycentric formula)."""
+        xi = np.atleast_1d(np.arctan(np.asarray(X, dtype=float) / self.c) / (0.5 * math.pi))
+        return spectral.interpolate(np.asarray(values, dtype=float), xi)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Mapped:
+    """Nodes xi in [-1, 1] on |X| <= X_L (units of l_r) through X = c tan(s), s = s_L xi."""
+
+    kind: ClassVar[str]
+    n_max: ClassVar[int]
+    n: int
+    X_L: float = 30.0
+    c: float = 1.0
+
+    def __post_init__(self):
+        check_range("solver.grid_n", self.n, 8, self.n_max, closed_lo=True, units=f"for the {self.kind} grid")
+        check_range("solver.domain_half_width", self.X_L, *DOMAIN_HALF_WIDTH, closed_lo=True, units="contact lengths")
+        check_range("solver.map_scale", self.c, *MAP_SCALE, closed_lo=True)
+
+    @property
+    def xi(self) -> np.ndarray:
+        raise NotImplementedError
+
+    @property
+    def s_L(self) -> float:
+        return math.atan(self.X_L / self.c)
+
+    @property
+    def X(self) -> np.ndarray:
+        X = self.c * np.tan(self.s_L * self.xi)
+        X[0], X[-1] = -self.X_L, self.X_L
+        return X
+
+
+@dataclasses.dataclass(frozen=True)
+class Truncated(_Mapped):
+    """LGL grid: n + 1 Legendre-Gauss-Lobatto nodes in xi, clustered near the contact in X."""
+
+    kind: ClassVar[str] = "spectral"
+    n_max: ClassVar[int] = 512
+    n: int = 64
+
+    @property
+    def xi(self) -> np.ndarray:
+        return spectral.lobatto_nodes(self.n)
+
+    @property
+    def X_xi(self) -> np.ndarray:
+        """dX/dxi at the nodes."""
+        return self.c * self.s_L / np.cos(self.s_L * self.xi) ** 2
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Quadrature weights in X."""
+        return spectral.lobatto_weights(self.n) * self.X_xi
+
+    def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """The nodal values' polynomial interpolant in xi, evaluated at points X (|X| <= X_L)."""
+        xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
+        return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), self.xi)
+
+
+@dataclasses.dataclass(frozen=True)
+class FiniteVolume(_Mapped):
+    """Second-order vertex-centred finite volumes: n + 1 nodes uniform in xi, control-volume faces at the
+    midpoints in xi (half volumes at the two ends)."""
+
+    kind: ClassVar[str] = "finite_volume"
+    n_max: ClassVar[int] = 8192
+    n: int = 512
+
+    @property
+    def xi(self) -> np.ndarray:
+        return np.linspace(-1.0, 1.0, self.n + 1)
+
+    @property
+    def faces(self) -> np.ndarray:
+        xi = self.xi
+        return self.c * np.tan(self.s_L * 0.5 * (xi[1:] + xi[:-1]))
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Control-volume widths in X (they sum to 2 X_L): the quadrature weights."""
+        edges = np.concatenate([[-self.X_L], self.faces, [self.X_L]])
+        return np.diff(edges)
+
+    def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """Piecewise-linear interpolant of the nodal values at points X (|X| <= X_L)."""
+        return np.interp(np.asarray(X, dtype=float), self.X, np.asarray(values, dtype=float))
+
+
+GRIDS = {"spectral": Truncated, "finite_volume": FiniteVolume}
+
+
+def make_grid(discretisation: str = "spectral", n: int | None = None, X_L: float = 30.0, c: float = 1.0):
+    """The grid of a discretisation (`GRIDS`); n defaults to 64 (spectral) or 512 (finite volumes)."""
+    if discretisation not in GRIDS:
+        raise SettingError("solver.discretisation", discretisation, str(list(GRIDS)))
+    grid = GRIDS[discretisation]
+    return grid(X_L=X_L, c=c) if n is None else grid(n=n, X_L=X_L, c=c)

@@ -1,0 +1,102 @@
+"""Spectral operators on [-1, 1]: Chebyshev-Lobatto nodes, integration and Clenshaw-Curtis weights (steady
+solver); Legendre-Gauss-Lobatto nodes, weights and the SBP differentiation matrix (transient film);
+barycentric interpolation.
+
+Built once per size with numpy (float64) and cached; the numerics pass them to JAX as constants.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+
+
+@functools.cache
+def nodes(n: int) -> np.ndarray:
+    """Chebyshev-Lobatto points xi_j = -cos(pi j/n), j = 0..n, ascending."""
+    return -np.cos(np.pi * np.arange(n + 1) / n)
+
+
+@functools.cache
+def integration(n: int) -> np.ndarray:
+    """S with (S f)_i = integral of the interpolant of f from -1 to xi_i."""
+    x = nodes(n)
+    V = C.chebvander(x, n)
+    coef_of_values = np.linalg.inv(V)
+    integ = np.stack([C.chebint(np.eye(n + 1)[k], lbnd=-1.0) for k in range(n + 1)], axis=1)
+    return C.chebvander(x, n + 1) @ integ @ coef_of_values
+
+
+@functools.cache
+def weights(n: int) -> np.ndarray:
+    """Clenshaw-Curtis weights: sum_j w_j f_j = integral over [-1, 1] of the interpolant."""
+    return integration(n)[-1].copy()
+
+
+def interpolate(values: np.ndarray, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536) -> np.ndarray:
+    """Barycentric interpolation (second form) of nodal values at points xi; the nodes are the
+    Chebyshev-Lobatto points (closed-form weights) unless `points` gives others (e.g. LGL)."""
+    n = len(values) - 1
+    if points is None:
+        x = nodes(n)
+        w = (-1.0) ** np.arange(n + 1)
+        w[0] *= 0.5
+        w[-1] *= 0.5
+    else:
+        x = np.asarray(points, dtype=float)
+        diff = x[:, None] - x[None, :]
+        np.fill_diagonal(diff, 1.0)
+        logs = np.log(np.abs(diff)).sum(axis=1)  # weights 1/prod(x_j - x_k), scaled to avoid under/overflow
+        w = np.sign(np.prod(np.sign(diff), axis=1)) * np.exp(-(logs - logs.min()))
+    out = np.empty(len(xi))
+    for i in range(0, len(xi), chunk):
+        d = xi[i : i + chunk, None] - x[None, :]
+        exact = d == 0.0
+        d[exact] = 1.0
+        k = w / d
+        r = (k @ values) / k.sum(axis=1)
+        hit = exact.any(axis=1)
+        r[hit] = values[np.argmax(exact[hit], axis=1)]
+        out[i : i + chunk] = r
+    return out
+
+
+@functools.cache
+def lobatto_nodes(n: int) -> np.ndarray:
+    """Legendre-Gauss-Lobatto points on [-1, 1], ascending: +-1 and the roots of P_n'.
+
+    Newton on f = P_{n-1} - x P_n (zero where (1 - x^2) P_n' = n f is), f' = -(n + 1) P_n.
+    """
+    leg = np.polynomial.legendre.legval
+    x = -np.cos(np.pi * np.arange(n + 1) / n)
+    for _ in range(100):
+        P = leg(x, np.eye(n + 1)[n])
+        step = (leg(x, np.eye(n + 1)[n - 1]) - x * P) / ((n + 1) * P)
+        step[0] = step[-1] = 0.0
+        x = x + step
+        if np.max(np.abs(step)) < 1e-16:
+            break
+    return x
+
+
+@functools.cache
+def lobatto_weights(n: int) -> np.ndarray:
+    """LGL quadrature weights 2/(n(n+1) P_n(x_j)^2): exact for polynomials of degree 2n - 1."""
+    x = lobatto_nodes(n)
+    P = np.polynomial.legendre.legval(x, np.eye(n + 1)[n])
+    return 2.0 / (n * (n + 1) * P**2)
+
+
+@functools.cache
+def lobatto_differentiation(n: int) -> np.ndarray:
+    """Collocation derivative on the LGL nodes; with w the weights, diag(w) D + (diag(w) D)^T = diag(-1, 0.., 1) (SBP)."""
+    x = lobatto_nodes(n)
+    P = np.polynomial.legendre.legval(x, np.eye(n + 1)[n])
+    dx = x[:, None] - x[None, :]
+    np.fill_diagonal(dx, 1.0)
+    D = (P[:, None] / P[None, :]) / dx
+    np.fill_diagonal(D, 0.0)
+    np.fill_diagonal(D, -D.sum(axis=1))  # exact for constants, less roundoff than the closed-form diagonal
+    return D

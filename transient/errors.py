@@ -1,0 +1,80 @@
+"""Every error the package raises on purpose: one family, each naming what was wrong and what is allowed."""
+
+from __future__ import annotations
+
+
+class TransientError(Exception):
+    """Base of the package's errors (the CLI maps each family to an exit code)."""
+
+
+class ParameterError(TransientError, ValueError):
+    """A physical input outside its allowed range; names the field, the value and the range."""
+
+    def __init__(self, field: str, value, allowed: str):
+        self.field, self.value, self.allowed = field, value, allowed
+        super().__init__(f"{field} = {value!r} is invalid: allowed {allowed}")
+
+
+class SettingError(TransientError, ValueError):
+    """A run setting (scenario key) outside its allowed values; names the key, the value and what is allowed.
+
+    `key` is the scenario key as the user writes it (`solver.rtol`); `value` None means "missing" or
+    "inconsistent", and the message then says why."""
+
+    def __init__(self, key: str, value, allowed: str, message: str | None = None):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(message or f"{key} = {value!r} is invalid: allowed {allowed}")
+
+
+class ScenarioError(TransientError, ValueError):
+    """A bad scenario file: says which file, key and line, and what is allowed."""
+
+
+class TrajectoryFileError(TransientError, RuntimeError):
+    """A trajectory file that cannot be read: missing, truncated, or of an unknown format version."""
+
+
+class NonConvergence(TransientError, RuntimeError):
+    """A steady solve that did not converge; `iterations` and `residual` say how far it got."""
+
+    def __init__(self, what: str, iterations: int, residual: float):
+        self.iterations, self.residual = iterations, residual
+        super().__init__(f"{what}: Newton did not converge in {iterations} iterations (residual {residual:.3e})")
+
+
+class NoSteadyState(TransientError, ValueError):
+    """No buoyancy-driven steady state with h_f > 0 in the solver's compliance range."""
+
+
+def check_range(
+    key: str,
+    value,
+    lo: float = 0.0,
+    hi: float = float("inf"),
+    *,
+    closed_lo: bool = False,
+    closed_hi: bool = True,
+    units: str = "",
+):
+    """`value` if lo < value <= hi (brackets per closed_lo/closed_hi), else a SettingError naming `key`.
+    The one range check of every scenario setting."""
+    ok_lo = value >= lo if closed_lo else value > lo
+    ok_hi = value <= hi if closed_hi else value < hi
+    if not (ok_lo and ok_hi):
+        allowed = f"{'[' if closed_lo else '('}{lo:g}, {hi:g}{']' if closed_hi else ')'}" + (
+            f" {units}" if units else ""
+        )
+        raise SettingError(key, value, allowed)
+    return value
+
+
+__all__ = [
+    "NoSteadyState",
+    "NonConvergence",
+    "ParameterError",
+    "ScenarioError",
+    "SettingError",
+    "TransientError",
+    "TrajectoryFileError",
+    "check_range",
+]

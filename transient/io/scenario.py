@@ -1,0 +1,200 @@
+"""Scenario files: TOML with keys in words and SI units in the key names.
+
+A scenario is data. `load` reads one file (following `extends = "other.toml"`, whose keys the
+file overrides), checks every key against `SCHEMA` (the physical sections here, the run sections from
+`transient.io.settings`), and returns a `Scenario`: the validated parameters and the typed settings. Every
+problem is a `ScenarioError` naming the file, the key, its line where it can be found, and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
+from ..errors import ParameterError, ScenarioError, SettingError
+from ..physics.params import FLAT_FIELDS, Parameters
+from . import settings as st
+
+# section -> key -> (flat parameter name or None, type, required)
+SCHEMA: dict[str, dict[str, tuple]] = {
+    "cylinder": {"radius_m": ("radius", float, True), "density_kg_m3": ("cylinder_density", float, True)},
+    "liquid": {"density_kg_m3": ("liquid_density", float, True), "viscosity_Pa_s": ("viscosity", float, True)},
+    "layer": {
+        "model": (None, str, False),
+        "thickness_m": ("layer_thickness", float, True),
+        "shear_modulus_Pa": ("shear_modulus", float, True),
+        "lame_lambda_Pa": ("lame_lambda", float, True),
+    },
+    "incline": {"angle_deg": ("angle_deg", float, True), "gravity_m_s2": ("gravity", float, False)},
+    **{name: {key: (None, spec.type, False) for key, spec in cls.KEYS.items()} for name, cls in st.SECTIONS.items()},
+}
+TOP_LEVEL = {"description": str, "extends": str}
+LAYER_MODELS = ("winkler",)
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A loaded scenario: its validated parameters, the merged table and the source text."""
+
+    path: str
+    parameters: Parameters
+    table: dict
+    text: str
+    initial: st.InitialSettings
+    scene: st.SceneSettings
+    solver: st.SolverSettings
+    stop: st.StopSettings
+    output: st.OutputSettings
+    description: str = ""
+
+    def where(self, key: str) -> str:
+        """'file:line' of a key (the file alone if the key is not written in it)."""
+        return _where(self.path, self.text, key)
+
+    def error(self, e: SettingError) -> ScenarioError:
+        """A setting error as a ScenarioError naming this file and the key's line."""
+        return ScenarioError(f"{self.where(e.key)}: {e}")
+
+    def resolved_toml(self) -> str:
+        """The merged table (after `extends`) as TOML text: self-contained, loadable on its own."""
+        lines = []
+        if self.description:
+            lines.append(f"description = {_toml(self.description)}")
+        for section, keys in self.table.items():
+            if isinstance(keys, dict):
+                lines.append(f"\n[{section}]")
+                lines += [f"{k} = {_toml(v)}" for k, v in keys.items()]
+        return "\n".join(lines) + "\n"
+
+
+def _toml(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    return repr(v)
+
+
+def _line_of(text: str, key: str) -> int | None:
+    for i, line in enumerate(text.splitlines(), 1):
+        if re.match(rf"\s*{re.escape(key)}\s*=", line):
+            return i
+    return None
+
+
+def _where(path: str, text: str, key: str) -> str:
+    line = _line_of(text, key.split(".")[-1])
+    return f"{path}:{line}" if line else path
+
+
+def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
+    path = os.path.abspath(path)
+    if path in seen:
+        raise ScenarioError(f"{path}: 'extends' forms a cycle through {list(seen)}")
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
+    text = raw.decode("utf-8", errors="replace")
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    parent = table.pop("extends", None)
+    if parent is None:
+        return table, text
+    if not isinstance(parent, str):
+        raise ScenarioError(f"{_where(path, text, 'extends')}: 'extends' must be a file name (string)")
+    base, _ = _read(os.path.join(os.path.dirname(path), parent), seen + (path,))
+    return _merge(base, table), text
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def _check_type(value, typ, what: str):
+    """value converted to typ (int -> float allowed), or a ScenarioError naming the key."""
+    if typ is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{what} = {value!r} must be a number")
+        if not math.isfinite(value):
+            raise ScenarioError(f"{what} = {value!r} must be finite")
+        return float(value)
+    if typ is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{what} = {value!r} must be an integer")
+        return value
+    if typ is list:
+        if not isinstance(value, list) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+        ):
+            raise ScenarioError(f"{what} = {value!r} must be a list of numbers")
+        if not all(math.isfinite(v) for v in value):
+            raise ScenarioError(f"{what} = {value!r} must hold finite numbers")
+        return [float(v) for v in value]
+    if not isinstance(value, typ):
+        raise ScenarioError(f"{what} = {value!r} must be a {typ.__name__}")
+    return value
+
+
+def load(path: str) -> Scenario:
+    """Read and validate a scenario file."""
+    table, text = _read(path)
+    where = lambda key: _where(path, text, key)  # noqa: E731
+    for key, value in table.items():
+        if key in TOP_LEVEL:
+            if not isinstance(value, TOP_LEVEL[key]):
+                raise ScenarioError(f"{where(key)}: '{key}' must be a string")
+        elif key not in SCHEMA:
+            allowed = sorted(set(SCHEMA) | set(TOP_LEVEL))
+            raise ScenarioError(f"{where(key)}: unknown key '{key}'; allowed: {allowed}")
+        elif not isinstance(value, dict):
+            raise ScenarioError(f"{where(key)}: '{key}' must be a table [{key}]")
+    flat = {}
+    for section, keys in SCHEMA.items():
+        given = table.get(section, {})
+        for key in given:
+            if key not in keys:
+                raise ScenarioError(f"{where(key)}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
+        for key, (name, typ, required) in keys.items():
+            if key not in given:
+                if required:
+                    raise ScenarioError(
+                        f"{path}: missing key '{section}.{key}' (SI units: {FLAT_FIELDS.get(name, '')})"
+                    )
+                continue
+            value = _check_type(given[key], typ, f"{where(key)}: '{section}.{key}'")
+            given[key] = value
+            if name is not None:
+                flat[name] = value
+    model = table.get("layer", {}).get("model", "winkler")
+    if model not in LAYER_MODELS:
+        raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(LAYER_MODELS)}")
+    try:
+        params = Parameters.from_flat(**flat)
+    except ParameterError as e:
+        key = next((f"{s}.{k}" for s, ks in SCHEMA.items() for k, v in ks.items() if v[0] == e.field), e.field)
+        raise ScenarioError(
+            f"{where(key)}: '{key}' ({e.field}) = {e.value!r} is invalid: allowed {e.allowed}"
+        ) from None
+    try:
+        sections = {name: cls.from_table(table.get(name, {})) for name, cls in st.SECTIONS.items()}
+    except SettingError as e:
+        raise ScenarioError(f"{where(e.key)}: {e}") from None
+    return Scenario(
+        path=path, parameters=params, table=table, text=text, description=table.get("description", ""), **sections
+    )

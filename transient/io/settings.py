@@ -1,0 +1,266 @@
+"""Typed run settings: one small frozen dataclass per scenario section, each holding its defaults and ranges.
+
+`FIELDS` of each class names every key of its section with its type, default and allowed values; `from_table`
+checks a section's values against them (after `transient.io.scenario` has checked the types) and the
+cross-field rules in `__post_init__`. Every violation is a `SettingError` naming the key. No JAX here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import ClassVar
+
+from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
+from ..errors import SettingError, check_range
+from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, ROOT_FINDERS
+from ..models.scenes import SCENES
+
+INF = math.inf
+
+
+@dataclasses.dataclass(frozen=True)
+class Key:
+    """One scenario key: its type, and either a numeric range (lo, hi, bracket kinds) or a list of choices."""
+
+    type: type
+    lo: float | None = None
+    hi: float = INF
+    closed_lo: bool = False
+    closed_hi: bool = True
+    choices: tuple | None = None
+    units: str = ""
+
+    def check(self, key: str, value):
+        if value is None:
+            return None
+        if self.choices is not None and value not in self.choices:
+            raise SettingError(key, value, str(list(self.choices)))
+        if self.lo is not None:
+            check_range(
+                key, value, self.lo, self.hi, closed_lo=self.closed_lo, closed_hi=self.closed_hi, units=self.units
+            )
+        return value
+
+
+class _Section:
+    """Mixin: `from_table` validates a section's dict against the class's `KEYS` and builds the dataclass."""
+
+    SECTION: ClassVar[str] = ""
+    KEYS: ClassVar[dict] = {}
+
+    @classmethod
+    def from_table(cls, values: dict):
+        kwargs = {}
+        for name, spec in cls.KEYS.items():
+            if name in values:
+                kwargs[name] = spec.check(f"{cls.SECTION}.{name}", values[name])
+        return cls(**kwargs)
+
+    def given(self, name: str) -> bool:
+        return getattr(self, name) is not None
+
+
+INITIAL_KINDS = ("rigid_pressure", "rest", "restart")
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialSettings(_Section):
+    """[initial]: how the run starts. Gap as a multiple of the closed-form steady gap or in metres; load ramp."""
+
+    kind: str = "rigid_pressure"
+    gap_over_steady: float | None = None  # default 2.0 (compliant layers)
+    gap_m: float | None = None
+    load_ramp_s: float | None = None
+    load_ramp_gap_times: float | None = None  # default 0.05 gap times for rest/restart, else 0
+    restart_file: str | None = None
+
+    SECTION: ClassVar[str] = "initial"
+    KEYS: ClassVar[dict] = {
+        "kind": Key(str, choices=INITIAL_KINDS),
+        "gap_over_steady": Key(float, 0.0, 1e3),
+        "gap_m": Key(float, 0.0, INF, units="m"),
+        "load_ramp_s": Key(float, 0.0, INF, closed_lo=True, units="s"),
+        "load_ramp_gap_times": Key(float, 0.0, INF, closed_lo=True),
+        "restart_file": Key(str),
+    }
+
+    def __post_init__(self):
+        _one_of(self, "initial.gap_m", "initial.gap_over_steady")
+        _one_of(self, "initial.load_ramp_s", "initial.load_ramp_gap_times")
+        if self.kind == "restart" and not self.restart_file:
+            raise SettingError(
+                "initial.restart_file", None, "a trajectory file", "initial.kind = 'restart' needs initial.restart_file"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class SceneSettings(_Section):
+    """[scene]: what is imposed on the cylinder (`SCENES`)."""
+
+    kind: str = "torque_free"
+    torque_N: float = 0.0
+    times_s: tuple | None = None
+    gap_m: tuple | None = None
+    speed_m_s: tuple | None = None
+
+    SECTION: ClassVar[str] = "scene"
+    KEYS: ClassVar[dict] = {
+        "kind": Key(str, choices=SCENES),
+        "torque_N": Key(float),
+        "times_s": Key(list),
+        "gap_m": Key(list),
+        "speed_m_s": Key(list),
+    }
+
+    def __post_init__(self):
+        for name in ("times_s", "gap_m", "speed_m_s"):
+            if isinstance(getattr(self, name), list):
+                object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.torque_N != 0.0 and self.kind != "torque":
+            raise SettingError(
+                "scene.torque_N",
+                self.torque_N,
+                "scene.kind = 'torque'",
+                f"scene.torque_N = {self.torque_N!r} needs scene.kind = 'torque'",
+            )
+        if self.kind != "prescribed":
+            return
+        times, gaps, speeds = (self.times_s or (), self.gap_m or (), self.speed_m_s or ())
+        if not (len(times) >= 2 and len(times) == len(gaps) == len(speeds)):
+            raise SettingError(
+                "scene.times_s",
+                None,
+                "equal-length lists of at least 2 values",
+                "scene.times_s, scene.gap_m, scene.speed_m_s: allowed equal-length lists of at least 2 values",
+            )
+        if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+            raise SettingError("scene.times_s", list(times), "increasing, starting at 0")
+        if any(g <= 0 for g in gaps):
+            raise SettingError("scene.gap_m", list(gaps), "values in (0, inf)")
+
+
+@dataclasses.dataclass(frozen=True)
+class SolverSettings(_Section):
+    """[solver]: discretisation, grid and time stepping."""
+
+    method: str = "Rodas5"
+    rtol: float = 1e-8
+    atol: float = 1e-11
+    root_finder: str = "state"
+    linear_solver: str | None = None  # default: woodbury on finite volumes with a Rosenbrock method, else dense
+    discretisation: str = "spectral"
+    grid_n: int | None = None  # default: the grid's (`transient.simulation.default_grid_n`)
+    domain_half_width: float = 30.0
+    map_scale: float = 1.0
+    max_steps: int = 200_000
+    lift_stabilisation: float = 1e10
+
+    SECTION: ClassVar[str] = "solver"
+    KEYS: ClassVar[dict] = {
+        "method": Key(str, choices=METHODS),
+        "rtol": Key(float, 1e-15, 0.1, closed_lo=True),
+        "atol": Key(float, 1e-15, 0.1, closed_lo=True),
+        "root_finder": Key(str, choices=ROOT_FINDERS),
+        "linear_solver": Key(str, choices=LINEAR_SOLVERS),
+        "discretisation": Key(str, choices=tuple(GRIDS)),
+        "grid_n": Key(int),
+        "domain_half_width": Key(float, *DOMAIN_HALF_WIDTH, closed_lo=True, units="contact lengths"),
+        "map_scale": Key(float, *MAP_SCALE, closed_lo=True),
+        "max_steps": Key(int, 10, 10**8, closed_lo=True),
+        "lift_stabilisation": Key(float, 0.0, 1e12),
+    }
+
+    def __post_init__(self):
+        if self.grid_n is not None:
+            check_range(
+                "solver.grid_n",
+                self.grid_n,
+                8,
+                GRIDS[self.discretisation].n_max,
+                closed_lo=True,
+                units=f"for the {self.discretisation} grid",
+            )
+        if self.linear_solver == "woodbury":
+            if self.method not in LINEARLY_IMPLICIT:
+                raise SettingError(
+                    "solver.linear_solver",
+                    "woodbury",
+                    f"a Rosenbrock solver.method {list(LINEARLY_IMPLICIT)}",
+                    f"solver.linear_solver = 'woodbury' needs a Rosenbrock method {list(LINEARLY_IMPLICIT)}, "
+                    f"not solver.method = {self.method!r}",
+                )
+            if self.discretisation != "finite_volume":
+                raise SettingError(
+                    "solver.linear_solver",
+                    "woodbury",
+                    "'dense' on the spectral grid",
+                    f"solver.linear_solver = 'woodbury' needs solver.discretisation = 'finite_volume', "
+                    f"not {self.discretisation!r}: allowed 'dense' on the spectral grid",
+                )
+
+    @property
+    def linear_solver_used(self) -> str:
+        """The linear solver the run uses (the default resolved)."""
+        if self.linear_solver is not None:
+            return self.linear_solver
+        structured = self.discretisation == "finite_volume" and self.method in LINEARLY_IMPLICIT
+        return "woodbury" if structured else "dense"
+
+
+@dataclasses.dataclass(frozen=True)
+class StopSettings(_Section):
+    """[stop]: end time, steady tolerance, contact threshold."""
+
+    t_end_s: float | None = None
+    t_end_gap_times: float | None = None  # default 100
+    steady_tol: float = 1e-9
+    contact_gap_m: float | None = None
+    contact_gap_over_reference: float | None = None  # default 0.01
+
+    SECTION: ClassVar[str] = "stop"
+    KEYS: ClassVar[dict] = {
+        "t_end_s": Key(float, 0.0, INF, units="s"),
+        "t_end_gap_times": Key(float, 0.0, INF),
+        "steady_tol": Key(float, 0.0, 1.0),
+        "contact_gap_m": Key(float, 0.0, INF, units="m"),
+        "contact_gap_over_reference": Key(float, 0.0, 1.0),
+    }
+
+    def __post_init__(self):
+        _one_of(self, "stop.t_end_s", "stop.t_end_gap_times")
+        _one_of(self, "stop.contact_gap_m", "stop.contact_gap_over_reference")
+
+
+SPACINGS = ("log", "linear")
+
+
+@dataclasses.dataclass(frozen=True)
+class OutputSettings(_Section):
+    """[output]: where and what to save."""
+
+    path: str | None = None  # default outputs/<scenario name>.h5
+    samples: int = 200
+    spacing: str = "log"
+    save_pressure: bool = True
+    first_sample_gap_times: float = 1e-4
+
+    SECTION: ClassVar[str] = "output"
+    KEYS: ClassVar[dict] = {
+        "path": Key(str),
+        "samples": Key(int, 1, 10**6),
+        "spacing": Key(str, choices=SPACINGS),
+        "save_pressure": Key(bool),
+        "first_sample_gap_times": Key(float, 0.0, 1.0),
+    }
+
+
+def _one_of(settings, a: str, b: str):
+    if settings.given(a.split(".")[1]) and settings.given(b.split(".")[1]):
+        raise SettingError(a, None, f"one of {a} and {b}", f"{a} and {b} both given: allowed one of them")
+
+
+SECTIONS = {cls.SECTION: cls for cls in (InitialSettings, SceneSettings, SolverSettings, StopSettings, OutputSettings)}
+"""Section name -> its settings class."""
+
+__all__ = ["SECTIONS", "InitialSettings", "Key", "OutputSettings", "SceneSettings", "SolverSettings", "StopSettings"]

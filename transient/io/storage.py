@@ -1,0 +1,183 @@
+"""HDF5 trajectories: a streaming writer (resizable, chunked, compressed datasets flushed per
+block, so an interrupted run leaves a readable file) and `load`, the reader.
+
+Layout (format_version 1): see README "HDF5 layout".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import sys
+
+import h5py
+import numpy as np
+
+from ..errors import TrajectoryFileError
+from ..physics.params import FLAT_FIELDS, Parameters
+
+FORMAT = "transient-trajectory"
+FORMAT_VERSION = 1
+READABLE_VERSIONS = (1,)
+
+SERIES = {
+    "t": "s",
+    "x": "m",
+    "h_f": "m",
+    "theta": "rad",
+    "u_c": "m/s",
+    "omega": "rad/s",
+    "dh_f_dt": "m/s",
+    "lift": "N/m",
+    "drag": "N/m",
+    "torque": "N m/m",
+    "load_lift": "N/m",
+    "load_drag": "N/m",
+    "load_torque": "N m/m",
+    "min_gap": "m",
+    "steady_measure": "1",
+    "residual_lift": "1",
+    "residual_drag": "1",
+    "residual_torque": "1",
+}
+"""Datasets under /trajectory (1-D, one value per saved time) and their units."""
+
+
+def json_default(v):
+    """`json.dump(..., default=json_default)`: numpy scalars and arrays as plain numbers and lists."""
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(f"not JSON serialisable: {type(v).__name__}")
+
+
+class Writer:
+    """Streams a trajectory into an HDF5 file while the run goes on."""
+
+    def __init__(self, path: str, *, grid_x: np.ndarray, save_pressure: bool, attrs: dict, groups: dict):
+        self.path = path
+        self.f = h5py.File(path, "w")
+        self.f.attrs.update(
+            format=FORMAT,
+            format_version=FORMAT_VERSION,
+            status="running",
+            message="",
+            created=datetime.datetime.now(datetime.timezone.utc).isoformat(),
+            command_line=" ".join(sys.argv),
+        )
+        self.f.attrs.update(attrs)
+        for name, values in groups.items():
+            g = self.f.require_group(name)
+            g.attrs.update(values)
+        grid = self.f.create_group("grid")
+        grid.create_dataset("x", data=grid_x).attrs["units"] = "m"
+        traj = self.f.create_group("trajectory")
+        for name, units in SERIES.items():
+            traj.create_dataset(
+                name, shape=(0,), maxshape=(None,), chunks=(256,), dtype="f8", compression="gzip"
+            ).attrs["units"] = units
+        if save_pressure:
+            traj.create_dataset(
+                "pressure",
+                shape=(0, len(grid_x)),
+                maxshape=(None, len(grid_x)),
+                chunks=(16, len(grid_x)),
+                dtype="f8",
+                compression="gzip",
+            ).attrs["units"] = "Pa"
+        self.f.flush()
+
+    def append(self, block: dict):
+        traj = self.f["trajectory"]
+        k = len(block["t"])
+        for name, ds in traj.items():
+            ds.resize(ds.shape[0] + k, axis=0)
+            ds[-k:] = block[name]
+        self.f.flush()
+
+    def finish(self, status: str, message: str, groups: dict):
+        self.f.attrs["status"] = status
+        self.f.attrs["message"] = message
+        for name, values in groups.items():
+            self.f.require_group(name).attrs.update(values)
+        self.f.flush()
+
+    def close(self):
+        if self.f.id.valid:
+            self.f.close()
+
+
+@dataclasses.dataclass
+class Trajectory:
+    """A trajectory read back: named arrays (SI, see `SERIES`), the grid, the parameters and metadata."""
+
+    series: dict
+    pressure: np.ndarray | None
+    grid_x: np.ndarray
+    parameters: Parameters
+    attrs: dict
+    groups: dict
+
+    def __getattr__(self, name):
+        series = self.__dict__.get("series", {})
+        if name in series:
+            return series[name]
+        raise AttributeError(name)
+
+    @property
+    def status(self) -> str:
+        return self.attrs["status"]
+
+    @property
+    def steady(self) -> dict:
+        return self.groups.get("steady", {})
+
+    def to_xarray(self):
+        """An xarray.Dataset (needs the optional dependency xarray)."""
+        try:
+            import xarray as xr
+        except ImportError as e:
+            raise ImportError("to_xarray needs xarray: pip install 'transient[xarray]'") from e
+        data = {k: ("t", v, {"units": SERIES[k]}) for k, v in self.series.items() if k != "t"}
+        if self.pressure is not None:
+            data["pressure"] = (("t", "x"), self.pressure, {"units": "Pa"})
+        coords = {"t": ("t", self.series["t"], {"units": "s"}), "x": ("x", self.grid_x, {"units": "m"})}
+        return xr.Dataset(data, coords=coords, attrs={k: v for k, v in self.attrs.items() if k != "scenario"})
+
+
+def load(path: str) -> Trajectory:
+    """Read a trajectory file; raises TrajectoryFileError with the reason if it cannot."""
+    try:
+        f = h5py.File(path, "r")
+    except (OSError, ValueError) as e:
+        raise TrajectoryFileError(
+            f"{path}: cannot open as HDF5 ({e}); the file may be truncated or not a trajectory"
+        ) from None
+    with f:
+        attrs = {k: _plain(v) for k, v in f.attrs.items()}
+        if attrs.get("format") != FORMAT:
+            raise TrajectoryFileError(f"{path}: not a transient trajectory (format attribute {attrs.get('format')!r})")
+        version = attrs.get("format_version")
+        if version not in READABLE_VERSIONS:
+            raise TrajectoryFileError(
+                f"{path}: format_version {version!r} is not readable by this version (reads {list(READABLE_VERSIONS)})"
+            )
+        try:
+            traj = f["trajectory"]
+            series = {k: traj[k][()] for k in SERIES}
+            pressure = traj["pressure"][()] if "pressure" in traj else None
+            grid_x = f["grid/x"][()]
+            groups = {g: {k: _plain(v) for k, v in f[g].attrs.items()} for g in f if g not in ("trajectory", "grid")}
+        except (KeyError, OSError) as e:
+            raise TrajectoryFileError(f"{path}: incomplete trajectory file ({e})") from None
+    flat = {k: float(v) for k, v in groups.get("parameters", {}).items() if k in FLAT_FIELDS}
+    return Trajectory(series, pressure, grid_x, Parameters.from_flat(**flat), attrs, groups)
+
+
+def _plain(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v

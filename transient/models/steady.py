@@ -1,0 +1,320 @@
+"""Steady problems solved directly by Newton: prescribed sliding and the buoyancy-driven steady state.
+
+Steady Reynolds equation in the seed's scaling (docs/model.md section 4), integrated once:
+    H^3 P' + 6 H (1 + beta) = C,    H = 1 + X^2 + Lambda P,    P(+-inf) = 0,
+with the flux constant C and, when torque-free, beta fixed by int tau dX = 0.
+On the `WholeLine` grid (X = c tan s) with Hg = H cos^2 s and Phi = (dP/ds)/cos^2 s,
+    Phi = c (C cos^2 s - 6 (1 + beta) Hg) / Hg^3,       P(s) = int_{-pi/2}^{s} cos^2 Phi ds,
+and, integrating by parts so nothing is divided by cos s,
+    int P dX   = -c   int sin s cos s Phi ds,
+    int X P dX = -c^2/2 int sin^2 s Phi ds,
+    int tau dX =      int (Hg Phi/2 + c (1 - beta)/Hg) ds     (tau in units of mu u_c/h_f).
+All integrands are analytic on the closed interval, so Clenshaw-Curtis converges spectrally.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _jax  # noqa: F401  (float64)
+from ..discretisation.grids import WholeLine
+from ..errors import NoSteadyState
+from ..integration.newton import solve
+from ..physics import closed_forms as cf
+from ..physics.params import Parameters
+
+DEFAULT_N = 96
+"""Grid intervals for Lambda <= 1.5 (see tests/test_steady.py for the convergence study)."""
+
+
+def default_n(Lambda: float) -> int:
+    """Grid intervals reaching ~1e-8 relative in beta, drag and lift and ~1e-7 in the pointwise
+    pressure (measured up to Lambda = 100, tests/test_steady.py)."""
+    for bound, n in ((1.5, DEFAULT_N), (5.0, 128), (20.0, 160)):
+        if Lambda <= bound:
+            return n
+    return 192
+
+
+def map_scale(Lambda: float) -> float:
+    """Map scale c (units of l): 1 for a stiff layer, widening with the soft contact for Lambda > 1."""
+    return max(1.0, Lambda**0.25)
+
+
+def _parts(P, C, beta, Lam, g, sn, sc, c):
+    Hg = g * (1.0 + Lam * P) + c**2 * sn**2
+    Phi = c * (C * g - 6.0 * (1.0 + beta) * Hg) / Hg**3
+    return {
+        "F": g * Phi,
+        "shear": Hg * Phi / 2.0 + c * (1.0 - beta) / Hg,
+        "lift": -c * sc * Phi,
+        "moment": -0.5 * c**2 * sn**2 * Phi,
+    }
+
+
+@functools.cache
+def _compiled(n: int, mode: str):
+    """Jitted residual, Jacobian and observables of (z, Lambda, c, target); c is traced, so
+    changing the map scale does not recompile. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'."""
+    grid = WholeLine(n)
+    g, sn, sc = (jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos))
+    w, S = jnp.asarray(grid.weights), jnp.asarray(grid.integration)
+
+    def observables(z, Lam, c):
+        P, C, beta = z[: n + 1], z[n + 1], z[n + 2]
+        p = _parts(P, C, beta, Lam, g, sn, sc, c)
+        out = {k: w @ p[k] for k in ("shear", "lift", "moment")}
+        out["drag"] = (2.0 * out["moment"] + out["shear"]) / (2.0 * math.pi)
+        return p, out
+
+    def residual(z, Lam, c, target):
+        if mode == "buoyancy":
+            Lam = jnp.exp(z[n + 3])
+        P, beta = z[: n + 1], z[n + 2]
+        p, o = observables(z, Lam, c)
+        rows = [P - S @ p["F"], (w @ p["F"])[None]]
+        rows.append((o["shear"] if mode != "held" else beta)[None])
+        if mode == "buoyancy":
+            rows.append((z[n + 3] + 4.0 * jnp.log(o["lift"]) - 3.0 * jnp.log(o["drag"]) - jnp.log(target))[None])
+        return jnp.concatenate(rows)
+
+    res = jax.jit(residual)
+    jac = jax.jit(jax.jacfwd(residual))
+    obs = jax.jit(lambda z, Lam, c: observables(z, Lam, c)[1])
+    return res, jac, obs
+
+
+@dataclasses.dataclass(frozen=True)
+class SlidingSolution:
+    """Steady sliding at fixed gap and speed, in the seed's normalisation.
+
+    beta = a Omega/u_c; drag, lift, torque normalised as in `closed_forms` (torque is the
+    viscous torque int tau dX/(2 pi), zero when torque-free); `X`, `P` the
+    pressure profile at the finite grid nodes (P in units of mu u_c l/h_f^2).
+    """
+
+    Lambda: float
+    torque_free: bool
+    beta: float
+    drag: float
+    lift: float
+    torque: float
+    pressure_moment: float  # int X P dX / pi: the drag's pressure part (all of it when torque-free)
+    flux: float  # C in H^3 P' + 6 H (1 + beta) = C
+    X: np.ndarray
+    P: np.ndarray
+    n: int
+    c: float
+    iterations: int
+
+    def pressure(self, X) -> np.ndarray:
+        """P interpolated spectrally at points X."""
+        grid = WholeLine(self.n, self.c)
+        return grid.interpolate(np.concatenate([[0.0], self.P, [0.0]]), X)
+
+
+def _initial(grid: WholeLine) -> np.ndarray:
+    """Rigid-wall solution P0 = 2X/(1+X^2)^2, C = 8, beta = 0, on `grid`."""
+    g, sn, sc, c = grid.cos2, grid.sin, grid.sincos, grid.c
+    Hg = g + c**2 * sn**2
+    P = 2.0 * c * sc * g / Hg**2
+    w = grid.weights
+    C = 6.0 * (w @ (g / Hg**2)) / (w @ (g**2 / Hg**3))
+    return np.concatenate([P, [C, 0.0]])
+
+
+def _regrid(z: np.ndarray, old: WholeLine, new: WholeLine) -> np.ndarray:
+    P = old.interpolate(z[: old.n + 1], new.X[1:-1])
+    return np.concatenate([[0.0], P, [0.0], z[old.n + 1 :]])
+
+
+def sliding_coefficients(Lambda: float, torque_free: bool = True, n: int | None = None) -> SlidingSolution:
+    """Steady sliding at dimensionless compliance Lambda in [0, 100] (prescribed u_c and h_f).
+
+    torque_free=True: beta from zero torque (torque = 0). False: held, beta = 0, torque reported.
+    Solved by Newton with continuation in Lambda from the rigid-wall solution.
+    """
+    Lambda = float(Lambda)
+    if not (math.isfinite(Lambda) and 0.0 <= Lambda <= 100.0):
+        raise ValueError(f"Lambda = {Lambda!r} is invalid: allowed [0, 100]")
+    n = default_n(Lambda) if n is None else n
+    mode = "free" if torque_free else "held"
+    path = _continuation_path(Lambda)
+    *_, (_, z, grid, it) = _walk(n, mode, path)  # the last solve of the continuation
+    _, _, obs = _compiled(n, mode)
+    o = {k: float(v) for k, v in obs(z, Lambda, grid.c).items()}
+    return SlidingSolution(
+        Lambda=Lambda,
+        torque_free=torque_free,
+        beta=float(z[n + 2]),
+        drag=o["drag"],
+        lift=o["lift"],
+        torque=o["shear"] / (2.0 * math.pi),
+        pressure_moment=o["moment"] / math.pi,
+        flux=float(z[n + 1]),
+        X=grid.X[1:-1],
+        P=z[1:n],
+        n=n,
+        c=grid.c,
+        iterations=it,
+    )
+
+
+def _at(fun, lam, c, v):
+    return fun(v, lam, c, 1.0)
+
+
+def _walk(n: int, mode: str, path):
+    """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations)."""
+    res, jac, _ = _compiled(n, mode)
+    z = grid = None
+    for lam in path:
+        new_grid = WholeLine(n, map_scale(lam))
+        z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid)
+        grid, c = new_grid, new_grid.c
+        r = solve(
+            functools.partial(_at, res, lam, c),
+            functools.partial(_at, jac, lam, c),
+            z,
+            what=f"sliding at Lambda = {lam:g}",
+        )
+        z = r.z
+        yield lam, z, grid, r.iterations
+
+
+def _continuation_path(Lambda: float) -> list[float]:
+    """Lambda values walked from the rigid wall: direct below 0.5, then factors of 1.6."""
+    if Lambda <= 0.5:
+        return [Lambda]
+    path = [0.5]
+    while path[-1] * 1.6 < Lambda:
+        path.append(path[-1] * 1.6)
+    return path + [Lambda]
+
+
+MAX_STEADY_LAMBDA = 100.0
+"""Largest steady compliance searched; beyond it the Winkler film model is far outside its validity."""
+
+
+def _bracket_compliance(target: float) -> float:
+    """A start for the steady compliance: Lambda where Lambda lift^4/drag^3 = target, from
+    sliding solves along the continuation path (log-linear interpolation between path points);
+    the closed form Lambda* when it lies below the first path point."""
+    f0 = target / (3 * math.pi / 8) ** 4
+    Lstar = f0**0.2
+    if Lstar <= 0.3:
+        return Lstar
+    n = default_n(MAX_STEADY_LAMBDA)
+    _, _, obs = _compiled(n, "free")
+    prev = None
+    for lam, z, grid, _ in _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA)):
+        o = obs(z, lam, grid.c)
+        f = lam * float(o["lift"]) ** 4 / float(o["drag"]) ** 3
+        if f >= target:
+            if prev is None:
+                return lam
+            l0, t = prev[0], (math.log(target) - math.log(prev[1])) / (math.log(f) - math.log(prev[1]))
+            return math.exp(math.log(l0) + t * (math.log(lam) - math.log(l0)))
+        prev = (lam, f)
+    raise NoSteadyState(
+        f"no buoyancy steady state with Lambda <= {MAX_STEADY_LAMBDA:g}: the loads need "
+        f"Lambda lift^4/drag^3 = {target:.4g} but it reaches only {prev[1]:.4g} "
+        f"(closed-form Lambda* = {Lstar:.3g}). Softer layers settle with h_f < 0, the cylinder indenting the "
+        f"layer (found by `transient run`, outside this solver's family) where the Winkler model is not valid"
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class SteadyState:
+    """Buoyancy-driven steady state (SI) beside the leading-order closed forms."""
+
+    u_c: float  # m/s
+    h_f: float  # m
+    omega: float  # rad/s
+    Lambda: float  # the steady state's own compliance
+    beta: float  # a Omega/u_c
+    drag: float  # normalised drag coefficient at the steady state
+    lift: float  # normalised lift coefficient
+    closed: cf.BuoyancyClosedForm
+    parameters: Parameters
+    iterations: int
+    n: int
+
+    @property
+    def relative_differences(self) -> dict:
+        """(numerical - closed)/closed for u_c, h_f, omega."""
+        c = self.closed
+        return {
+            "u_c": self.u_c / c.u_c - 1.0,
+            "h_f": self.h_f / c.h_f - 1.0,
+            "omega": self.omega / c.omega - 1.0,
+        }
+
+    def as_dict(self) -> dict:
+        """JSON-ready summary (SI)."""
+        d = self.relative_differences
+        return {
+            "u_c": self.u_c,
+            "h_f": self.h_f,
+            "omega": self.omega,
+            "Lambda": self.Lambda,
+            "beta": self.beta,
+            "Lambda_star": self.closed.Lambda_star,
+            "u_c_closed": self.closed.u_c,
+            "h_f_closed": self.closed.h_f,
+            "omega_closed": self.closed.omega,
+            "rel_diff_u_c": d["u_c"],
+            "rel_diff_h_f": d["h_f"],
+            "rel_diff_omega": d["omega"],
+            "drag_coefficient": self.drag,
+            "lift_coefficient": self.lift,
+            "grid_n": self.n,
+            "newton_iterations": self.iterations,
+            "parameters": self.parameters.flat(),
+        }
+
+
+def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
+    """Buoyancy-driven torque-free steady state at finite compliance.
+
+    One Newton solve for (P, C, beta, log Lambda) closes the steady Reynolds equation, zero
+    torque and Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha) (the drag and lift balances with
+    u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
+    sliding solution at the compliance where that balance is bracketed along the continuation path.
+    """
+    closed = cf.buoyancy_closed_form(params)
+    target = cf.load_balance_target(params)
+    Lam0 = _bracket_compliance(target)
+    n = default_n(Lam0) if n is None else n
+    *_, (lam, z, grid, _) = _walk(n, "free", _continuation_path(Lam0))
+    res, jac, obs = _compiled(n, "buoyancy")
+    c = grid.c
+    z0 = np.concatenate([z, [math.log(lam)]])
+    r = solve(lambda v: res(v, 0.0, c, target), lambda v: jac(v, 0.0, c, target), z0, what="buoyancy steady state")
+    z = r.z
+    Lam = math.exp(z[n + 3])
+    o = {k: float(v) for k, v in obs(z, Lam, c).items()}
+    u_c, h_f = cf.state_from_coefficients(params, o["drag"], o["lift"])
+    beta = float(z[n + 2])
+    return SteadyState(
+        u_c=u_c,
+        h_f=h_f,
+        omega=beta * u_c / params.cylinder.radius,
+        Lambda=Lam,
+        beta=beta,
+        drag=o["drag"],
+        lift=o["lift"],
+        closed=closed,
+        parameters=params,
+        iterations=r.iterations,
+        n=n,
+    )
+
+
+__all__ = ["DEFAULT_N", "SlidingSolution", "SteadyState", "default_n", "sliding_coefficients", "steady_state"]

@@ -1,0 +1,9 @@
+"""Physics: parameters (SI), the seed paper's closed forms, reference scales and the wall laws.
+
+May import: `transient.errors` (and JAX/equinox in `wall` only). Imported by every other stage."""
+
+from . import closed_forms
+from .params import FLAT_FIELDS, Cylinder, Incline, Layer, Liquid, Parameters
+from .reference import Reference
+
+__all__ = ["FLAT_FIELDS", "Cylinder", "Incline", "Layer", "Liquid", "Parameters", "Reference", "closed_forms"]

@@ -1,0 +1,133 @@
+"""Closed forms of the seed paper (Rallabandi et al. 2017) and the scales built from them.
+
+All dimensional quantities are SI. Normalisations follow the seed:
+drag by ``2 sqrt(2) pi mu u_c a^(1/2) / h_f^(1/2)``, lift by ``2 mu u_c a / h_f``,
+torque by ``2 pi mu u_c a sqrt(2 a h_f) / h_f``, pressure by ``mu u_c l / h_f^2``.
+Sign conventions and derivations: docs/model.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from .params import Parameters
+
+A = 3.0 ** (1 / 5) / 2.0 ** (12 / 5)
+"""Speed prefactor of the buoyancy-driven law (dimensionless)."""
+B = 3.0 ** (2 / 5) / 2.0 ** (9 / 5)
+"""Gap prefactor of the buoyancy-driven law (dimensionless)."""
+
+BETA_2 = 21 / 256
+"""a Omega/u_c = BETA_2 Lambda^2 + O(Lambda^4) for torque-free sliding."""
+DRAG_2 = 441 / 1280
+"""Normalised drag = 1 - DRAG_2 Lambda^2 + O(Lambda^4)."""
+LIFT_1 = 3 * math.pi / 8
+"""Normalised lift = LIFT_1 Lambda - lift_3() Lambda^3 + O(Lambda^5)."""
+
+
+def lift_3(beta_2: float = BETA_2) -> float:
+    """Cubic lift coefficient 3 pi (761 - 512 beta_2)/2048; beta_2 = 0 when held (docs/model.md section 5)."""
+    return 3 * math.pi * (761 - 512 * beta_2) / 2048
+
+
+def contact_length(radius: float, h_f: float) -> float:
+    """l = sqrt(2 a h_f) [m]."""
+    return math.sqrt(2.0 * radius * h_f)
+
+
+def compliance(viscosity: float, u_c: float, radius: float, h_f: float, kappa: float) -> float:
+    """Lambda = sqrt(2) mu u_c a^(1/2) kappa / h_f^(5/2), kappa = h_e/(2G+lambda) (dimensionless)."""
+    return math.sqrt(2.0) * viscosity * u_c * math.sqrt(radius) * kappa / h_f**2.5
+
+
+def drag_scale(viscosity: float, u_c: float, radius: float, h_f: float) -> float:
+    """2 sqrt(2) pi mu u_c a^(1/2) / h_f^(1/2) [N/m]: the rigid-wall drag."""
+    return 2.0 * math.sqrt(2.0) * math.pi * viscosity * u_c * math.sqrt(radius / h_f)
+
+
+def lift_scale(viscosity: float, u_c: float, radius: float, h_f: float) -> float:
+    """2 mu u_c a / h_f [N/m]."""
+    return 2.0 * viscosity * u_c * radius / h_f
+
+
+def torque_scale(viscosity: float, u_c: float, radius: float, h_f: float) -> float:
+    """2 pi mu u_c a sqrt(2 a h_f) / h_f [N m/m]."""
+    return 2.0 * math.pi * viscosity * u_c * radius * contact_length(radius, h_f) / h_f
+
+
+def beta_series(Lambda: float) -> float:
+    """Torque-free a Omega/u_c = 21/256 Lambda^2 (leading order)."""
+    return BETA_2 * Lambda**2
+
+
+def drag_series(Lambda: float) -> float:
+    """Normalised drag 1 - 441/1280 Lambda^2."""
+    return 1.0 - DRAG_2 * Lambda**2
+
+
+def lift_series(Lambda: float) -> float:
+    """Normalised torque-free lift 3 pi/8 Lambda - 2157 pi/2048 Lambda^3."""
+    return LIFT_1 * Lambda - lift_3() * Lambda**3
+
+
+def epsilon(p: Parameters) -> float:
+    """eps = rho* g h_e cos(alpha)/(2G+lambda) (dimensionless)."""
+    return p.rho_star * p.gravity * p.layer.kappa * math.cos(p.incline.alpha)
+
+
+@dataclasses.dataclass(frozen=True)
+class BuoyancyClosedForm:
+    """Leading-order buoyancy-driven steady state (docs/model.md section 5)."""
+
+    u_c: float  # m/s
+    h_f: float  # m
+    omega: float  # rad/s
+    Lambda_star: float  # dimensionless
+    beta: float  # a Omega / u_c
+
+
+def buoyancy_closed_form(p: Parameters) -> BuoyancyClosedForm:
+    """u_c = A rho* g a^2 sin(alpha)/mu eps^(1/5) tan^(2/5), h_f = B a eps^(2/5) tan^(4/5), Omega from 21/128."""
+    eps = epsilon(p)
+    if eps <= 0.0:
+        raise ValueError("the buoyancy closed forms need a compliant layer (layer_thickness > 0)")
+    a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
+    tan = math.tan(alpha)
+    u_c = A * p.rho_star * p.gravity * a**2 * math.sin(alpha) / mu * eps**0.2 * tan**0.4
+    h_f = B * a * eps**0.4 * tan**0.8
+    Lambda_star = math.sqrt(2.0) * A / B**2.5 * eps**0.2 * tan**-0.6
+    beta = 21 / 128 * A**2 / B**5 * eps**0.4 * tan**-1.2
+    return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
+
+
+def load_balance_target(p: Parameters) -> float:
+    """Right side of Lambda lift(Lambda)^4 / drag(Lambda)^3 = 2 pi^4 eps / tan(alpha)^3.
+
+    Eliminating u_c and h_f between the drag and lift balances (weight rho* g pi a^2 per length) leaves this
+    one equation for the steady compliance; with lift = 3 pi Lambda/8 and drag = 1 it gives Lambda*.
+    """
+    return 2.0 * math.pi**4 * epsilon(p) / math.tan(p.incline.alpha) ** 3
+
+
+def state_from_coefficients(p: Parameters, drag: float, lift: float) -> tuple[float, float]:
+    """(u_c, h_f) [m/s, m] that balance the weight given the normalised drag and lift coefficients."""
+    a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
+    h_f = a * lift**2 * math.tan(alpha) ** 2 / (2.0 * math.pi**2 * drag**2)
+    u_c = p.weight * math.sin(alpha) * math.sqrt(h_f) / (2.0 * math.sqrt(2.0) * math.pi * mu * math.sqrt(a) * drag)
+    return u_c, h_f
+
+
+@dataclasses.dataclass(frozen=True)
+class TimeScales:
+    """Characteristic times [s] at a sliding state (u_c, h_f, Lambda)."""
+
+    advective: float  # l/u_c: the film is swept once
+    elastic: float  # Lambda l/u_c: the layer's deformation relaxes
+    gap: float  # l/(Lambda u_c): the gap settles to its load-bearing value
+
+
+def time_scales(radius: float, u_c: float, h_f: float, Lambda: float) -> TimeScales:
+    """Time scales of the coupled motion (docs/model.md, time scales)."""
+    t = contact_length(radius, h_f) / u_c
+    return TimeScales(advective=t, elastic=Lambda * t, gap=t / Lambda if Lambda > 0 else math.inf)

@@ -1,0 +1,207 @@
+"""Figures: a trajectory's plot, and the seed's four figures reproduced from this project's solvers.
+
+Each figure function returns the data it drew (so tests check numbers, not pixels) and writes a PNG.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from matplotlib.figure import Figure  # a figure without pyplot: no global backend is chosen
+
+from ..io.storage import Trajectory
+from ..physics import closed_forms as cf
+
+
+def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None) -> dict:
+    """h_f, u_c and Omega against time (steady and closed-form values marked) and the deformation
+    delta = -kappa p at chosen times [s] (default: four log-spaced saved times). Writes a PNG."""
+    t = tr.t
+    s = tr.steady
+    has_profiles = tr.pressure is not None and tr.parameters.layer.kappa > 0
+    fig = Figure(figsize=(11, 7.5), constrained_layout=True)
+    axes = fig.subplots(2, 2)
+    tt = np.where(t > 0, t, np.nan)
+    for ax, key, label, unit in (
+        (axes[0, 0], "h_f", "gap $h_f$", "m"),
+        (axes[0, 1], "u_c", "speed $u_c$", "m/s"),
+        (axes[1, 0], "omega", r"spin $\Omega$", "rad/s"),
+    ):
+        ax.semilogx(tt, getattr(tr, key), "k-", lw=1.5, label="transient")
+        if key in s:
+            ax.axhline(s[key], color="C0", ls=":", label=f"final ({tr.status})")
+        if f"{key}_direct" in s:
+            ax.axhline(s[f"{key}_direct"], color="C2", ls="--", lw=1, label="direct steady (Newton)")
+        if f"{key}_closed" in s:
+            ax.axhline(s[f"{key}_closed"], color="C3", ls="-.", lw=1, label="closed form (seed)")
+        ax.set_xlabel("time $t$ [s]")
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    chosen = []
+    if has_profiles:
+        if times is None:
+            times = np.geomspace(t[t > 0][0], t[-1], 4)
+        idx = sorted({int(np.argmin(np.abs(t - ti))) for ti in times})
+        from ..discretisation.grids import make_grid
+
+        sv, l_ref = tr.groups["solver"], tr.groups["reference"]["l_m"]
+        grid = make_grid(
+            str(sv.get("discretisation", "spectral")),
+            int(sv["grid_n"]),
+            float(sv["domain_half_width"]),
+            float(sv["map_scale"]),
+        )
+        X = np.linspace(-6.0, 6.0, 601)
+        for i in idx:
+            delta = -tr.parameters.layer.kappa * grid.interpolate(tr.pressure[i], X)
+            ax.plot(X * l_ref * 1e3, delta, "-", label=f"t = {t[i]:.3g} s")
+            chosen.append(float(t[i]))
+        ax.set_xlabel("position $x$ relative to the lowest point [mm]")
+        ax.set_ylabel(r"deformation $\delta = -\kappa p$ [m]")
+        ax.legend(fontsize=8)
+    else:
+        ax.text(
+            0.5,
+            0.5,
+            "rigid wall: no deformation" if tr.parameters.layer.kappa == 0 else "pressure not saved",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+        )
+        ax.set_axis_off()
+    fig.suptitle(f"{os.path.basename(tr.attrs.get('scenario_path', ''))}: {tr.status}")
+    fig.savefig(path, dpi=110)
+    return {"path": path, "profile_times": chosen}
+
+
+def figure_rotation(path: str) -> dict:
+    """(a) a Omega/u_c against Lambda (torque-free sliding), with 21/256 Lambda^2."""
+    from ..models.steady import sliding_coefficients
+
+    lam = np.geomspace(1e-3, 1e2, 26)
+    beta = np.array([sliding_coefficients(L).beta for L in lam])
+    fig = Figure(figsize=(5.5, 4.2), constrained_layout=True)
+    ax = fig.subplots()
+    ax.loglog(lam, beta, "ko", ms=4, label="numerical (this project)")
+    fine = np.geomspace(1e-3, 1e2, 200)
+    ax.loglog(fine, cf.beta_series(fine), "C3-", lw=1, label=r"$\frac{21}{256}\Lambda^2$")
+    ax.set_xlabel(r"compliance $\Lambda$")
+    ax.set_ylabel(r"$a\Omega/u_c$")
+    ax.set_ylim(1e-8, 1)
+    ax.legend()
+    fig.savefig(path, dpi=110)
+    return {"Lambda": lam, "beta": beta}
+
+
+def figure_deformation(path: str) -> dict:
+    """(b) the rescaled deformation Delta/Lambda = -P(X) for Lambda = 0.1, 0.4, 1, 3."""
+    from ..models.steady import sliding_coefficients
+
+    X = np.linspace(-5, 5, 401)
+    out = {"X": X}
+    fig = Figure(figsize=(5.5, 4.2), constrained_layout=True)
+    ax = fig.subplots()
+    for L in (0.1, 0.4, 1.0, 3.0):
+        P = sliding_coefficients(L).pressure(X)
+        out[L] = -P
+        ax.plot(X, -P, label=rf"$\Lambda = {L:g}$")
+    ax.set_xlabel(r"$X = x/\sqrt{2 a h_f}$")
+    ax.set_ylabel(r"$\Delta/\Lambda = -P$")
+    ax.legend()
+    fig.savefig(path, dpi=110)
+    return out
+
+
+def figure_forces(path: str) -> dict:
+    """(c) normalised drag and lift against Lambda with their asymptotic series."""
+    from ..models.steady import sliding_coefficients
+
+    lam = np.geomspace(1e-2, 1e2, 25)
+    sols = [sliding_coefficients(L) for L in lam]
+    drag, lift = np.array([s.drag for s in sols]), np.array([s.lift for s in sols])
+    fig = Figure(figsize=(10, 4.2), constrained_layout=True)
+    a1, a2 = fig.subplots(1, 2)
+    fine = np.geomspace(1e-2, 1e2, 300)
+    a1.semilogx(lam, drag, "ko", ms=4, label="numerical")
+    ok = cf.drag_series(fine) > 0
+    a1.semilogx(fine[ok], cf.drag_series(fine[ok]), "C3-", lw=1, label=r"$1 - \frac{441}{1280}\Lambda^2$")
+    a1.set_xlabel(r"$\Lambda$")
+    a1.set_ylabel(r"drag / $(2\sqrt{2}\pi\mu u_c a^{1/2} h_f^{-1/2})$")
+    a1.set_ylim(0, 1.1)
+    a1.legend()
+    a2.semilogx(lam, lift, "ko", ms=4, label="numerical")
+    series = cf.lift_series(fine)
+    ok = series > 0
+    a2.semilogx(fine[ok], series[ok], "C3-", lw=1, label=r"$\frac{3\pi}{8}\Lambda - \frac{2157\pi}{2048}\Lambda^3$")
+    a2.semilogx(fine, cf.LIFT_1 * fine, "C0:", lw=1, label=r"$\frac{3\pi}{8}\Lambda$")
+    a2.set_xlabel(r"$\Lambda$")
+    a2.set_ylabel(r"lift / $(2\mu u_c a/h_f)$")
+    a2.set_ylim(0, 0.7)
+    a2.legend()
+    fig.savefig(path, dpi=110)
+    return {"Lambda": lam, "drag": drag, "lift": lift}
+
+
+def figure_buoyancy_spin(path: str, params=None) -> dict:
+    """(d) buoyancy-driven steady spin Omega against the layer's softness 1/(2G + lambda), numerical
+    (finite compliance) against the 21/128 closed form, for a fixed cylinder and angle."""
+    from ..errors import NoSteadyState
+    from ..models.steady import steady_state
+    from ..physics.params import Parameters
+
+    if params is None:  # the moderate scenario's cylinder, liquid, layer thickness and angle
+        params = Parameters.from_flat(
+            radius=5e-3,
+            cylinder_density=2500.0,
+            liquid_density=1000.0,
+            viscosity=1.0,
+            layer_thickness=3e-5,
+            shear_modulus=9e4,
+            lame_lambda=9e4,
+            angle_deg=10.0,
+        )
+    # 2G + lambda spanning Lambda* from 0.01 to the softest layer with a steady state (Lambda* ~ 1.1)
+    L0 = cf.buoyancy_closed_form(params).Lambda_star
+    M0 = 2 * params.layer.shear_modulus + params.layer.lame_lambda
+    lstars = np.geomspace(0.01, 1.05, 18)
+    moduli = M0 * (L0 / lstars) ** 5
+    num, closed, kept = [], [], []
+    for M in moduli:
+        p = params.replace(shear_modulus=M / 3, lame_lambda=M / 3)
+        try:
+            num.append(steady_state(p).omega)
+        except NoSteadyState:
+            continue
+        closed.append(cf.buoyancy_closed_form(p).omega)
+        kept.append(M)
+    kept, num, closed = np.array(kept), np.array(num), np.array(closed)
+    fig = Figure(figsize=(5.5, 4.2), constrained_layout=True)
+    ax = fig.subplots()
+    ax.loglog(kept, num, "ko", ms=4, label="numerical steady state")
+    ax.loglog(kept, closed, "C3-", lw=1, label="closed form (21/128 law)")
+    ax.invert_xaxis()
+    ax.set_xlabel(r"layer modulus $2G + \lambda$ [Pa] (softer to the right)")
+    ax.set_ylabel(r"spin $\Omega$ [rad/s]")
+    ax.set_title(
+        f"a = {params.cylinder.radius * 1e3:g} mm, alpha = {params.incline.angle_deg:g} deg, h_e = {params.layer.thickness * 1e6:g} um",
+        fontsize=9,
+    )
+    ax.legend()
+    fig.savefig(path, dpi=110)
+    return {"modulus": kept, "omega": num, "omega_closed": closed}
+
+
+FIGURES = {
+    "rotation_vs_compliance.png": figure_rotation,
+    "deformation_profiles.png": figure_deformation,
+    "drag_lift_vs_compliance.png": figure_forces,
+    "buoyancy_spin_vs_modulus.png": figure_buoyancy_spin,
+}
+
+
+def seed_figures(outdir: str) -> dict:
+    """Write the four seed figures into outdir; returns {file name: data}."""
+    os.makedirs(outdir, exist_ok=True)
+    return {name: fn(os.path.join(outdir, name)) for name, fn in FIGURES.items()}

@@ -1,0 +1,471 @@
+"""Speed against accuracy on the standard relaxation case, in one process, side by side.
+
+Standard case (issue "Speed against accuracy"): Lambda* = 0.1, h_f(0) = 2 h* with the rigid-wall
+pressure carrying the loads, torque-free, integrated over 40 gap times; error = the largest relative
+error in h_f, u_c and Omega at 20 log-spaced sample times against a reference integrated at
+rtol = 1e-11 on the same grid (time-integration error), and against the spectral n = 96 solution at
+rtol = 1e-11 (total error: grid plus time). Methods on the spectral n = 64 grid: the default (Rodas5),
+Rodas4, Kvaerno3/4/5 with `StateChord`, plain Kvaerno5 (diffrax's VeryChord), Tsit5/Dopri5, SciPy
+BDF/Radau with the exact JAX Jacobian, SUNDIALS CVODE with the same; on second-order finite volumes
+(n = 64 to 8192): the default with the Woodbury solve and plain Kvaerno5 (dense). Wall times exclude
+compilation (each method is run once to warm up) and are reported beside the compile times. All
+methods integrate the same semi-discrete ODE (the algebraic unknowns eliminated inside the right-hand side).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import (
+    _jax,  # noqa: F401
+    simulation,
+)
+from ..integration.integrate import integrate
+from ..integration.options import SolverOptions, StopRules
+from ..io.recorders import StateRecorder
+from ..io.storage import json_default
+from .cases import MODERATE, standard_setup
+
+
+def _observables(setup, ys):
+    obs = simulation.observe(setup.system, np.zeros(len(ys)), ys)
+    return np.stack([obs["eta"], 0.5 * (obs["V"] + obs["W"]), 0.5 * (obs["V"] - obs["W"])])
+
+
+def _error(obs, ref):
+    return float(np.max(np.abs(obs / ref - 1.0)))
+
+
+def run_diffrax(
+    setup,
+    method=SolverOptions.method,
+    root_finder="state",
+    rtol=1e-8,
+    atol=None,
+    max_steps=100_000,
+    linear_solver="dense",
+):
+    """Integrate with diffrax; returns (states at the sample times or None, status, wall_s, compile_s, steps)."""
+    options = SolverOptions(
+        method=method,
+        rtol=rtol,
+        atol=rtol * 1e-3 if atol is None else atol,
+        root_finder=root_finder,
+        max_steps=max_steps,
+        linear_solver=linear_solver,
+    )
+    stop = StopRules(t_end=setup.t_save[-1], steady_tol=0.0, contact_gap=1e-2)
+    first = integrate(setup.system, setup.y0, setup.t_save, options, stop, block=len(setup.t_save))
+    states = StateRecorder()
+    o = integrate(setup.system, setup.y0, setup.t_save, options, stop, [states], block=len(setup.t_save))
+    ys = states.y if len(states.t) else None
+    ok = o.status == "t_end" and ys is not None and len(ys) == len(setup.t_save)
+    return (ys if ok else None), o.status, o.wall_s, first.compile_s + max(first.wall_s - o.wall_s, 0.0), o.steps
+
+
+def _numpy_functions(setup):
+    system = setup.system
+    f = jax.jit(lambda t, y: system.rhs(t, y))
+    J = jax.jit(jax.jacfwd(lambda t, y: system.rhs(t, y), argnums=1))
+    y0 = jnp.asarray(setup.y0)
+    tic = time.perf_counter()
+    jax.block_until_ready(f(0.0, y0))
+    jax.block_until_ready(J(0.0, y0))
+    compile_s = time.perf_counter() - tic
+    return (lambda t, y: np.asarray(f(t, y))), (lambda t, y: np.asarray(J(t, y))), compile_s
+
+
+def run_scipy(setup, method, rtol, fns):
+    from scipy.integrate import solve_ivp
+
+    f, J, compile_s = fns
+    tic = time.perf_counter()
+    sol = solve_ivp(
+        f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol, atol=rtol * 1e-3, jac=J
+    )
+    wall = time.perf_counter() - tic
+    ok = sol.success and sol.y.shape[1] == len(setup.t_save)
+    return (sol.y.T if ok else None), ("t_end" if ok else sol.message), wall, compile_s, int(sol.nfev)
+
+
+def run_sundials(setup, rtol, fns):
+    from sksundae.cvode import CVODE
+
+    f, J, compile_s = fns
+
+    def rhs(t, y, yp):
+        yp[:] = f(t, y)
+
+    def jac(t, y, yp, JJ):
+        JJ[:, :] = J(t, y)
+
+    solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=100_000)
+    tic = time.perf_counter()
+    sol = solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0)
+    wall = time.perf_counter() - tic
+    ok = bool(sol.success) and sol.y.shape[0] == len(setup.t_save) + 1
+    return (
+        (sol.y[1:] if ok else None),
+        ("t_end" if ok else str(sol.message)),
+        wall,
+        compile_s,
+        int(getattr(sol, "nfev", 0) or 0),
+    )
+
+
+def _time_at(points, target):
+    """Wall time to reach `target` error, log-log interpolated along a method's (error, wall) points."""
+    pts = sorted((e, w) for e, w in points if e is not None and math.isfinite(e) and e > 0)
+    if not pts:
+        return math.inf
+    if pts[0][0] > target:
+        return math.inf
+    for (e1, w1), (e2, w2) in zip(pts, pts[1:]):
+        if e1 <= target <= e2:
+            t = (math.log(target) - math.log(e1)) / (math.log(e2) - math.log(e1))
+            return math.exp(math.log(w1) + t * (math.log(w2) - math.log(w1)))
+    return min(w for e, w in pts if e <= target)
+
+
+def process_compile_times() -> dict:
+    """Wall time and compile_s of `transient run` on the default scenario in two fresh processes sharing a
+    fresh persistent cache: the first process compiles everything, the second reads XLA's output back."""
+    from ..io.storage import load
+
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        scen = os.path.join(d, "moderate_compliance.toml")
+        with open(scen, "w") as f:
+            f.write(MODERATE)
+        env = {**os.environ, "TRANSIENT_JAX_CACHE": os.path.join(d, "cache")}
+        h5 = os.path.join(d, "o.h5")
+        for which in ("first", "second"):
+            tic = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "transient.cli", "run", scen, "-o", h5, "--quiet"],
+                check=True,
+                capture_output=True,
+                env=env,
+            )
+            out[f"wall_s_{which}_process"] = time.perf_counter() - tic
+            out[f"compile_s_{which}_process"] = float(load(h5).groups["solver"]["compile_s"])
+    return out
+
+
+def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = True) -> dict:
+    """Run the comparison; returns the table (and writes JSON, CSV and charts under outdir)."""
+    os.makedirs(outdir, exist_ok=True)
+    setup = standard_setup()
+    ref_ys, status, *_ = run_diffrax(setup, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    if ref_ys is None:
+        raise RuntimeError(f"reference solve failed: {status}")
+    ref = _observables(setup, ref_ys)
+    # the converged solution of the semi-discrete problem: the finest spectral grid, tightest tolerance
+    finest = standard_setup(n=96)
+    fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    fine = _observables(finest, fine_ys)
+    rtols = [1e-5, 1e-6, 1e-7, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    rows = []
+
+    def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
+        ys, st, wall, comp, work = result
+        obs = _observables(s, ys) if ys is not None else None
+        rows.append(
+            {
+                "name": name,
+                "method": method,
+                "discretisation": discretisation,
+                "n": s.grid.n,
+                "rtol": rtol,
+                "status": st,
+                "error": _error(obs, same_grid_ref) if obs is not None and same_grid_ref is not None else None,
+                "total_error": _error(obs, fine) if obs is not None else None,
+                "wall_s": wall,
+                "compile_s": comp,
+                "work": work,
+            }
+        )
+
+    diffrax_methods = [
+        ("default", SolverOptions.method, "state"),
+        ("kvaerno5", "Kvaerno5", "state"),
+        ("plain", "Kvaerno5", "diffrax"),
+    ]
+    if not quick:
+        diffrax_methods += [
+            ("rodas4", "Rodas4", "state"),
+            ("kvaerno4", "Kvaerno4", "state"),
+            ("kvaerno3", "Kvaerno3", "state"),
+        ]
+    for name, method, rf in diffrax_methods:
+        for rt in rtols:
+            record(
+                name, method, rt, run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000)
+            )
+    for method in ("Tsit5",) if quick else ("Tsit5", "Dopri5"):
+        record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000))
+    fns = _numpy_functions(setup)
+    for method in ("BDF", "Radau"):
+        for rt in rtols:
+            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns))
+    try:
+        import sksundae  # noqa: F401
+
+        for rt in rtols:
+            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns))
+    except ImportError:
+        rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
+
+    # second-order finite volumes: total error (against the converged spectral solution) and cost; the
+    # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
+    fv_runs = [
+        ("fv_default", SolverOptions.method, "state", "woodbury", [128, 512] if quick else [128, 512, 2048, 8192]),
+        ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128]),
+    ]  # n = 256: 48 s run, 88 s compile
+    for name, method, rf, lin, ns in fv_runs:
+        for n in ns:
+            s = standard_setup(n=n, discretisation="finite_volume")
+            for rt in [1e-6] if quick else [1e-6, 1e-8]:
+                record(
+                    f"{name}_n{n}",
+                    method,
+                    rt,
+                    run_diffrax(s, method, rf, rt, max_steps=20_000, linear_solver=lin),
+                    s=s,
+                    same_grid_ref=None,
+                    discretisation="finite_volume",
+                )
+
+    target = 1e-6
+    t_at = {k: _time_at(v, target) for k, v in _points(rows, "error").items()}
+    t_total = {k: _time_at(v, target) for k, v in _points(rows, "total_error").items()}
+    t_def = t_at.get("default", math.inf)
+    scipy_best = min(t_at.get("scipy_bdf", math.inf), t_at.get("scipy_radau", math.inf))
+
+    # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
+    # from their runs above (cost per step at rtol 1e-6)
+    grid = []
+    for n in [24, 32, 48, 64] if quick else [16, 24, 32, 48, 64, 80]:
+        s = standard_setup(n=n)
+        ys, st, wall, comp, steps = run_diffrax(s, rtol=1e-10)
+        grid.append(
+            {
+                "discretisation": "spectral",
+                "n": n,
+                "status": st,
+                "error_vs_n96": _error(_observables(s, ys), fine) if ys is not None else None,
+                "wall_s": wall,
+                "steps": steps,
+                "per_step_ms": 1e3 * wall / max(steps, 1),
+                "compile_s": comp,
+            }
+        )
+    for r in rows:
+        if r.get("discretisation") == "finite_volume" and r["rtol"] == 1e-6:
+            grid.append(
+                {
+                    "discretisation": "finite_volume",
+                    "method": r["method"],
+                    "solver": r["name"].rsplit("_n", 1)[0],
+                    "n": r["n"],
+                    "status": r["status"],
+                    "error_vs_n96": r["total_error"],
+                    "wall_s": r["wall_s"],
+                    "steps": r["work"],
+                    "per_step_ms": 1e3 * r["wall_s"] / max(r["work"], 1),
+                    "compile_s": r["compile_s"],
+                }
+            )
+
+    result = {
+        "case": "Lambda* = 0.1, h_f(0) = 2 h*, torque-free, 40 gap times, 20 samples; error vs rtol = 1e-11 on the "
+        "same grid; total_error vs the spectral n = 96 solution at rtol = 1e-11",
+        "machine": f"{os.cpu_count()} CPU cores, {sys.platform}, jax {jax.__version__}",
+        "default_method": SolverOptions.method,
+        "rows": rows,
+        "grid": grid,
+        "time_at_1e-6": t_at,
+        "time_at_1e-6_total_error": t_total,
+        "finite_volume_extrapolation": {k: _fv_extrapolation(grid, target, k) for k in ("fv_plain", "fv_default")},
+        "ratios": {
+            "scipy_best_over_default": scipy_best / t_def,
+            "sundials_over_default": t_at.get("sundials_cvode", math.inf) / t_def,
+            "diffrax_plain_over_default": t_at.get("plain", math.inf) / t_def,
+            "kvaerno5_statechord_over_default": t_at.get("kvaerno5", math.inf) / t_def,
+        },
+    }
+    for k in ("fv_plain", "fv_default"):
+        fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
+        result["ratios"][f"{k}_over_default_total_error_lower_bound"] = fv_time / t_total.get("default", math.inf)
+    result["pareto_dominated_default_points"] = _dominated(rows, "default", "total_error")
+    result["start_up"] = process_compile_times()
+    result["compile_s_second_process"] = result["start_up"]["compile_s_second_process"]
+    with open(os.path.join(outdir, "bench.json"), "w") as f:
+        json.dump(result, f, indent=2, default=json_default)
+    keys = (
+        "name",
+        "method",
+        "discretisation",
+        "n",
+        "rtol",
+        "status",
+        "error",
+        "total_error",
+        "wall_s",
+        "compile_s",
+        "work",
+    )
+    with open(os.path.join(outdir, "bench.csv"), "w") as f:
+        f.write(",".join(keys) + "\n")
+        for r in rows:
+            f.write(",".join(str(r.get(k, "")) for k in keys) + "\n")
+    if charts:
+        _charts(result, outdir)
+    return result
+
+
+def _dominated(rows, name, key):
+    """The points of method `name` that another method beats on both axes (lower or equal wall time and
+    error, one strictly): an empty list means `name` lies on the work-precision Pareto front."""
+    pts = [r for r in rows if r.get(key) is not None]
+    out = []
+    for r in (r for r in pts if r["name"] == name):
+        for q in pts:
+            if (
+                q["name"] != name
+                and q["wall_s"] <= r["wall_s"]
+                and q[key] <= r[key]
+                and (q["wall_s"], q[key]) != (r["wall_s"], r[key])
+            ):
+                out.append(
+                    {
+                        "rtol": r["rtol"],
+                        "error": r[key],
+                        "wall_s": r["wall_s"],
+                        "beaten_by": q["name"],
+                        "its_rtol": q["rtol"],
+                        "its_error": q[key],
+                        "its_wall_s": q["wall_s"],
+                    }
+                )
+                break
+    return out
+
+
+def _points(rows, key):
+    by = {}
+    for r in rows:
+        if r.get(key) is not None:
+            by.setdefault(r["name"], []).append((r[key], r["wall_s"]))
+    return by
+
+
+def _fv_extrapolation(grid, target, solver):
+    """Where second-order finite volumes would reach `target` total error with `solver` (fv_plain or
+    fv_default): a power-law fit of their error against n, and of the cost per step over the two largest
+    n with its exponent clipped to [1, 3] (a step touches every unknown; a dense LU costs N^3), times the
+    step count of the largest run: a lower bound on the time."""
+    g = sorted(
+        (r["n"], r["error_vs_n96"], r["per_step_ms"], r["steps"])
+        for r in grid
+        if r["discretisation"] == "finite_volume" and r.get("solver") == solver and r["error_vs_n96"]
+    )
+    if len(g) < 2:
+        return {"time_s_lower_bound": math.inf}
+    n, e, c, st = (np.array(x, dtype=float) for x in zip(*g))
+    order = -np.polyfit(np.log(n), np.log(e), 1)[0]
+    cost_exp = float(np.clip(np.polyfit(np.log(n[-2:]), np.log(c[-2:]), 1)[0], 1.0, 3.0))
+    n_needed = n[-1] * (e[-1] / target) ** (1.0 / order)
+    per_step_s = 1e-3 * c[-1] * (n_needed / n[-1]) ** cost_exp
+    return {
+        "error_order": float(order),
+        "cost_per_step_exponent": float(cost_exp),
+        "n_needed": float(n_needed),
+        "time_s_lower_bound": float(per_step_s * st[-1]),
+        "largest_n_run": int(n[-1]),
+        "its_error": float(e[-1]),
+    }
+
+
+def _charts(result, outdir):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(15, 5.2), constrained_layout=True)
+    axes = fig.subplots(1, 2)
+    for ax, key, title in (
+        (axes[0], "error", "time-integration error (same grid, n = 64)"),
+        (axes[1], "total_error", "total error (against spectral n = 96), both discretisations"),
+    ):
+        # one line per method; finite volumes: one line per solver and tolerance through the grid sizes
+        def label(r):
+            if r["name"].startswith("fv"):
+                return f"{r['name'].rsplit('_n', 1)[0]} (n varies, rtol {r['rtol']:g})"
+            return r["name"]
+
+        names = sorted(
+            {label(r) for r in result["rows"] if r.get(key) is not None}, key=lambda x: (x.startswith("fv"), x)
+        )
+        for i, name in enumerate(names):
+            pts = sorted((r["wall_s"], r[key]) for r in result["rows"] if r.get(key) is not None and label(r) == name)
+            style = "s--" if name.startswith("fv") else "o-"
+            ax.loglog(
+                [p[0] for p in pts],
+                [p[1] for p in pts],
+                style,
+                color=f"C{i % 10}",
+                label=name,
+                ms=4,
+                lw=2.5 if name == "default" else 1,
+            )
+        ax.axhline(1e-6, color="0.6", ls=":", lw=1)
+        ax.set_xlabel("wall time (compile excluded) [s]")
+        ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
+        ax.set_title(title, fontsize=10)
+        if key == "error":
+            ax.legend(fontsize=7, ncol=2, loc="lower left")
+        else:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    failed = sorted(
+        {f"{r['name']}: {r['status']}" for r in result["rows"] if r.get("total_error") is None and "rtol" in r}
+    )
+    if failed:
+        axes[0].text(
+            0.02, 0.98, "failed: " + "; ".join(failed)[:300], transform=axes[0].transAxes, fontsize=7, va="top"
+        )
+    fig.suptitle(f"work-precision, standard relaxation case (default: {result['default_method']})", fontsize=11)
+    fig.savefig(os.path.join(outdir, "work_precision.png"), dpi=110)
+
+    fig = Figure(figsize=(11, 4.2), constrained_layout=True)
+    a1, a2 = fig.subplots(1, 2)
+    series = (
+        ("spectral", None, "ko-", "LGL spectral (default method)"),
+        ("finite_volume", "fv_default", "bs--", "finite volumes, Rodas5 + Woodbury"),
+        ("finite_volume", "fv_plain", "r^--", "finite volumes, Kvaerno5 plain (dense)"),
+    )
+    for disc, solver, style, label in series:
+        g = sorted(
+            (r["n"], r["error_vs_n96"], r["per_step_ms"])
+            for r in result["grid"]
+            if r["discretisation"] == disc and r.get("solver") == solver and r["error_vs_n96"] is not None
+        )
+        if g:
+            a1.loglog([x[0] for x in g], [x[1] for x in g], style, label=label)
+            a2.loglog([x[0] for x in g], [x[2] for x in g], style, label=label)
+    a1.set_xlabel("grid intervals n")
+    a1.set_ylabel("discretisation error vs spectral n = 96")
+    a1.legend(fontsize=8)
+    a2.set_xlabel("grid intervals n")
+    a2.set_ylabel("cost per step [ms]")
+    a2.set_title("spectral: rtol 1e-10; finite volumes: rtol 1e-6", fontsize=8)
+    a2.legend(fontsize=8)
+    fig.savefig(os.path.join(outdir, "grid.png"), dpi=110)
