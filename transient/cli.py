@@ -1,30 +1,34 @@
 """The `transient` command. Thin: parsing, printing and exit codes; the work is elsewhere.
 
-Exit codes: 0 success, 1 the computation failed (reason printed), 2 bad input.
+Exit codes (`EXIT_CODES`): 0 success, 1 the computation failed or was interrupted, 2 bad input, 3 an internal error.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
 
 def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
-    from .io.scenario import load
+    from .io.scenario import load, unused_settings
     from .models.steady import steady_state
     from .simulation import build
 
     scenario = load(args.scenario)
-    build(scenario, check=True)  # the run settings too: a bad file is reported by every verb
     t0 = time.perf_counter()
     try:
+        if scenario.parameters.layer.kappa > 0:
+            build(scenario, check=True)  # the run settings too: a bad file is reported by every verb
         s = steady_state(scenario.parameters)
     except (NoSteadyState, NonConvergence) as e:
         print(f"transient steady: {e}", file=sys.stderr)
         return 1
+    for w in unused_settings(scenario, verb="steady"):
+        print(f"transient steady: warning: {w}", file=sys.stderr)
     out = s.as_dict()
     out["wall_s"] = time.perf_counter() - t0
     if args.json:
@@ -48,7 +52,7 @@ def _steady(args) -> int:
 
 
 def _run(args) -> int:
-    from .io.scenario import load
+    from .io.scenario import load, unused_settings
     from .simulation import run
 
     if args.output and len(args.scenarios) > 1:
@@ -57,13 +61,38 @@ def _run(args) -> int:
         )
         return 2
     scenarios = [load(path) for path in args.scenarios]  # all validated before any runs
+    _check_outputs(scenarios, args.output)
+    for sc in scenarios:
+        for w in unused_settings(sc):
+            print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
     code = 0
     for sc in scenarios:
-        result = run(sc, out_path=args.output, quiet=args.quiet)
+        result = run(sc, out_path=args.output, quiet=args.quiet, replace=args.replace)
         print(_summary(sc.path, result))
+        for w in result.warnings:
+            print(f"  warning: {w}")
+        if result.note:
+            print(f"  note: {result.note}")
         if not result.status.succeeded:
             code = 1
     return code
+
+
+def _check_outputs(scenarios, out: str | None) -> dict:
+    """Every scenario's output path checked (before any run), and no two runs of one command on one file."""
+    from .io.output import OutputError, check_output_path
+    from .simulation import output_path
+
+    targets = {}
+    for sc in scenarios:
+        target = check_output_path(output_path(sc, out), [s.path for s in scenarios])
+        if target in targets:
+            raise OutputError(
+                f"{targets[target]} and {sc.path} would both write {target!r}: set output.path in one of them, "
+                "or run them one at a time with -o"
+            )
+        targets[target] = sc.path
+    return targets
 
 
 def _summary(path, r) -> str:
@@ -87,19 +116,27 @@ def _summary(path, r) -> str:
                 row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
             row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}"
             lines.append(row)
-        lines.append(f"  Lambda = {s['Lambda']:.6g} (closed-form Lambda* = {s['Lambda_star']:.6g})")
+        lam = (
+            f"{s['Lambda']:.6g}"
+            if "Lambda" in s
+            else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
+        )
+        lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
     else:
         lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
     return "\n".join(lines)
 
 
 def _check(args) -> int:
-    from .io.scenario import load
+    from .io.scenario import load, unused_settings
     from .simulation import build
 
-    for path in args.scenarios:
-        sc = load(path)
+    scenarios = [load(path) for path in args.scenarios]
+    _check_outputs(scenarios, None)
+    for path, sc in zip(args.scenarios, scenarios):
         setup = build(sc, check=True)
+        for w in unused_settings(sc):
+            print(f"{path}: warning: {w}")
         p, r = sc.parameters, setup.ref
         kind = "rigid wall" if p.layer.kappa == 0 else f"Winkler layer, Lambda* = {r.Lambda:.4g}"
         print(
@@ -114,6 +151,9 @@ def _inspect(args) -> int:
     from .post.analysis import analyse
 
     tr = load(args.file)
+    if len(tr.t) == 0:
+        print(f"transient inspect: {args.file} holds no saved time (status {tr.status!r})", file=sys.stderr)
+        return 2
     a = analyse(tr)
     if args.json:
         a["scenario"] = tr.attrs.get("scenario", "")
@@ -153,6 +193,8 @@ def _inspect(args) -> int:
     )
     for w in a["warnings"]:
         print(f"  warning: {w}")
+    for note in a["notes"]:
+        print(f"  note: {note}")
     return 0
 
 
@@ -162,10 +204,14 @@ def _plot(args) -> int:
     from .io.storage import load
     from .post.plots import plot_trajectory
 
+    bad = [t for t in args.times or () if not (math.isfinite(t) and t >= 0)]
+    if bad:
+        print(f"transient plot: --times {bad[0]!r} is invalid: allowed finite times >= 0 [s]", file=sys.stderr)
+        return 2
     tr = load(args.file)
     if len(tr.t) == 0:
-        print(f"transient plot: {args.file} holds no saved time", file=sys.stderr)
-        return 1
+        print(f"transient plot: {args.file} holds no saved time (status {tr.status!r})", file=sys.stderr)
+        return 2
     name = os.path.splitext(os.path.basename(args.file))[0] + ".png"
     out = args.output or os.path.join(os.path.dirname(args.file), name)
     if os.path.isdir(out) or out.endswith(os.sep):  # a folder, as `figures -o DIR` takes
@@ -279,7 +325,8 @@ def _stability(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0], epilog=EXIT_CODES)
+    parser.add_argument("--debug", action="store_true", help="let errors through with their traceback")
     sub = parser.add_subparsers(dest="verb", required=True)
     p = sub.add_parser(
         "steady",
@@ -304,6 +351,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario TOML file(s)")
     p.add_argument("-o", "--output", help="HDF5 output path (one scenario only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--replace",
+        action="store_true",
+        help="let an unsuccessful run (interrupted, contact, a solver failure) replace a successful trajectory "
+        "at the output path (by default its file is kept beside it as <name>.<status>.h5)",
+    )
     p.set_defaults(func=_run)
 
     p = sub.add_parser(
@@ -392,18 +445,41 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EXIT_CODES = """Exit codes: 0 success; 1 the computation failed or was interrupted (the reason is printed, and stored
+in the output file); 2 bad input (a scenario, setting, parameter, path or trajectory file; the reason names it);
+3 an internal error (a bug: rerun with --debug for the traceback)."""
+
+
 def main(argv=None) -> int:
     from .errors import NonConvergence, NoSteadyState, TransientError
 
     args = build_parser().parse_args(argv)
+    if args.debug:
+        return args.func(args)
     try:
         return args.func(args)
-    except (NonConvergence, NoSteadyState) as e:
-        print(f"transient {args.verb}: {e}", file=sys.stderr)
+    except (NonConvergence, NoSteadyState, ArithmeticError) as e:  # the computation failed
+        return _fail(args, e, 1)
+    except (TransientError, OSError) as e:  # bad input, or a file that cannot be read or written
+        return _fail(args, e, 2)
+    except KeyboardInterrupt:
+        print(f"transient {args.verb}: interrupted", file=sys.stderr)
         return 1
-    except TransientError as e:  # bad input: a scenario, a setting, a parameter, a trajectory file
-        print(f"transient {args.verb}: {e}", file=sys.stderr)
-        return 2
+    except Exception as e:  # a bug: one line, the traceback with --debug
+        return _fail(args, e, 3, f"internal error ({type(e).__name__}: {e}); rerun with --debug for the traceback")
+
+
+def _fail(args, e: BaseException, code: int, text: str | None = None) -> int:
+    if text is None:
+        text = str(e) if isinstance(e, Exception) and not isinstance(e, OSError) else _os_error(e)
+    print(f"transient {args.verb}: {' '.join(text.split())}", file=sys.stderr)
+    return code
+
+
+def _os_error(e: BaseException) -> str:
+    if isinstance(e, OSError) and e.filename:
+        return f"{e.filename}: {e.strerror or e}"
+    return f"{type(e).__name__}: {e}"
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from .integration import interrupts
 from .integration.integrate import integrate
 from .integration.options import SolverOptions, StopRules
 from .integration.outcomes import Status
-from .io import storage
+from .io import output, storage
 from .io.recorders import HDF5Recorder, ProgressMeter, SeriesRecorder
 from .io.scenario import Scenario
 from .models.base import AbstractSystem
@@ -29,6 +29,7 @@ from .models.loads import Loads, Prescribed
 from .models.rigid import RigidSystem, rigid_pressure, rigid_unknowns
 from .models.systems import FilmSystem
 from .physics import closed_forms as cf
+from .physics import validity
 from .physics.params import FLAT_FIELDS
 from .physics.reference import Reference
 from .physics.wall import Winkler
@@ -103,7 +104,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     ref = Reference.for_parameters(p) if compliant else Reference.for_parameters(p, h=gap_m)
     if gap_m is None:
         gap_m = ref.h * (DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady)
-    check_range("initial.gap_m", gap_m, 0.0, MAX_GAP_OVER_RADIUS * p.cylinder.radius, units="m (0.1 of the radius)")
+    _check_initial_gap(gap_m, ref, p.cylinder.radius, ini, scene)
     eta0 = gap_m / ref.h
 
     # loads in reference units; third component: the hydrodynamic torque the balance asks for, minus the external
@@ -207,10 +208,41 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         t_save = np.geomspace(min(first, t_end / 10), t_end, samples)
     else:
         t_save = np.linspace(t_end / samples, t_end, samples)
-    if out_path is None:
-        out_path = out.path or os.path.join("outputs", os.path.splitext(os.path.basename(scenario.path))[0] + ".h5")
+    out_path = output_path(scenario, out_path)
     return Setup(
         scenario, ref, system, np.asarray(y0), t_save, stop, options, grid, gap_time, out.save_pressure, out_path
+    )
+
+
+def output_path(scenario: Scenario, out_path: str | None = None) -> str:
+    """The run's output file: `out_path`, else the scenario's output.path, else outputs/<scenario name>.h5."""
+    if out_path is not None:
+        return str(out_path)
+    return scenario.output.path or os.path.join("outputs", os.path.splitext(os.path.basename(scenario.path))[0] + ".h5")
+
+
+def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, scene) -> None:
+    """The initial gap within lubrication (<= 0.1 radius), the error naming the key the user wrote."""
+    limit = MAX_GAP_OVER_RADIUS * radius
+    if gap_m <= limit:
+        return
+    if scene.kind == "prescribed":
+        check_range("scene.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius) for the first value")
+    if ini.gap_m is not None:
+        check_range("initial.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius)")
+    ratio = DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady
+    reason = (
+        f"the closed-form steady gap h* = {ref.h:.3g} m is {ref.h / radius:.3g} of the radius, so a start at {ratio:g} h* "
+        f"exceeds 0.1 radius (lubrication needs h_f << a)"
+    )
+    if ini.gap_over_steady is not None:
+        check_range("initial.gap_over_steady", ratio, 0.0, limit / ref.h, units=f"({reason})")
+    raise SettingError(
+        "initial.gap_over_steady",
+        None,
+        "",
+        f"{reason}: set initial.gap_over_steady (at most "
+        f"{limit / ref.h:.3g}) or initial.gap_m, or stiffen the layer or lower the angle",
     )
 
 
@@ -295,6 +327,8 @@ class RunResult:
     steady: dict
     solver: dict
     setup: Setup
+    note: str = ""  # where the file went, when it did not replace the target
+    warnings: list = dataclasses.field(default_factory=list)  # validity indicators over their limits
 
 
 def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
@@ -342,6 +376,8 @@ def observer(setup: Setup):
     def observe_si(ts, ys):
         obs = observe(setup.system, ts, ys)
         block = to_si(setup, np.asarray(ts), obs)
+        compliant = setup.scenario.parameters.layer.kappa > 0
+        block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if compliant else np.zeros(len(ts))
         if setup.save_pressure:
             block["pressure"] = obs["pressure"] * setup.ref.p
         return block
@@ -349,16 +385,27 @@ def observer(setup: Setup):
     return observe_si
 
 
-def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, setup: Setup | None = None) -> RunResult:
+def run(
+    scenario: Scenario,
+    out_path: str | None = None,
+    quiet: bool = True,
+    setup: Setup | None = None,
+    replace: bool = False,
+) -> RunResult:
     """Integrate a scenario, writing its trajectory to HDF5 as it goes; see README for the layout.
-    SIGINT ends the run as interrupted with what it computed (see `transient.integration.interrupts`)."""
+
+    The output path is checked before any work and locked for the run (`transient.io.output`); the run writes
+    beside it and moves its file into place at the end, never replacing a successful trajectory by an
+    unsuccessful one unless `replace`. SIGINT ends the run as interrupted with what it computed
+    (`transient.integration.interrupts`); any other failure is recorded in the file as internal_error."""
     from . import __version__
 
-    with interrupts.deferred_sigint():
-        setup = setup or build(scenario, out_path)
+    chosen = out_path if out_path is not None else (setup.out_path if setup else output_path(scenario))
+    target = output.check_output_path(chosen, [scenario.path])
+    with interrupts.deferred_sigint(), output.OutputLock(target):
+        setup = setup or build(scenario, target)
         interrupts.stage("startup")
         p, ref = scenario.parameters, setup.ref
-        os.makedirs(os.path.dirname(os.path.abspath(setup.out_path)), exist_ok=True)
         groups = {
             "parameters": {**p.flat(), **{f"{k}_units": u for k, u in FLAT_FIELDS.items()}},
             "reference": {
@@ -383,7 +430,7 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
             },
         }
         writer = storage.Writer(
-            setup.out_path,
+            output.partial_path(target),
             grid_x=setup.grid.X * ref.l,
             save_pressure=setup.save_pressure,
             attrs={
@@ -417,6 +464,8 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
             message = status.message if status is not outcome.status else outcome.message
             series, pressure = memory.series, memory.pressure
             steady = steady_summary(setup, series, status)
+            indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
+            warnings = validity.warnings(indicators) + _grid_warnings(setup, series)
             solver = {
                 "status": str(status),
                 "steps": outcome.steps,
@@ -424,10 +473,35 @@ def run(scenario: Scenario, out_path: str | None = None, quiet: bool = True, set
                 "run_s": outcome.wall_s,
                 "compile_s": outcome.compile_s,
             }
-            writer.finish(str(status), message, {"steady": steady, "solver": solver})
-        finally:
+            flat = {k: v["value"] for k, v in indicators.items()} | {
+                f"{k}_limit": v["limit"] for k, v in indicators.items()
+            }
+            writer.finish(
+                str(status),
+                message,
+                {"steady": steady, "solver": solver, "validity": flat},
+                attrs={"warnings": "\n".join(warnings)},
+            )
+        except Exception as e:  # keep what was computed, say why it stopped, then let the error through
+            writer.finish(str(Status.internal_error), f"{Status.internal_error.message}: {type(e).__name__}: {e}", {})
             writer.close()
-    return RunResult(status, message, setup.out_path, series, pressure, setup.grid.X * ref.l, steady, solver, setup)
+            output.place(target, str(Status.internal_error), replace)
+            raise
+        writer.close()
+        path, note = output.place(target, str(status), replace)
+    return RunResult(
+        status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings
+    )
+
+
+def _grid_warnings(setup: Setup, series: dict) -> list[str]:
+    worst = float(np.max(series["spatial_error"])) if len(series["spatial_error"]) else 0.0
+    if worst <= setup.grid.error_warning:
+        return []
+    return [
+        f"spatial error estimate {worst:.2g} exceeds {setup.grid.error_warning:g} on the {setup.grid.kind} grid "
+        f"(solver.grid_n = {setup.grid.n}): it may not resolve this scene; refine it"
+    ]
 
 
 def _describe(setup: Setup):
@@ -470,7 +544,8 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
         out.update(u_c_closed=c.u_c, h_f_closed=c.h_f, omega_closed=c.omega, Lambda_star=c.Lambda_star)
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
-        out["Lambda"] = cf.compliance(p.liquid.viscosity, out["u_c"], p.cylinder.radius, out["h_f"], p.layer.kappa)
+        if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
+            out["Lambda"] = cf.compliance(p.liquid.viscosity, out["u_c"], p.cylinder.radius, out["h_f"], p.layer.kappa)
         if setup.system.scene == "torque_free":
             from .models.steady import steady_state
 

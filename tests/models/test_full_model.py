@@ -331,3 +331,31 @@ def test_default_grid_grows_for_soft_layers(tmp_path):
         )
     )
     assert explicit.grid.n == 48
+
+
+def test_prescribed_scene_is_steady_only_once_the_film_has_relaxed(tmp_path):
+    """Prescribed constant gap and speed from the rigid-wall pressure: the gap's rate is zero from the start, so a
+    steady test on it alone stops at once with the film unrelaxed (the lift then ~10 % off). The run must go on
+    until the lift, drag and spin it leaves free have settled, and end on the steady sliding solution at that
+    compliance (the independent whole-line Newton solve, `sliding_coefficients`, torque-free)."""
+    h, u = 2.5e-6, 5e-4
+    path = write_scenario(
+        tmp_path / "s.toml",
+        "moderate_compliance.toml",
+        scene={"kind": "prescribed", "times_s": [0.0, 1.0], "gap_m": [h, h], "speed_m_s": [u, u]},
+        stop={"t_end_s": 200.0},
+        output={"samples": 60},
+    )
+    r = run(path, tmp_path / "o.h5")
+    p = scenario.load(path).parameters
+    mu, a = p.liquid.viscosity, p.cylinder.radius
+    Lam = cf.compliance(mu, u, a, h, p.layer.kappa)
+    elastic = Lam * cf.contact_length(a, h) / u  # the film's relaxation time [s]
+    assert r.status == "steady", r.message
+    assert r.series["t"][-1] > 10 * elastic  # not at the first check (20 elastic times after the start)
+    s = transient.sliding_coefficients(Lam)
+    # tolerance: the film relaxes as exp(-t/elastic) to the steady tolerance 1e-9 per gap time; the two solvers'
+    # grid errors are ~1e-9 (n = 64 here, n = 96 there)
+    assert r.series["lift"][-1] == pytest.approx(s.lift * cf.lift_scale(mu, u, a, h), rel=1e-6)
+    assert r.series["omega"][-1] == pytest.approx(s.beta * u / a, rel=1e-5)
+    assert abs(r.series["lift"][0] / r.series["lift"][-1] - 1) > 0.05  # the start was far from relaxed

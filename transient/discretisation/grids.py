@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import ClassVar
 
@@ -123,6 +124,7 @@ class Truncated(_Mapped):
 
     kind: ClassVar[str] = "spectral"
     n_max: ClassVar[int] = 512
+    error_warning: ClassVar[float] = 1e-3  # error_estimate above which a run warns (the true error is smaller)
     n: int = 64
 
     @property
@@ -139,6 +141,14 @@ class Truncated(_Mapped):
         """Quadrature weights in X."""
         return spectral.lobatto_weights(self.n) * self.X_xi
 
+    def error_estimate(self, P: np.ndarray) -> np.ndarray:
+        """Spatial error indicator of nodal fields P (k, n + 1): the largest of the last three Legendre coefficients
+        relative to the largest coefficient. Measured on the default scenario's relaxed state it exceeds the true
+        relative error of h_f and Omega (against the direct steady solve) by 2x at n = 8, 40-170x at n = 32 and
+        ~2000x at n = 64: a pessimistic indicator, not an error bar."""
+        a = np.linalg.solve(_legendre_vandermonde(self.n), np.atleast_2d(P).T).T
+        return np.max(np.abs(a[:, -3:]), axis=1) / np.maximum(np.max(np.abs(a), axis=1), 1e-300)
+
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """The nodal values' polynomial interpolant in xi, evaluated at points X (|X| <= X_L)."""
         xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
@@ -152,6 +162,7 @@ class FiniteVolume(_Mapped):
 
     kind: ClassVar[str] = "finite_volume"
     n_max: ClassVar[int] = 8192
+    error_warning: ClassVar[float] = 1e-5  # error_estimate above which a run warns (the spin's error is ~100x it)
     n: int = 512
 
     @property
@@ -169,9 +180,23 @@ class FiniteVolume(_Mapped):
         edges = np.concatenate([[-self.X_L], self.faces, [self.X_L]])
         return np.diff(edges)
 
+    def error_estimate(self, P: np.ndarray) -> np.ndarray:
+        """Spatial error indicator of nodal fields P (k, n + 1): the largest second difference over 8 (the error of
+        linear interpolation at the faces), relative to max |P|. It estimates the pressure's own error; the spin,
+        a second-order small difference of shear integrals, carries ~100x more (measured: 1e-4 against an Omega
+        error of 1.3e-2 at n = 512)."""
+        P = np.atleast_2d(P)
+        d2 = np.abs(P[:, 2:] - 2.0 * P[:, 1:-1] + P[:, :-2])
+        return np.max(d2, axis=1) / 8.0 / np.maximum(np.max(np.abs(P), axis=1), 1e-300)
+
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """Piecewise-linear interpolant of the nodal values at points X (|X| <= X_L)."""
         return np.interp(np.asarray(X, dtype=float), self.X, np.asarray(values, dtype=float))
+
+
+@functools.cache
+def _legendre_vandermonde(n: int) -> np.ndarray:
+    return np.polynomial.legendre.legvander(spectral.lobatto_nodes(n), n)
 
 
 GRIDS = {"spectral": Truncated, "finite_volume": FiniteVolume}

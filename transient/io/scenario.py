@@ -198,3 +198,27 @@ def load(path: str) -> Scenario:
     return Scenario(
         path=path, parameters=params, table=table, text=text, description=table.get("description", ""), **sections
     )
+
+
+def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:
+    """Warnings for settings the file gives but the run (or `verb`) does not use, each naming the key."""
+    t = scenario.table
+    given = {f"{s}.{k}" for s, keys in t.items() if isinstance(keys, dict) for k in keys}
+    out = []
+    kind = scenario.scene.kind
+    for key in ("scene.times_s", "scene.gap_m", "scene.speed_m_s"):
+        if key in given and kind != "prescribed":
+            out.append(f"{key} is not used: it needs scene.kind = 'prescribed' (the file has {kind!r})")
+    if "initial.restart_file" in given and scenario.initial.kind != "restart":
+        out.append(
+            f"initial.restart_file is not used: it needs initial.kind = 'restart' (the file has {scenario.initial.kind!r})"
+        )
+    if kind == "prescribed":
+        for key in ("initial.gap_m", "initial.gap_over_steady"):
+            if key in given:
+                out.append(f"{key} is not used: a prescribed scene starts at its first scene.gap_m")
+    if verb == "steady" and "scene.kind" in given and kind != "torque_free":
+        out.append(
+            f"scene.kind = {kind!r} is not used: `transient steady` solves the torque-free buoyancy-driven state"
+        )
+    return out

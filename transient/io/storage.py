@@ -39,8 +39,12 @@ SERIES = {
     "residual_lift": "1",
     "residual_drag": "1",
     "residual_torque": "1",
+    "spatial_error": "1",
 }
 """Datasets under /trajectory (1-D, one value per saved time) and their units."""
+
+OPTIONAL_SERIES = ("spatial_error",)
+"""Series that files written before they existed lack (read back only when present)."""
 
 
 def json_default(v):
@@ -96,9 +100,10 @@ class Writer:
             ds[-k:] = block[name]
         self.f.flush()
 
-    def finish(self, status: str, message: str, groups: dict):
+    def finish(self, status: str, message: str, groups: dict, attrs: dict | None = None):
         self.f.attrs["status"] = status
         self.f.attrs["message"] = message
+        self.f.attrs.update(attrs or {})
         for name, values in groups.items():
             self.f.require_group(name).attrs.update(values)
         self.f.flush()
@@ -146,8 +151,16 @@ class Trajectory:
         return xr.Dataset(data, coords=coords, attrs={k: v for k, v in self.attrs.items() if k != "scenario"})
 
 
+REQUIRED_ATTRS = ("status", "message")
+"""Root attributes every trajectory has besides format and format_version."""
+
+
 def load(path: str) -> Trajectory:
-    """Read a trajectory file; raises TrajectoryFileError with the reason if it cannot."""
+    """Read a trajectory file; raises TrajectoryFileError with the reason if it cannot (missing, truncated, not a
+    trajectory, an unknown format version, missing attributes or datasets, wrong shapes or types)."""
+    holder = _writer_of(str(path))
+    if holder:
+        raise TrajectoryFileError(f"{path}: still being written by {holder}; wait for the run to end")
     try:
         f = h5py.File(path, "r")
     except (OSError, ValueError) as e:
@@ -155,7 +168,10 @@ def load(path: str) -> Trajectory:
             f"{path}: cannot open as HDF5 ({e}); the file may be truncated or not a trajectory"
         ) from None
     with f:
-        attrs = {k: _plain(v) for k, v in f.attrs.items()}
+        try:
+            attrs = {k: _plain(v) for k, v in f.attrs.items()}
+        except (OSError, TypeError, ValueError) as e:
+            raise TrajectoryFileError(f"{path}: unreadable attributes ({e})") from None
         if attrs.get("format") != FORMAT:
             raise TrajectoryFileError(f"{path}: not a transient trajectory (format attribute {attrs.get('format')!r})")
         version = attrs.get("format_version")
@@ -163,16 +179,61 @@ def load(path: str) -> Trajectory:
             raise TrajectoryFileError(
                 f"{path}: format_version {version!r} is not readable by this version (reads {list(READABLE_VERSIONS)})"
             )
+        missing = [k for k in REQUIRED_ATTRS if not isinstance(attrs.get(k), str)]
+        if missing:
+            raise TrajectoryFileError(
+                f"{path}: incomplete trajectory file (root attribute {missing[0]!r} missing or not text)"
+            )
         try:
             traj = f["trajectory"]
-            series = {k: traj[k][()] for k in SERIES}
+            series = {k: _series(traj, k) for k in SERIES if k in traj or k not in OPTIONAL_SERIES}
             pressure = traj["pressure"][()] if "pressure" in traj else None
             grid_x = f["grid/x"][()]
             groups = {g: {k: _plain(v) for k, v in f[g].attrs.items()} for g in f if g not in ("trajectory", "grid")}
-        except (KeyError, OSError) as e:
+        except (KeyError, OSError, TypeError, ValueError) as e:
             raise TrajectoryFileError(f"{path}: incomplete trajectory file ({e})") from None
-    flat = {k: float(v) for k, v in groups.get("parameters", {}).items() if k in FLAT_FIELDS}
-    return Trajectory(series, pressure, grid_x, Parameters.from_flat(**flat), attrs, groups)
+    _check_shapes(path, series, pressure, grid_x)
+    try:
+        flat = {k: float(v) for k, v in groups.get("parameters", {}).items() if k in FLAT_FIELDS}
+        parameters = Parameters.from_flat(**flat)
+    except (TypeError, ValueError) as e:
+        raise TrajectoryFileError(f"{path}: its /parameters are not a valid parameter set ({e})") from None
+    return Trajectory(series, pressure, grid_x, parameters, attrs, groups)
+
+
+def _writer_of(path: str) -> str | None:
+    """'pid N on HOST (command)' if a live run holds the lock of the output this partial file belongs to."""
+    from .output import OutputLock, partial_path
+
+    stem = path[: -len(".partial.h5")] if path.endswith(".partial.h5") else None
+    if stem is None:
+        return None
+    for ext in (".h5", ".hdf5", ".hdf"):
+        if partial_path(stem + ext) == path:
+            holder = OutputLock(stem + ext).live_holder()
+            if holder:
+                return f"pid {holder.get('pid')} on {holder.get('host')} ({holder.get('command')!r})"
+    return None
+
+
+def _series(traj, name: str) -> np.ndarray:
+    v = traj[name][()]
+    if not (isinstance(v, np.ndarray) and v.ndim == 1 and np.issubdtype(v.dtype, np.floating)):
+        raise TypeError(f"dataset trajectory/{name} is not a 1-D float array")
+    return v
+
+
+def _check_shapes(path, series, pressure, grid_x):
+    n = len(series["t"])
+    bad = [k for k, v in series.items() if len(v) != n]
+    if bad:
+        raise TrajectoryFileError(f"{path}: trajectory/{bad[0]} has {len(series[bad[0]])} values, trajectory/t has {n}")
+    if not (isinstance(grid_x, np.ndarray) and grid_x.ndim == 1 and np.issubdtype(grid_x.dtype, np.floating)):
+        raise TrajectoryFileError(f"{path}: grid/x is not a 1-D float array")
+    if pressure is not None and (pressure.ndim != 2 or pressure.shape != (n, len(grid_x))):
+        raise TrajectoryFileError(
+            f"{path}: trajectory/pressure has shape {pressure.shape}, expected ({n}, {len(grid_x)}) (times x grid)"
+        )
 
 
 def _plain(v):

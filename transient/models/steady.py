@@ -287,7 +287,13 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     torque and Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha) (the drag and lift balances with
     u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
     sliding solution at the compliance where that balance is bracketed along the continuation path.
+    A rigid wall (layer_thickness = 0) has none: NoSteadyState.
     """
+    if params.layer.kappa == 0:
+        raise NoSteadyState(
+            "a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state: the cylinder sinks, "
+            "h_f ~ t^-2, until contact (`transient run` integrates that)"
+        )
     closed = cf.buoyancy_closed_form(params)
     target = cf.load_balance_target(params)
     Lam0 = _bracket_compliance(target)

@@ -117,7 +117,8 @@ class FilmSystem(AbstractSystem):
         }
 
     def _steady_measure(self, tau, y, dy):
-        """Relative rate of the gap, |dh_f/dt|/h_f, in units of the gap time 1/Lambda_r.
+        """Relative rate of the gap, |dh_f/dt|/h_f, in units of the gap time 1/Lambda_r (prescribed kinematics:
+        and of the film, which the scene leaves free).
 
         The gap is the slow variable: once the elastic transient (time ~ Lambda_r) is over, the
         pressure, u_c and Omega are slaved to it, so its rate bounds theirs. The rates of the
@@ -126,7 +127,20 @@ class FilmSystem(AbstractSystem):
         """
         _, eta, _, _ = self.split(y)
         n = self.n_nodes
-        return jnp.abs(dy[n]) / jnp.abs(eta) / self.film.Lambda_r  # |eta|: soft layers settle with h_f < 0
+        gap = jnp.abs(dy[n]) / jnp.abs(eta) / self.film.Lambda_r  # |eta|: soft layers settle with h_f < 0
+        if self.scene != "prescribed":
+            return gap
+        # The scene sets the gap's rate (zero once its table is flat) and leaves the film free; lift, drag and spin
+        # are algebraic in the pressure at given kinematics, so the film's relaxation is what must have settled. It
+        # is read through moments of the pressure weighted towards the contact (int P, int P g, int X P g with
+        # g = exp(-(X/3)^2)): their rates' round-off floor is ~1e-13, where nodal rates carry the far field's ~1e-7.
+        P, dP = y[:n], dy[:n]
+        X, w = self.film.X, self.film.weights
+        g = jnp.exp(-((X / 3.0) ** 2))
+        moments = jnp.stack([w @ P, w @ (g * P), w @ (g * X * P)])
+        rates = jnp.stack([w @ dP, w @ (g * dP), w @ (g * X * dP)])
+        film = jnp.max(jnp.abs(rates)) / jnp.maximum(jnp.max(jnp.abs(moments)), 1e-300)
+        return jnp.maximum(gap, film / self.film.Lambda_r)
 
     def steady_measure(self, tau, y):
         return self._steady_measure(tau, y, self.rhs(tau, y))

@@ -131,3 +131,64 @@ def time_scales(radius: float, u_c: float, h_f: float, Lambda: float) -> TimeSca
     """Time scales of the coupled motion (docs/model.md, time scales)."""
     t = contact_length(radius, h_f) / u_c
     return TimeScales(advective=t, elastic=Lambda * t, gap=t / Lambda if Lambda > 0 else math.inf)
+
+
+SCALE_RANGE = (1e-100, 1e100)
+"""Derived SI scales outside this range mean inputs far outside any physical scene (and float64 would overflow
+or underflow in the solvers): refused."""
+
+TYPICAL = {
+    "radius": 5e-3,
+    "cylinder_density": 2.5e3,
+    "liquid_density": 1e3,
+    "viscosity": 1.0,
+    "layer_thickness": 1e-4,
+    "shear_modulus": 1e5,
+    "lame_lambda": 1e5,
+    "gravity": 9.81,
+}
+"""Orders of magnitude of the inputs, to say which input made a scale overflow (the farthest from its typical)."""
+
+
+def check_scales(p: Parameters) -> None:
+    """Raise ParameterError if a derived scale (weight, compliance, closed-form speed, gap, pressure, time) is not a
+    finite number in SCALE_RANGE, naming the input farthest from its typical order of magnitude among those it
+    depends on."""
+    from ..errors import ParameterError
+
+    weight_inputs = ("radius", "cylinder_density", "liquid_density", "gravity")
+    scales = {"net weight per length [N/m]": (_safe(lambda: p.weight), weight_inputs)}
+    if p.layer.thickness > 0:
+        every = tuple(TYPICAL)
+        layer_inputs = ("layer_thickness", "shear_modulus", "lame_lambda")
+        scales["Winkler compliance kappa [m/Pa]"] = (_safe(lambda: p.layer.kappa), layer_inputs)
+        c = _safe(lambda: buoyancy_closed_form(p))
+        if isinstance(c, BuoyancyClosedForm):
+            l = _safe(lambda: contact_length(p.cylinder.radius, c.h_f))
+            scales["closed-form speed u_c* [m/s]"] = (c.u_c, every)
+            scales["closed-form gap h_f* [m]"] = (c.h_f, every)
+            scales["pressure scale mu u_c* l/h_f*^2 [Pa]"] = (
+                _safe(lambda: p.liquid.viscosity * c.u_c * l / c.h_f**2),
+                every,
+            )
+            scales["time scale l/u_c* [s]"] = (_safe(lambda: l / c.u_c), every)
+        else:
+            scales["closed-form steady state"] = (c, every)
+    lo, hi = SCALE_RANGE
+    flat = p.flat()
+    for what, (value, fields) in scales.items():
+        if not (math.isfinite(value) and lo <= abs(value) <= hi):
+            field = max(fields, key=lambda f: abs(math.log10(flat[f] / TYPICAL[f])) if flat[f] > 0 else 0.0)
+            raise ParameterError(
+                field,
+                flat[field],
+                f"a value whose derived scales are finite: {what} = {value:.3g} is outside [{lo:g}, {hi:g}]",
+            )
+
+
+def _safe(fn):
+    """fn(), or inf where Python's floats overflow (** raises where * gives inf) or divide by zero."""
+    try:
+        return fn()
+    except (OverflowError, ZeroDivisionError):
+        return math.inf

@@ -110,6 +110,9 @@ class Parameters:
                 self.cylinder.density,
                 f"(liquid_density = {self.liquid.density!r}, inf): the cylinder must sink",
             )
+        from .closed_forms import check_scales  # closed_forms imports this module
+
+        check_scales(self)
 
     @classmethod
     def from_flat(cls, **values) -> Parameters:

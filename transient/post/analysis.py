@@ -7,16 +7,8 @@ import numpy as np
 
 from ..io.storage import Trajectory
 from ..physics import closed_forms as cf
-
-# Thresholds for the validity warnings: each "<<" of docs/model.md section 7 is taken as "below 0.1" (0.3 for
-# h_e/l, whose Winkler correction is O((h_e/l)^2)).
-LIMITS = {
-    "gap_over_radius": 0.1,
-    "deformation_over_thickness": 0.1,
-    "thickness_over_contact_length": 0.3,
-    "reynolds": 0.1,
-    "reynolds_lubrication": 0.1,
-}
+from ..physics.validity import LIMITS, warnings
+from ..physics.validity import validity as _validity
 
 
 def relaxation_time(t: np.ndarray, y: np.ndarray, lo: float = 1e-7, hi: float = 1e-3) -> float | None:
@@ -31,23 +23,8 @@ def relaxation_time(t: np.ndarray, y: np.ndarray, lo: float = 1e-7, hi: float = 
 
 
 def validity(tr: Trajectory) -> dict:
-    """Largest value over the trajectory of each indicator, its limit and whether it is violated."""
-    p = tr.parameters
-    a, mu, rho_f = p.cylinder.radius, p.liquid.viscosity, p.liquid.density
-    # where h_f <= 0 (the cylinder below the undeformed surface) the film's scale is its minimum thickness
-    h, u = np.where(tr.h_f > 0, tr.h_f, tr.min_gap), np.abs(tr.u_c)
-    with np.errstate(invalid="ignore"):  # a film jumped negative (a non-physical state): NaN, not a warning
-        l = np.sqrt(2.0 * a * h)
-    out = {
-        "gap_over_radius": float(np.max(h / a)),
-        "reynolds": float(np.max(rho_f * u * h / mu)),
-        "reynolds_lubrication": float(np.max(rho_f * u * h**2 / (mu * l))),
-    }
-    if p.layer.thickness > 0:
-        out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
-        if tr.pressure is not None:
-            out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(tr.pressure)) / p.layer.thickness)
-    return {k: {"value": v, "limit": LIMITS[k], "violated": v > LIMITS[k]} for k, v in out.items()}
+    """`transient.physics.validity.validity` of a trajectory read back."""
+    return _validity(tr.parameters, tr.h_f, tr.min_gap, tr.u_c, tr.pressure)
 
 
 def analyse(tr: Trajectory) -> dict:
@@ -82,9 +59,27 @@ def analyse(tr: Trajectory) -> dict:
         if p.layer.kappa > 0:
             c = cf.buoyancy_closed_form(p)
             out["time_scales_s"] = vars(cf.time_scales(p.cylinder.radius, c.u_c, c.h_f, c.Lambda_star))
-    out["warnings"] = [
-        f"{k} = {v['value']:.3g} exceeds {v['limit']:g}: outside the model's validity"
-        for k, v in out["validity"].items()
-        if v["violated"]
-    ]
+    out["warnings"] = warnings(out["validity"])
+    out["notes"] = _notes(tr, out)
     return out
+
+
+def _notes(tr: Trajectory, out: dict) -> list[str]:
+    """Plain words on a trajectory that did not end as planned, and what that means for the fitted numbers."""
+    notes = []
+    if tr.status == "running":
+        notes.append(
+            "status 'running': the run that wrote this file was killed, or is still writing it; the "
+            "trajectory is partial (up to its last flushed block)"
+        )
+    elif tr.status == "interrupted":
+        notes.append("the run was interrupted: the trajectory is partial (up to the interrupt)")
+    if tr.status != "steady" and out.get("relaxation_time_s") and any(out["relaxation_time_s"].values()):
+        notes.append(
+            "the late relaxation time is fitted to a trajectory that did not reach its steady state: "
+            "it measures the approach to the last saved value, not to the steady state"
+        )
+    return notes
+
+
+__all__ = ["LIMITS", "analyse", "relaxation_time", "validity"]

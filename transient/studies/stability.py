@@ -11,7 +11,7 @@ torque-free, the layer modulus setting Lambda*) and is classified twice:
   settles with the rigid-body gap h_f < 0: the cylinder sits below the undeformed layer surface, a
   state outside `transient.steady`'s h_f > 0 family), `beyond_steady_solver` (steady.NoSteadyState
   although the run settles with h_f > 0) or `none`; and the validity indicators of
-  `analysis.LIMITS` (docs/model.md section 7) that the trajectory violates.
+  `transient.physics.validity.LIMITS` (docs/model.md section 7) that the trajectory violates.
 
 Horizon: 40 x max(gap time, elastic time) = 40 t_r max(1/Lambda*, Lambda*) (the standard 40 gap times
 for Lambda* <= 1; a softer layer needs its elastic time). No steady stop: the plain root finder fails
@@ -42,7 +42,8 @@ from ..integration.methods import EXPLICIT
 from ..integration.options import SolverOptions, StopRules
 from ..integration.outcomes import Status
 from ..io.recorders import StateRecorder
-from ..io.storage import Trajectory, json_default
+from ..io.storage import json_default
+from ..physics.validity import validity
 from ..post import analysis
 from .cases import case_setup, rigid_setup
 
@@ -95,12 +96,11 @@ def horizon(setup: simulation.Setup) -> float:
 
 
 def _validity(setup: simulation.Setup, ts, obs) -> dict:
-    """analysis.validity of the trajectory."""
+    """The validity indicators of the trajectory (`transient.physics.validity`)."""
     si = simulation.to_si(setup, np.asarray(ts), obs)
     p = setup.scenario.parameters
     pressure = np.asarray(obs["pressure"]) * setup.ref.p if p.layer.kappa > 0 else None
-    tr = Trajectory(series=si, pressure=pressure, grid_x=setup.grid.X * setup.ref.l, parameters=p, attrs={}, groups={})
-    return analysis.validity(tr)
+    return validity(p, si["h_f"], si["min_gap"], si["u_c"], pressure)
 
 
 def run_case(setup: simulation.Setup, method: str, rtol: float, max_steps: int = MAX_STEPS) -> dict:

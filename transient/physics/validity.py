@@ -1,0 +1,49 @@
+"""The model's validity indicators along a trajectory (docs/model.md section 7): lubrication, the Winkler layer's
+thinness and small strain, negligible inertia. No JAX."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .params import Parameters
+
+# Thresholds for the validity warnings: each "<<" of docs/model.md section 7 is taken as "below 0.1" (0.3 for
+# h_e/l, whose Winkler correction is O((h_e/l)^2)).
+LIMITS = {
+    "gap_over_radius": 0.1,
+    "deformation_over_thickness": 0.1,
+    "thickness_over_contact_length": 0.3,
+    "reynolds": 0.1,
+    "reynolds_lubrication": 0.1,
+}
+
+
+def validity(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, u_c: np.ndarray, pressure=None) -> dict:
+    """Largest value over the trajectory (SI series) of each indicator, its limit and whether it is violated."""
+    a, mu, rho_f = p.cylinder.radius, p.liquid.viscosity, p.liquid.density
+    # where h_f <= 0 (the cylinder below the undeformed surface) the film's scale is its minimum thickness
+    h, u = np.where(h_f > 0, h_f, min_gap), np.abs(u_c)
+    with np.errstate(invalid="ignore"):  # a film jumped negative (a non-physical state): NaN, not a warning
+        l = np.sqrt(2.0 * a * h)
+    out = {
+        "gap_over_radius": float(np.max(h / a)),
+        "reynolds": float(np.max(rho_f * u * h / mu)),
+        "reynolds_lubrication": float(np.max(rho_f * u * h**2 / (mu * l))),
+    }
+    if p.layer.thickness > 0:
+        out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
+        if pressure is not None:
+            out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(pressure)) / p.layer.thickness)
+    return {k: {"value": v, "limit": LIMITS[k], "violated": bool(v > LIMITS[k])} for k, v in out.items()}
+
+
+def warnings(indicators: dict) -> list[str]:
+    """One sentence per violated indicator."""
+    return [
+        f"{k} = {v['value']:.3g} exceeds {v['limit']:g}: outside the model's validity"
+        for k, v in indicators.items()
+        if v["violated"]
+    ]
+
+
+__all__ = ["LIMITS", "validity", "warnings"]
