@@ -55,16 +55,17 @@ def check_range(
     closed_lo: bool = False,
     closed_hi: bool = True,
     units: str = "",
+    error: type = SettingError,
 ):
-    """`value` if lo < value <= hi (brackets per closed_lo/closed_hi), else a SettingError naming `key`.
-    The one range check of every scenario setting."""
+    """`value` if lo < value <= hi (brackets per closed_lo/closed_hi), else `error(key, value, allowed)`: a
+    SettingError naming the scenario key, or (error=ParameterError) naming the physical field. The one range
+    check of every scenario value."""
     ok_lo = value >= lo if closed_lo else value > lo
     ok_hi = value <= hi if closed_hi else value < hi
     if not (ok_lo and ok_hi):
-        allowed = f"{'[' if closed_lo else '('}{lo:g}, {hi:g}{']' if closed_hi else ')'}" + (
-            f" {units}" if units else ""
-        )
-        raise SettingError(key, value, allowed)
+        close = "]" if closed_hi and hi != float("inf") else ")"
+        allowed = f"{'[' if closed_lo else '('}{lo:g}, {hi:g}{close}" + (f" {units}" if units else "")
+        raise error(key, value, allowed)
     return value
 
 

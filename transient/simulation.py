@@ -34,7 +34,8 @@ from .physics.params import FLAT_FIELDS
 from .physics.reference import Reference
 from .physics.wall import Winkler
 
-BLOCK = 10
+BLOCK = 10  # saved times per observation chunk, and the smallest integration block
+MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
 
 # Above this closed-form Lambda* the default spectral grid is n = 128, not 64. Measured relaxed-state error of
 # n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at Lambda* = 0.495, 7e-8 at 0.7,
@@ -63,6 +64,7 @@ class Setup:
     gap_time: float  # tau units
     save_pressure: bool
     out_path: str
+    block: int = BLOCK  # saved times per integration block (a multiple of BLOCK; at most MAX_BLOCKS blocks)
 
 
 def default_grid_n(discretisation: str, Lambda_star: float | None) -> int | None:
@@ -202,7 +204,8 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     # steady is checked once the load ramp and twenty elastic times (Lambda_r t_r each) are over
     after = ramp + (STEADY_AFTER_ELASTIC_TIMES * ref.Lambda if compliant else 0.0)
     stop = StopRules(t_end=t_end, steady_tol=so.steady_tol, steady_after=after, contact_gap=contact)
-    samples = BLOCK * math.ceil(out.samples / BLOCK)
+    block = BLOCK * math.ceil(out.samples / (BLOCK * MAX_BLOCKS))
+    samples = block * math.ceil(out.samples / block)
     if out.spacing == "log":
         first = out.first_sample_gap_times * gap_time
         t_save = np.geomspace(min(first, t_end / 10), t_end, samples)
@@ -210,7 +213,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         t_save = np.linspace(t_end / samples, t_end, samples)
     out_path = output_path(scenario, out_path)
     return Setup(
-        scenario, ref, system, np.asarray(y0), t_save, stop, options, grid, gap_time, out.save_pressure, out_path
+        scenario, ref, system, np.asarray(y0), t_save, stop, options, grid, gap_time, out.save_pressure, out_path, block
     )
 
 
@@ -453,7 +456,7 @@ def run(
                 setup.options,
                 setup.stop,
                 recorders,
-                BLOCK,
+                setup.block,
                 observe=observer(setup),
                 include_start=True,
             )

@@ -55,3 +55,16 @@ def test_rodas4_dense_output_is_third_order():
         for n in (20, 40, 80)
     ]
     assert e[0] / e[1] > 8 and e[1] / e[2] > 8, e
+
+
+def test_rodas5_dense_output_is_accurate_on_the_stiff_component():
+    """Between steps the RODAS5 interpolant must be right for the stiff component too (a cubic Hermite fit of
+    y0, y1, h f0, h f1 is off by O(1) there, since h f is not small at |h lam| = 1000): at step midpoints the
+    stiff component's error stays at the step's own accuracy, and the rotation's falls at least 8x per halving
+    (third order or better)."""
+    e = [_errors(Rodas5(), n, t_mid=((n // 4 + 0.5) * 2.0 / n, (3 * n // 4 + 0.5) * 2.0 / n))[:2] for n in (20, 40, 80)]
+    rotation = [x[:, 1:].max() for x in e]
+    stiff = [x[:, 0].max() for x in e]
+    at_steps = [_errors(Rodas5(), n)[-1, 0] for n in (20, 40, 80)]
+    assert rotation[0] / rotation[1] > 8 and rotation[1] / rotation[2] > 8, rotation
+    assert all(s < 10 * max(a, 1e-12) for s, a in zip(stiff, at_steps)) and stiff[-1] < 1e-7, (stiff, at_steps)

@@ -89,10 +89,6 @@ def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
         return ~jnp.all(jnp.isfinite(y))
 
     event = dfx.Event((steady, contact, nonfinite))
-    if getattr(solver, "lands_on_save_times", False):
-        # no dense output that is accurate for the stiff components: step onto the save times
-        c = controller
-        controller = dfx.PIDController(rtol=c.rtol, atol=c.atol, pcoeff=c.pcoeff, icoeff=c.icoeff, step_ts=ts)
     sol = dfx.diffeqsolve(
         dfx.ODETerm(system.rhs),
         solver,

@@ -10,7 +10,7 @@ non-autonomous term h d_i df/dt, which it supplies too (the loads ramp in time).
 
 Methods (`Tableau`, one class each): RODAS (Hairer & Wanner, Solving ODEs II, 2nd ed., section VI.4; code rodas.f,
 coefficient set 1; 6 stages, order 4(3), third-order dense output) and RODAS5 (Di Marzo 1993;
-8 stages, order 5(4), no dense output of its own), both stiffly accurate and L-stable. In the
+8 stages, order 5(4); its dense output from OrdinaryDiffEq.jl's tableau), both stiffly accurate and L-stable. In the
 transformed variables U_i:
 
     (I/(h gamma) - J) U_i = f(t0 + c_i h, y0 + sum_j a_ij U_j) + sum_j (C_ij/h) U_j + h d_i f_t,
@@ -35,14 +35,14 @@ from .. import _jax  # noqa: F401
 class Tableau(NamedTuple):
     """A stiffly accurate Rosenbrock method in the transformed form of the module docstring: rows of
     `a` for the stages before the solution stages, rows of `c` for every stage after the first,
-    stage nodes, the d_i of the time derivative, and the dense-output rows (or None: cubic Hermite)."""
+    stage nodes, the d_i of the time derivative, and the dense-output rows (see `RodasInterpolation`)."""
 
     gamma: float
     a: tuple
     c: tuple
     nodes: tuple
     d: tuple
-    dense: tuple | None
+    dense: tuple
     order: int
 
 
@@ -107,16 +107,49 @@ RODAS5 = Tableau(
     ),
     nodes=(0.0, 0.38, 0.3878509998321533, 0.4839718937873840, 0.4570477008819580, 1.0, 1.0, 1.0),
     d=(0.19, -0.1823079225333714636, -0.319231832186874912, 0.3449828624725343, -0.377417564392089818, 0.0, 0.0, 0.0),
-    dense=None,
+    # the stiffly accurate dense output of OrdinaryDiffEq.jl's Rodas5 (rows h2., h3., h4. of its tableau; the
+    # interpolant of `RodasInterpolation` with three rows), checked here on the stiff Prothero-Robinson component
+    # and on the film (tests/integration/test_rosenbrock.py, tests/models/test_full_model.py)
+    dense=(
+        (
+            27.354592673333357,
+            -6.925207756232857,
+            26.40037733258859,
+            0.5635230501052979,
+            -4.699151156849391,
+            -1.6008677469422725,
+            -1.5306074446748028,
+            -1.3929872940716344,
+        ),
+        (
+            44.19024239501722,
+            1.3677947663381929e-13,
+            202.93261852171622,
+            -35.5669339789154,
+            -181.91095152160645,
+            3.4116351403665033,
+            2.5793540257308067,
+            2.2435122582734066,
+        ),
+        (
+            -44.0988150021747,
+            -5.755396159656812e-13,
+            -181.26175034586677,
+            56.99302194811676,
+            183.21182741427398,
+            -7.480257918273637,
+            -5.792426076169686,
+            -5.32503859794143,
+        ),
+    ),
     order=5,
 )
 
 
 class RodasInterpolation(dfx.AbstractLocalInterpolation):
-    """Dense output of a step: y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta)(k_a + theta k_b)),
-    third order; from the method's dense rows, or the cubic Hermite polynomial of y0, y1, h f0, h f1
-    (k_a = y0 - y1 + h f0, k_b = 2 (y1 - y0) - h (f0 + f1)) where it has none (good for the slow
-    components only: see `Rosenbrock.lands_on_save_times`)."""
+    """Dense output of a step from the method's dense rows (combinations k_a, k_b, k_c of the stage vectors):
+    y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta)(k_a + theta (k_b + theta k_c))); RODAS has two rows
+    (k_c = 0, third order), RODAS5 three."""
 
     t0: jax.Array
     t1: jax.Array
@@ -124,10 +157,11 @@ class RodasInterpolation(dfx.AbstractLocalInterpolation):
     y1: jax.Array
     k_a: jax.Array
     k_b: jax.Array
+    k_c: jax.Array
 
     def _at(self, t):
         th = (t - self.t0) / (self.t1 - self.t0)
-        return (1.0 - th) * self.y0 + th * (self.y1 + (1.0 - th) * (self.k_a + th * self.k_b))
+        return (1.0 - th) * self.y0 + th * (self.y1 + (1.0 - th) * (self.k_a + th * (self.k_b + th * self.k_c)))
 
     def evaluate(self, t0, t1=None, left: bool = True):
         del left
@@ -146,12 +180,6 @@ class AbstractRosenbrock(dfx.AbstractAdaptiveSolver):
     linear_solver: str = eqx.field(static=True, default="dense")
     term_structure: ClassVar = dfx.AbstractTerm
     interpolation_cls: ClassVar = RodasInterpolation
-
-    @property
-    def lands_on_save_times(self) -> bool:
-        """Without dense-output rows the cubic Hermite interpolant is accurate for the slow components
-        only (for stiff ones h f is not small); the integrator then steps onto the save times."""
-        return self.tableau.dense is None
 
     def order(self, terms):
         return self.tableau.order
@@ -189,13 +217,9 @@ class AbstractRosenbrock(dfx.AbstractAdaptiveSolver):
                 rhs = rhs + sum((c / h) * u for c, u in zip(tb.c[i - 1], U))
             U.append(solve(rhs))
         y1 = yi + U[-1]
-        if tb.dense is not None:
-            k_a, k_b = (sum(c * u for c, u in zip(row, U)) for row in tb.dense)
-        else:
-            f1 = f(t1, y1)
-            k_a = y0 - y1 + h * f0
-            k_b = 2.0 * (y1 - y0) - h * (f0 + f1)
-        dense_info = dict(y0=y0, y1=y1, k_a=k_a, k_b=k_b)
+        rows = [sum(c * u for c, u in zip(row, U)) for row in tb.dense]
+        k_a, k_b, k_c = (rows + [jnp.zeros_like(y0)] * 3)[:3]
+        dense_info = dict(y0=y0, y1=y1, k_a=k_a, k_b=k_b, k_c=k_c)
         return y1, U[-1], dense_info, None, dfx.RESULTS.successful
 
     def func(self, terms, t0, y0, args):
@@ -209,7 +233,7 @@ class Rodas4(AbstractRosenbrock):
 
 
 class Rodas5(AbstractRosenbrock):
-    """RODAS5: 8 stages, order 5(4); steps onto the save times (no stiff-accurate dense output)."""
+    """RODAS5: 8 stages, order 5(4), a stiffly accurate dense output (saved times cost no steps)."""
 
     tableau: ClassVar[Tableau] = RODAS5
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_range
 
 
 def _number(field: str, value) -> float:
@@ -18,17 +18,11 @@ def _number(field: str, value) -> float:
 
 
 def _positive(field: str, value) -> float:
-    value = _number(field, value)
-    if value <= 0.0:
-        raise ParameterError(field, value, "(0, inf)")
-    return value
+    return check_range(field, _number(field, value), 0.0, math.inf, error=ParameterError)
 
 
 def _non_negative(field: str, value) -> float:
-    value = _number(field, value)
-    if value < 0.0:
-        raise ParameterError(field, value, "[0, inf)")
-    return value
+    return check_range(field, _number(field, value), 0.0, math.inf, closed_lo=True, error=ParameterError)
 
 
 @dataclasses.dataclass(frozen=True)
