@@ -419,7 +419,11 @@ def build_parser() -> argparse.ArgumentParser:
         "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
         "step against n, and the compile time of a second process. Writes bench.json, bench.csv and charts.",
     )
-    p.add_argument("--quick", action="store_true", help="fewer tolerances and methods (CI-sized, ~2 min)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="fewer tolerances, methods and grids (CI-sized; about 5 minutes on 2 cores, mostly compilation)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
     p.set_defaults(func=_bench)

@@ -208,7 +208,8 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
             ("kvaerno3", "Kvaerno3", "state"),
         ]
     for name, method, rf in diffrax_methods:
-        for rt in rtols:
+        # quick: plain Kvaerno5 stops at rtol 1e-7 (at 1e-8 it runs into its step limit, ~30 s, a known result)
+        for rt in rtols[:-1] if quick and rf == "diffrax" else rtols:
             record(
                 name, method, rt, run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000)
             )
@@ -229,7 +230,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     # second-order finite volumes: total error (against the converged spectral solution) and cost; the
     # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
     fv_runs = [
-        ("fv_default", SolverOptions.method, "state", "woodbury", [128, 512] if quick else [128, 512, 2048, 8192]),
+        ("fv_default", SolverOptions.method, "state", "woodbury", [128] if quick else [128, 512, 2048, 8192]),
         ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128]),
     ]  # n = 256: 48 s run, 88 s compile
     for name, method, rf, lin, ns in fv_runs:
@@ -255,7 +256,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
     # from their runs above (cost per step at rtol 1e-6)
     grid = []
-    for n in [24, 32, 48, 64] if quick else [16, 24, 32, 48, 64, 80]:
+    for n in [32, 64] if quick else [16, 24, 32, 48, 64, 80]:
         s = standard_setup(n=n)
         ys, st, wall, comp, steps = run_diffrax(s, rtol=1e-10)
         grid.append(
