@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 
@@ -85,7 +86,7 @@ def _check_outputs(scenarios, out: str | None) -> dict:
 
     targets = {}
     for sc in scenarios:
-        target = check_output_path(output_path(sc, out), [s.path for s in scenarios])
+        target = os.path.abspath(check_output_path(output_path(sc, out), [s.path for s in scenarios]))
         if target in targets:
             raise OutputError(
                 f"{targets[target]} and {sc.path} would both write {target!r}: set output.path in one of them, "

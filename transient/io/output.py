@@ -44,11 +44,12 @@ def kept_path(target: str, status: str) -> str:
 
 
 def check_output_path(path: str, protected=()) -> str:
-    """The absolute output path, or an OutputError naming it and why it cannot be a trajectory file: empty, a
+    """The output path (normalised, relative if given so), or an OutputError naming it and why it cannot be a trajectory file: empty, a
     folder, under a regular file, too long a name, in a folder that cannot be written, an existing file that is
     not an HDF5 file (a scenario, say), or one of `protected` (the command's scenario files)."""
     if not path or not str(path).strip():
         raise OutputError("output path is empty: allowed a file name such as outputs/run.h5")
+    path = os.path.normpath(str(path))  # as the user wrote it (relative stays relative), for messages and results
     target = os.path.abspath(path)
     for p in protected:
         same = os.path.abspath(p) == target or (
@@ -83,7 +84,7 @@ def check_output_path(path: str, protected=()) -> str:
             f"output path {path!r} exists and is not an HDF5 file: refusing to replace it "
             f"(allowed a new name or an earlier trajectory)"
         )
-    return target
+    return path
 
 
 def _is_hdf5(path: str) -> bool:

@@ -165,3 +165,16 @@ FLAT_FIELDS = {
     "angle_deg": "deg",
     "gravity": "m/s^2",
 }
+
+MODERATE = {
+    "radius": 5e-3,
+    "cylinder_density": 2500.0,
+    "liquid_density": 1000.0,
+    "viscosity": 1.0,
+    "layer_thickness": 3e-5,
+    "shear_modulus": 9e4,
+    "lame_lambda": 9e4,
+    "angle_deg": 10.0,
+}
+"""The default scenario's inputs (scenarios/moderate_compliance.toml) under their flat SI names: the family the
+figures and the standard cases vary."""

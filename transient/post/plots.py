@@ -149,19 +149,10 @@ def figure_buoyancy_spin(path: str, params=None) -> dict:
     (finite compliance) against the 21/128 closed form, for a fixed cylinder and angle."""
     from ..errors import NoSteadyState
     from ..models.steady import steady_state
-    from ..physics.params import Parameters
+    from ..physics.params import MODERATE, Parameters
 
     if params is None:  # the moderate scenario's cylinder, liquid, layer thickness and angle
-        params = Parameters.from_flat(
-            radius=5e-3,
-            cylinder_density=2500.0,
-            liquid_density=1000.0,
-            viscosity=1.0,
-            layer_thickness=3e-5,
-            shear_modulus=9e4,
-            lame_lambda=9e4,
-            angle_deg=10.0,
-        )
+        params = Parameters.from_flat(**MODERATE)
     # 2G + lambda spanning Lambda* from 0.01 to the softest layer with a steady state (Lambda* ~ 1.1)
     L0 = cf.buoyancy_closed_form(params).Lambda_star
     M0 = 2 * params.layer.shear_modulus + params.layer.lame_lambda

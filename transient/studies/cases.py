@@ -9,7 +9,7 @@ import tempfile
 from .. import simulation
 from ..io import scenario
 from ..physics import closed_forms as cf
-from ..physics.params import Parameters
+from ..physics import params
 
 CYLINDER_AND_LIQUID = """
 [cylinder]
@@ -95,17 +95,8 @@ def standard_setup(n: int = 64, Lambda_star: float = 0.1, discretisation: str = 
     does not need). The incline angle changes only SI values: in reference units the case depends on
     Lambda* alone."""
     # moderate scenario's layer thickness; Lambda* ~ (2G + lambda)^(-1/5) fixes the modulus
-    base = Parameters.from_flat(
-        radius=5e-3,
-        cylinder_density=2500.0,
-        liquid_density=1000.0,
-        viscosity=1.0,
-        layer_thickness=3e-5,
-        shear_modulus=9e4,
-        lame_lambda=9e4,
-        angle_deg=angle_deg,
-    )
-    modulus = 9e4 * (cf.buoyancy_closed_form(base).Lambda_star / Lambda_star) ** 5
+    base = params.Parameters.from_flat(**{**params.MODERATE, "angle_deg": angle_deg})
+    modulus = params.MODERATE["shear_modulus"] * (cf.buoyancy_closed_form(base).Lambda_star / Lambda_star) ** 5
     return build(
         STANDARD.format(
             Lambda_star=Lambda_star,
