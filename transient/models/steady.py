@@ -30,12 +30,12 @@ from ..physics import closed_forms as cf
 from ..physics.params import Parameters
 
 DEFAULT_N = 96
-"""Grid intervals for Lambda <= 1.5 (see tests/test_steady.py for the convergence study)."""
+"""Grid intervals for Lambda <= 1.5 (see tests/models/test_steady.py for the convergence study)."""
 
 
 def default_n(Lambda: float) -> int:
     """Grid intervals reaching ~1e-8 relative in beta, drag and lift and ~1e-7 in the pointwise
-    pressure (measured up to Lambda = 100, tests/test_steady.py)."""
+    pressure (measured up to Lambda = 100, tests/models/test_steady.py)."""
     for bound, n in ((1.5, DEFAULT_N), (5.0, 128), (20.0, 160)):
         if Lambda <= bound:
             return n
