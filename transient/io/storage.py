@@ -203,16 +203,15 @@ def load(path: str) -> Trajectory:
 
 def _writer_of(path: str) -> str | None:
     """'pid N on HOST (command)' if a live run holds the lock of the output this partial file belongs to."""
-    from .output import OutputLock, partial_path
+    from .output import OutputLock
 
-    stem = path[: -len(".partial.h5")] if path.endswith(".partial.h5") else None
-    if stem is None:
+    if not path.endswith(".partial.h5"):
         return None
-    for ext in (".h5", ".hdf5", ".hdf"):
-        if partial_path(stem + ext) == path:
-            holder = OutputLock(stem + ext).live_holder()
-            if holder:
-                return f"pid {holder.get('pid')} on {holder.get('host')} ({holder.get('command')!r})"
+    stem = path[: -len(".partial.h5")]
+    for ext in (".h5", ".hdf5", ".hdf"):  # the partial name drops the target's extension: try the usual ones
+        holder = OutputLock(stem + ext).live_holder()
+        if holder:
+            return f"pid {holder.get('pid')} on {holder.get('host')} ({holder.get('command')!r})"
     return None
 
 
