@@ -52,7 +52,9 @@ def test_bad_scenarios_exit_2_with_named_key(capsys, name, fragments, verb):
 
 def test_check_valid(capsys):
     assert main(["check", *[os.path.join(SCENARIOS, f) for f in sorted(os.listdir(SCENARIOS))]]) == 0
-    assert capsys.readouterr().out.count("valid") == 3
+    out = capsys.readouterr().out
+    assert out.count(": valid (") == len(os.listdir(SCENARIOS))
+    assert "incompressible_gel.toml: wall law incompressible: auto: the cheapest law" in out
 
 
 def test_steady_json(capsys):
@@ -67,10 +69,14 @@ def test_steady_json(capsys):
         "viscosity",
         "layer_thickness",
         "shear_modulus",
-        "lame_lambda",
+        "poisson_ratio",
+        "wall_law",
         "angle_deg",
         "gravity",
     }
+    assert d["parameters"]["poisson_ratio"] == 0.25  # G = lambda
+    assert d["wall_law"] == "winkler" and "winkler: error 0.00223" in d["wall_law_reason"]
+    assert d["wall_law_error"] < 0.05
     assert d["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
 
 

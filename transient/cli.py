@@ -17,12 +17,13 @@ def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
     from .io.scenario import load, unused_settings
     from .models.steady import steady_state
+    from .physics import laws
     from .simulation import build
 
     scenario = load(args.scenario)
     t0 = time.perf_counter()
     try:
-        if scenario.parameters.layer.kappa > 0:
+        if scenario.parameters.layer.compliant:
             build(scenario, check=True)  # the run settings too: a bad file is reported by every verb
         s = steady_state(scenario.parameters)
     except (NoSteadyState, NonConvergence) as e:
@@ -30,6 +31,12 @@ def _steady(args) -> int:
         return 1
     for w in unused_settings(scenario, verb="steady"):
         print(f"transient steady: warning: {w}", file=sys.stderr)
+    if s.wall_law_error > laws.LAW_TOLERANCE:
+        print(
+            f"transient steady: warning: the {s.parameters.wall_law} law is {s.wall_law_error:.3g} from the exact elastic "
+            f"layer at this gap (tolerance {laws.LAW_TOLERANCE:g}): outside its validity",
+            file=sys.stderr,
+        )
     out = s.as_dict()
     out["wall_s"] = time.perf_counter() - t0
     if args.json:
@@ -39,6 +46,7 @@ def _steady(args) -> int:
         print(
             f"{scenario.path}: buoyancy-driven steady state (Lambda = {s.Lambda:.6g}, Lambda* = {s.closed.Lambda_star:.6g})"
         )
+        print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
         print(f"  {'':8s} {'numerical':>14s} {'closed form':>14s} {'rel. diff':>11s}")
         for name, unit, num, closed in (
             ("u_c", "m/s", s.u_c, s.closed.u_c),
@@ -123,6 +131,8 @@ def _summary(path, r) -> str:
             else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
         )
         lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
+        p = r.setup.scenario.parameters
+        lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
     else:
         lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
     return "\n".join(lines)
@@ -139,11 +149,13 @@ def _check(args) -> int:
         for w in unused_settings(sc):
             print(f"{path}: warning: {w}")
         p, r = sc.parameters, setup.ref
-        kind = "rigid wall" if p.layer.kappa == 0 else f"Winkler layer, Lambda* = {r.Lambda:.4g}"
+        kind = "rigid wall" if not p.layer.compliant else f"{p.wall_law} layer, Lambda* = {r.Lambda:.4g}"
         print(
             f"{path}: valid ({kind}; scene {setup.system.scene}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
             f"{len(setup.t_save)} samples to t = {setup.t_save[-1] * r.t:.4g} s; output {setup.out_path})"
         )
+        if p.layer.compliant:
+            print(f"{path}: wall law {p.wall_law}: {p.wall_law_reason}")
     return 0
 
 
@@ -163,7 +175,11 @@ def _inspect(args) -> int:
         return 0
     print(f"{args.file}: {a['status']} ({a['message']}); {a['samples']} samples to t = {a['t_final_s']:.6g} s")
     print(f"  scenario: {tr.attrs.get('scenario_path', '')} (resolved text in the file's 'scenario' attribute)")
-    print("  parameters: " + ", ".join(f"{k} = {v:g}" for k, v in tr.parameters.flat().items()))
+    print(
+        "  parameters: "
+        + ", ".join(f"{k} = {v:g}" if not isinstance(v, str) else f"{k} = {v}" for k, v in tr.parameters.flat().items())
+    )
+    print(f"  wall law: {tr.parameters.wall_law} ({tr.parameters.wall_law_reason})")
     s, f = tr.steady, a["final"]
     for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
         row = f"  {k:6s} final {f[k]:.8e} {unit}"

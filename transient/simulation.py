@@ -30,9 +30,10 @@ from .models.rigid import RigidSystem, rigid_pressure, rigid_unknowns
 from .models.systems import FilmSystem
 from .physics import closed_forms as cf
 from .physics import validity
+from .physics.laws import LAWS
 from .physics.params import FLAT_FIELDS
 from .physics.reference import Reference
-from .physics.wall import Winkler
+from .physics.wall import wall_law
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
 MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
@@ -67,8 +68,12 @@ class Setup:
     block: int = BLOCK  # saved times per integration block (a multiple of BLOCK; at most MAX_BLOCKS blocks)
 
 
-def default_grid_n(discretisation: str, Lambda_star: float | None) -> int | None:
+def default_grid_n(discretisation: str, Lambda_star: float | None, law: str = "winkler") -> int | None:
     """The grid size when the scenario names none (None: the grid's own default)."""
+    if discretisation == "spectral" and law == "incompressible":
+        # the nonlocal layer steepens the inlet side of the gap (a kink in H near X = -1): at Lambda* = 0.043 the
+        # steady state agrees with the direct solve at n = 384 to 5e-6 at n = 128, 8e-5 at n = 64 (docs/model.md)
+        return 128
     if discretisation == "spectral" and Lambda_star is not None and Lambda_star > SOFT_LAMBDA_STAR:
         return 128  # the deformation sharpens the pressure: see SOFT_LAMBDA_STAR
     return None
@@ -92,7 +97,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         scenario.stop,
         scenario.output,
     )
-    compliant = p.layer.kappa > 0
+    compliant = p.layer.compliant
     gap_m = ini.gap_m
     if scene.kind == "prescribed":
         gap_m = scene.gap_m[0]
@@ -124,7 +129,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     )
 
     grid_n = (
-        sv.grid_n if sv.grid_n is not None else default_grid_n(sv.discretisation, ref.Lambda if compliant else None)
+        sv.grid_n
+        if sv.grid_n is not None
+        else default_grid_n(sv.discretisation, ref.Lambda if compliant else None, p.wall_law)
     )
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
     options = SolverOptions(
@@ -157,7 +164,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     loads = Loads(start=jnp.asarray(start), end=jnp.asarray(full), t0=jnp.asarray(0.0), duration=jnp.asarray(ramp))
     theta_rate = jnp.asarray(ref.l / (2.0 * a))
     if compliant:
-        film = build_film(grid, Winkler(Lambda_r=jnp.asarray(float(ref.Lambda))))
+        film = build_film(grid, wall_law(p.wall_law, float(ref.Lambda), grid))
         system = FilmSystem(
             film=film,
             loads=loads,
@@ -379,7 +386,7 @@ def observer(setup: Setup):
     def observe_si(ts, ys):
         obs = observe(setup.system, ts, ys)
         block = to_si(setup, np.asarray(ts), obs)
-        compliant = setup.scenario.parameters.layer.kappa > 0
+        compliant = setup.scenario.parameters.layer.compliant
         block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if compliant else np.zeros(len(ts))
         if setup.save_pressure:
             block["pressure"] = obs["pressure"] * setup.ref.p
@@ -429,7 +436,7 @@ def run(
                 "grid_n": setup.grid.n,
                 "domain_half_width": setup.grid.X_L,
                 "map_scale": setup.grid.c,
-                "model": "film" if p.layer.kappa > 0 else "rigid",
+                "model": "film" if p.layer.compliant else "rigid",
             },
         }
         writer = storage.Writer(
@@ -441,6 +448,8 @@ def run(
                 "scenario_source": scenario.text,
                 "scenario_path": scenario.path,
                 "package_version": __version__,
+                "wall_law": p.wall_law,
+                "wall_law_reason": p.wall_law_reason,
             },
             groups=groups,
         )
@@ -542,13 +551,13 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
         "t_final": series["t"][-1],
         "reached": status == "steady",
     }
-    if p.layer.kappa > 0:
+    if p.layer.compliant:
         c = cf.buoyancy_closed_form(p)
         out.update(u_c_closed=c.u_c, h_f_closed=c.h_f, omega_closed=c.omega, Lambda_star=c.Lambda_star)
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
-            out["Lambda"] = cf.compliance(p.liquid.viscosity, out["u_c"], p.cylinder.radius, out["h_f"], p.layer.kappa)
+            out["Lambda"] = LAWS[p.wall_law].Lambda(p, out["u_c"], out["h_f"])
         if setup.system.scene == "torque_free":
             from .models.steady import steady_state
 

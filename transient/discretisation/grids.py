@@ -137,6 +137,11 @@ class Truncated(_Mapped):
         return self.c * self.s_L / np.cos(self.s_L * self.xi) ** 2
 
     @property
+    def D_X(self) -> np.ndarray:
+        """d/dX at the nodes: the LGL collocation derivative over dX/dxi."""
+        return spectral.lobatto_differentiation(self.n) / self.X_xi[:, None]
+
+    @property
     def weights(self) -> np.ndarray:
         """Quadrature weights in X."""
         return spectral.lobatto_weights(self.n) * self.X_xi

@@ -30,6 +30,15 @@ def integration(n: int) -> np.ndarray:
 
 
 @functools.cache
+def differentiation(n: int) -> np.ndarray:
+    """D with (D f)_i = derivative of the interpolant of f at the Chebyshev-Lobatto node xi_i."""
+    x = nodes(n)
+    V = C.chebvander(x, n)
+    der = np.stack([np.concatenate([C.chebder(np.eye(n + 1)[k]), [0.0]]) for k in range(n + 1)], axis=1)
+    return V @ der @ np.linalg.inv(V)
+
+
+@functools.cache
 def weights(n: int) -> np.ndarray:
     """Clenshaw-Curtis weights: sum_j w_j f_j = integral over [-1, 1] of the interpolant."""
     return integration(n)[-1].copy()

@@ -19,7 +19,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
 from ..errors import ParameterError, ScenarioError, SettingError
-from ..physics.params import FLAT_FIELDS, Parameters
+from ..physics.params import FLAT_FIELDS, WALL_LAW_CHOICES, Parameters
 from . import settings as st
 
 # section -> key -> (flat parameter name or None, type, required)
@@ -27,16 +27,18 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "cylinder": {"radius_m": ("radius", float, True), "density_kg_m3": ("cylinder_density", float, True)},
     "liquid": {"density_kg_m3": ("liquid_density", float, True), "viscosity_Pa_s": ("viscosity", float, True)},
     "layer": {
-        "model": (None, str, False),
+        "model": ("wall_law", str, False),
         "thickness_m": ("layer_thickness", float, True),
-        "shear_modulus_Pa": ("shear_modulus", float, True),
-        "lame_lambda_Pa": ("lame_lambda", float, True),
+        "shear_modulus_Pa": ("shear_modulus", float, False),
+        "lame_lambda_Pa": ("lame_lambda", float, False),
+        "youngs_modulus_Pa": ("youngs_modulus", float, False),
+        "poisson_ratio": ("poisson_ratio", float, False),
     },
     "incline": {"angle_deg": ("angle_deg", float, True), "gravity_m_s2": ("gravity", float, False)},
     **{name: {key: (None, spec.type, False) for key, spec in cls.KEYS.items()} for name, cls in st.SECTIONS.items()},
 }
 TOP_LEVEL = {"description": str, "extends": str}
-LAYER_MODELS = ("winkler",)
+LAYER_MODELS = WALL_LAW_CHOICES
 
 
 @dataclasses.dataclass(frozen=True)
@@ -181,7 +183,7 @@ def load(path: str) -> Scenario:
             given[key] = value
             if name is not None:
                 flat[name] = value
-    model = table.get("layer", {}).get("model", "winkler")
+    model = table.get("layer", {}).get("model", "auto")
     if model not in LAYER_MODELS:
         raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(LAYER_MODELS)}")
     try:

@@ -194,7 +194,11 @@ def load(path: str) -> Trajectory:
             raise TrajectoryFileError(f"{path}: incomplete trajectory file ({e})") from None
     _check_shapes(path, series, pressure, grid_x)
     try:
-        flat = {k: float(v) for k, v in groups.get("parameters", {}).items() if k in FLAT_FIELDS}
+        flat = {
+            k: (str(v) if k == "wall_law" else float(v))
+            for k, v in groups.get("parameters", {}).items()
+            if k in FLAT_FIELDS
+        }
         parameters = Parameters.from_flat(**flat)
     except (TypeError, ValueError) as e:
         raise TrajectoryFileError(f"{path}: its /parameters are not a valid parameter set ({e})") from None

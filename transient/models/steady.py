@@ -23,19 +23,24 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _jax  # noqa: F401  (float64)
+from ..discretisation import spectral
 from ..discretisation.grids import WholeLine
-from ..errors import NoSteadyState
+from ..errors import NonConvergence, NoSteadyState
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
+from ..physics import laws as cf_laws
 from ..physics.params import Parameters
 
 DEFAULT_N = 96
 """Grid intervals for Lambda <= 1.5 (see tests/models/test_steady.py for the convergence study)."""
 
 
-def default_n(Lambda: float) -> int:
+def default_n(Lambda: float, law: str = "winkler") -> int:
     """Grid intervals reaching ~1e-8 relative in beta, drag and lift and ~1e-7 in the pointwise
-    pressure (measured up to Lambda = 100, tests/models/test_steady.py)."""
+    pressure (measured up to Lambda = 100, tests/models/test_steady.py); incompressible: 256, within ~1e-7 of
+    n = 384 in u_c, h_f and Omega up to Lambda = 0.07 (its inlet kink converges slowly, tests/models/test_laws.py)."""
+    if law == "incompressible":
+        return 256
     for bound, n in ((1.5, DEFAULT_N), (5.0, 128), (20.0, 160)):
         if Lambda <= bound:
             return n
@@ -47,8 +52,8 @@ def map_scale(Lambda: float) -> float:
     return max(1.0, Lambda**0.25)
 
 
-def _parts(P, C, beta, Lam, g, sn, sc, c):
-    Hg = g * (1.0 + Lam * P) + c**2 * sn**2
+def _parts(P, opening, C, beta, Lam, g, sn, sc, c):
+    Hg = g * (1.0 + Lam * opening) + c**2 * sn**2
     Phi = c * (C * g - 6.0 * (1.0 + beta) * Hg) / Hg**3
     return {
         "F": g * Phi,
@@ -58,17 +63,39 @@ def _parts(P, C, beta, Lam, g, sn, sc, c):
     }
 
 
+LAWS = ("winkler", "incompressible")
+"""The wall laws the steady solver takes: the opening per unit Lambda is P (Winkler) or -P_XX (incompressible)."""
+
+
+def _opening_operator(grid: WholeLine) -> np.ndarray:
+    """A with -P_XX = -(A P)/c^2 at the nodes: d/dX = (cos^2 s/c) d/ds, exact zero at X = +-inf."""
+    Ds = spectral.differentiation(grid.n) * (2.0 / math.pi)
+    g = grid.cos2
+    return (g[:, None] * Ds) @ (g[:, None] * Ds)
+
+
+def _check_law(law: str) -> str:
+    if law not in LAWS:
+        raise ValueError(f"wall law {law!r} is invalid: allowed {list(LAWS)}")
+    return law
+
+
 @functools.cache
-def _compiled(n: int, mode: str):
+def _compiled(n: int, mode: str, law: str = "winkler", powers: tuple = (4, 3)):
     """Jitted residual, Jacobian and observables of (z, Lambda, c, target); c is traced, so
-    changing the map scale does not recompile. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'."""
+    changing the map scale does not recompile. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'
+    (Lambda lift^m/drag^k = target, (m, k) = powers)."""
     grid = WholeLine(n)
     g, sn, sc = (jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos))
     w, S = jnp.asarray(grid.weights), jnp.asarray(grid.integration)
+    A = jnp.asarray(_opening_operator(grid))
+
+    def opening(P, c):
+        return P if law == "winkler" else -(A @ P) / c**2
 
     def observables(z, Lam, c):
         P, C, beta = z[: n + 1], z[n + 1], z[n + 2]
-        p = _parts(P, C, beta, Lam, g, sn, sc, c)
+        p = _parts(P, opening(P, c), C, beta, Lam, g, sn, sc, c)
         out = {k: w @ p[k] for k in ("shear", "lift", "moment")}
         out["drag"] = (2.0 * out["moment"] + out["shear"]) / (2.0 * math.pi)
         return p, out
@@ -81,7 +108,8 @@ def _compiled(n: int, mode: str):
         rows = [P - S @ p["F"], (w @ p["F"])[None]]
         rows.append((o["shear"] if mode != "held" else beta)[None])
         if mode == "buoyancy":
-            rows.append((z[n + 3] + 4.0 * jnp.log(o["lift"]) - 3.0 * jnp.log(o["drag"]) - jnp.log(target))[None])
+            m, k = powers
+            rows.append((z[n + 3] + m * jnp.log(o["lift"]) - k * jnp.log(o["drag"]) - jnp.log(target))[None])
         return jnp.concatenate(rows)
 
     res = jax.jit(residual)
@@ -134,20 +162,24 @@ def _regrid(z: np.ndarray, old: WholeLine, new: WholeLine) -> np.ndarray:
     return np.concatenate([[0.0], P, [0.0], z[old.n + 1 :]])
 
 
-def sliding_coefficients(Lambda: float, torque_free: bool = True, n: int | None = None) -> SlidingSolution:
-    """Steady sliding at dimensionless compliance Lambda in [0, 100] (prescribed u_c and h_f).
+def sliding_coefficients(
+    Lambda: float, torque_free: bool = True, n: int | None = None, law: str = "winkler"
+) -> SlidingSolution:
+    """Steady sliding at dimensionless compliance Lambda in [0, 100] (prescribed u_c and h_f) under a wall law
+    (`LAWS`; Lambda is that law's compliance, `physics.laws.LawConstants.Lambda`).
 
     torque_free=True: beta from zero torque (torque = 0). False: held, beta = 0, torque reported.
     Solved by Newton with continuation in Lambda from the rigid-wall solution.
     """
+    law = _check_law(law)
     Lambda = float(Lambda)
     if not (math.isfinite(Lambda) and 0.0 <= Lambda <= 100.0):
         raise ValueError(f"Lambda = {Lambda!r} is invalid: allowed [0, 100]")
-    n = default_n(Lambda) if n is None else n
+    n = default_n(Lambda, law) if n is None else n
     mode = "free" if torque_free else "held"
-    path = _continuation_path(Lambda)
-    *_, (_, z, grid, it) = _walk(n, mode, path)  # the last solve of the continuation
-    _, _, obs = _compiled(n, mode)
+    path = _continuation_path(Lambda, law)
+    *_, (_, z, grid, it) = _walk(n, mode, path, law)  # the last solve of the continuation
+    _, _, obs = _compiled(n, mode, law)
     o = {k: float(v) for k, v in obs(z, Lambda, grid.c).items()}
     return SlidingSolution(
         Lambda=Lambda,
@@ -170,9 +202,9 @@ def _at(fun, lam, c, v):
     return fun(v, lam, c, 1.0)
 
 
-def _walk(n: int, mode: str, path):
+def _walk(n: int, mode: str, path, law: str = "winkler"):
     """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations)."""
-    res, jac, _ = _compiled(n, mode)
+    res, jac, _ = _compiled(n, mode, law)
     z = grid = None
     for lam in path:
         new_grid = WholeLine(n, map_scale(lam))
@@ -188,13 +220,15 @@ def _walk(n: int, mode: str, path):
         yield lam, z, grid, r.iterations
 
 
-def _continuation_path(Lambda: float) -> list[float]:
-    """Lambda values walked from the rigid wall: direct below 0.5, then factors of 1.6."""
-    if Lambda <= 0.5:
+def _continuation_path(Lambda: float, law: str = "winkler") -> list[float]:
+    """Lambda values walked from the rigid wall: direct below 0.5, then factors of 1.6 (incompressible: 0.02, where its
+    series stops holding, then factors of 1.25)."""
+    first, factor = (0.5, 1.6) if law == "winkler" else (0.02, 1.25)
+    if Lambda <= first:
         return [Lambda]
-    path = [0.5]
-    while path[-1] * 1.6 < Lambda:
-        path.append(path[-1] * 1.6)
+    path = [first]
+    while path[-1] * factor < Lambda:
+        path.append(path[-1] * factor)
     return path + [Lambda]
 
 
@@ -202,20 +236,31 @@ MAX_STEADY_LAMBDA = 100.0
 """Largest steady compliance searched; beyond it the Winkler film model is far outside its validity."""
 
 
-def _bracket_compliance(target: float) -> float:
-    """A start for the steady compliance: Lambda where Lambda lift^4/drag^3 = target, from
+def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4, 3)) -> float:
+    """A start for the steady compliance: Lambda where Lambda lift^m/drag^k = target, from
     sliding solves along the continuation path (log-linear interpolation between path points);
     the closed form Lambda* when it lies below the first path point."""
-    f0 = target / (3 * math.pi / 8) ** 4
-    Lstar = f0**0.2
-    if Lstar <= 0.3:
+    m, k = powers
+    Lstar = (target / cf_laws.LAWS[law].lift_1 ** m) ** (1.0 / (m + 1))
+    if Lstar <= (0.3 if law == "winkler" else 0.005):  # where the leading order is a good start for Newton
         return Lstar
-    n = default_n(MAX_STEADY_LAMBDA)
-    _, _, obs = _compiled(n, "free")
+    n = default_n(MAX_STEADY_LAMBDA, law)
+    _, _, obs = _compiled(n, "free", law)
     prev = None
-    for lam, z, grid, _ in _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA)):
+    walk = _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA, law), law)
+    while True:
+        try:
+            lam, z, grid, _ = next(walk)
+        except StopIteration:
+            break
+        except NonConvergence as e:
+            raise NoSteadyState(
+                f"no buoyancy steady state found: the loads need Lambda lift^{m}/drag^{k} = {target:.4g}, reached only "
+                f"{prev[1] if prev else 0.0:.4g} before steady sliding stopped converging ({e}); the {law} film has no "
+                f"steady sliding state beyond Lambda ~ {prev[0] if prev else 0.0:.3g} on this path"
+            ) from None
         o = obs(z, lam, grid.c)
-        f = lam * float(o["lift"]) ** 4 / float(o["drag"]) ** 3
+        f = lam * float(o["lift"]) ** m / float(o["drag"]) ** k
         if f >= target:
             if prev is None:
                 return lam
@@ -224,7 +269,7 @@ def _bracket_compliance(target: float) -> float:
         prev = (lam, f)
     raise NoSteadyState(
         f"no buoyancy steady state with Lambda <= {MAX_STEADY_LAMBDA:g}: the loads need "
-        f"Lambda lift^4/drag^3 = {target:.4g} but it reaches only {prev[1]:.4g} "
+        f"Lambda lift^{m}/drag^{k} = {target:.4g} but it reaches only {prev[1]:.4g} "
         f"(closed-form Lambda* = {Lstar:.3g}). Softer layers settle with h_f < 0, the cylinder indenting the "
         f"layer (found by `transient run`, outside this solver's family) where the Winkler model is not valid"
     )
@@ -256,6 +301,11 @@ class SteadyState:
             "omega": self.omega / c.omega - 1.0,
         }
 
+    @property
+    def wall_law_error(self) -> float:
+        """The wall law's deformation error against the exact elastic layer at this steady gap (`laws.law_error`)."""
+        return cf_laws.law_error(self.parameters, self.parameters.wall_law, self.h_f)
+
     def as_dict(self) -> dict:
         """JSON-ready summary (SI)."""
         d = self.relative_differences
@@ -276,6 +326,9 @@ class SteadyState:
             "lift_coefficient": self.lift,
             "grid_n": self.n,
             "newton_iterations": self.iterations,
+            "wall_law": self.parameters.wall_law,
+            "wall_law_reason": self.parameters.wall_law_reason,
+            "wall_law_error": self.wall_law_error,
             "parameters": self.parameters.flat(),
         }
 
@@ -284,22 +337,23 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     """Buoyancy-driven torque-free steady state at finite compliance.
 
     One Newton solve for (P, C, beta, log Lambda) closes the steady Reynolds equation, zero
-    torque and Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha) (the drag and lift balances with
+    torque and Lambda lift^m/drag^k = T (`closed_forms.load_balance`: the drag and lift balances with
     u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
     sliding solution at the compliance where that balance is bracketed along the continuation path.
     A rigid wall (layer_thickness = 0) has none: NoSteadyState.
     """
-    if params.layer.kappa == 0:
+    if not params.layer.compliant:
         raise NoSteadyState(
             "a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state: the cylinder sinks, "
             "h_f ~ t^-2, until contact (`transient run` integrates that)"
         )
+    law = _check_law(params.wall_law)
     closed = cf.buoyancy_closed_form(params)
-    target = cf.load_balance_target(params)
-    Lam0 = _bracket_compliance(target)
-    n = default_n(Lam0) if n is None else n
-    *_, (lam, z, grid, _) = _walk(n, "free", _continuation_path(Lam0))
-    res, jac, obs = _compiled(n, "buoyancy")
+    m, k, target = cf.load_balance(params)
+    Lam0 = _bracket_compliance(target, law, (m, k))
+    n = default_n(Lam0, law) if n is None else n
+    *_, (lam, z, grid, _) = _walk(n, "free", _continuation_path(Lam0, law), law)
+    res, jac, obs = _compiled(n, "buoyancy", law, (m, k))
     c = grid.c
     z0 = np.concatenate([z, [math.log(lam)]])
     r = solve(lambda v: res(v, 0.0, c, target), lambda v: jac(v, 0.0, c, target), z0, what="buoyancy steady state")

@@ -52,7 +52,7 @@ class FilmSystem(AbstractSystem):
         ev = self.film.evaluate(P, eta, u)
         lz, lx, lt = self.loads(tau)
         rows = {
-            "lift": self.film.wall.lift_rate(ev["volume_rate"])
+            "lift": self.film.wall.lift_rate(ev["R"], ev["volume_rate"])
             - self.loads.rate(tau)[0]
             - self.gamma * (lz - ev["lift"]),
             "drag": ev["drag"] - lx,

@@ -87,22 +87,62 @@ class BuoyancyClosedForm:
     beta: float  # a Omega / u_c
 
 
-def buoyancy_closed_form(p: Parameters) -> BuoyancyClosedForm:
-    """u_c = A rho* g a^2 sin(alpha)/mu eps^(1/5) tan^(2/5), h_f = B a eps^(2/5) tan^(4/5), Omega from 21/128."""
-    eps = epsilon(p)
-    if eps <= 0.0:
+def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClosedForm:
+    """The leading-order buoyancy-driven steady state under `law` (default: the parameters' wall law).
+
+    Winkler: u_c = A rho* g a^2 sin(alpha)/mu eps^(1/5) tan^(2/5), h_f = B a eps^(2/5) tan^(4/5), Omega from 21/128.
+    Any law with lift = lift_1 Lambda, Lambda = C mu u_c l^s/h_f^3 (`laws.LawConstants`): the drag balance
+    W sin(alpha) = 2 sqrt(2) pi mu u_c (a/h_f)^(1/2) and the lift balance W cos(alpha) = lift_1 Lambda 2 mu u_c a/h_f give
+    h_f^(6 - s) = lift_1^2 C^2 W^2 sin^2(alpha) tan^2(alpha) (2a)^s/(16 pi^4) (docs/wall_laws.md section 3).
+    """
+    from .laws import LAWS
+
+    law = p.wall_law if law is None else law
+    if not p.layer.compliant or law not in LAWS:
         raise ValueError("the buoyancy closed forms need a compliant layer (layer_thickness > 0)")
     a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
     tan = math.tan(alpha)
-    u_c = A * p.rho_star * p.gravity * a**2 * math.sin(alpha) / mu * eps**0.2 * tan**0.4
-    h_f = B * a * eps**0.4 * tan**0.8
-    Lambda_star = math.sqrt(2.0) * A / B**2.5 * eps**0.2 * tan**-0.6
-    beta = 21 / 128 * A**2 / B**5 * eps**0.4 * tan**-1.2
+    if law == "winkler":
+        eps = epsilon(p)
+        if eps <= 0.0:
+            raise ValueError("the Winkler closed forms need a compressible layer (poisson_ratio < 1/2)")
+        u_c = A * p.rho_star * p.gravity * a**2 * math.sin(alpha) / mu * eps**0.2 * tan**0.4
+        h_f = B * a * eps**0.4 * tan**0.8
+        Lambda_star = math.sqrt(2.0) * A / B**2.5 * eps**0.2 * tan**-0.6
+        beta = 21 / 128 * A**2 / B**5 * eps**0.4 * tan**-1.2
+        return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
+    k = LAWS[law]
+    s, C, Ws = k.length_power, k.compliance_constant(p), p.weight * math.sin(alpha)
+    h_f = (k.lift_1**2 * C**2 * Ws**2 * tan**2 * (2 * a) ** s / (16 * math.pi**4)) ** (1.0 / (6 - s))
+    u_c = Ws * math.sqrt(h_f) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
+    Lambda_star = k.Lambda(p, u_c, h_f)
+    beta = k.beta_2 * Lambda_star**2
     return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
 
 
+def load_balance(p: Parameters, law: str | None = None) -> tuple[int, int, float]:
+    """(m, n, T) with Lambda lift^m/drag^n = T the one equation left for the steady compliance once u_c and h_f are
+    eliminated between the drag and lift balances (lift, drag normalised, weight rho* g pi a^2 per length):
+    m = 5 - s, n = 4 - s for Lambda = C mu u_c l^s/h_f^3; Winkler: Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha)."""
+    from .laws import LAWS
+
+    k = LAWS[p.wall_law if law is None else law]
+    s, C = k.length_power, k.compliance_constant(p)
+    a, alpha = p.cylinder.radius, p.incline.alpha
+    tan = math.tan(alpha)
+    K0 = (
+        C
+        * p.weight
+        * math.sin(alpha)
+        * (2 * a) ** (s / 2)
+        * (a * tan**2 / (2 * math.pi**2)) ** ((s - 5) / 2)
+        / (2 * math.sqrt(2) * math.pi * math.sqrt(a))
+    )
+    return 5 - s, 4 - s, K0
+
+
 def load_balance_target(p: Parameters) -> float:
-    """Right side of Lambda lift(Lambda)^4 / drag(Lambda)^3 = 2 pi^4 eps / tan(alpha)^3.
+    """Right side of Lambda lift(Lambda)^4 / drag(Lambda)^3 = 2 pi^4 eps / tan(alpha)^3 (Winkler).
 
     Eliminating u_c and h_f between the drag and lift balances (weight rho* g pi a^2 per length) leaves this
     one equation for the steady compliance; with lift = 3 pi Lambda/8 and drag = 1 it gives Lambda*.
@@ -144,7 +184,6 @@ TYPICAL = {
     "viscosity": 1.0,
     "layer_thickness": 1e-4,
     "shear_modulus": 1e5,
-    "lame_lambda": 1e5,
     "gravity": 9.81,
 }
 """Orders of magnitude of the inputs, to say which input made a scale overflow (the farthest from its typical)."""
@@ -160,8 +199,11 @@ def check_scales(p: Parameters) -> None:
     scales = {"net weight per length [N/m]": (_safe(lambda: p.weight), weight_inputs)}
     if p.layer.thickness > 0:
         every = tuple(TYPICAL)
-        layer_inputs = ("layer_thickness", "shear_modulus", "lame_lambda")
-        scales["Winkler compliance kappa [m/Pa]"] = (_safe(lambda: p.layer.kappa), layer_inputs)
+        layer_inputs = ("layer_thickness", "shear_modulus")
+        if p.wall_law == "winkler":
+            scales["Winkler compliance kappa [m/Pa]"] = (_safe(lambda: p.layer.kappa), layer_inputs)
+        else:
+            scales["layer compliance h_e^3/(3G) [m^3/Pa]"] = (_safe(lambda: p.layer.bending), layer_inputs)
         c = _safe(lambda: buoyancy_closed_form(p))
         if isinstance(c, BuoyancyClosedForm):
             l = _safe(lambda: contact_length(p.cylinder.radius, c.h_f))

@@ -49,23 +49,103 @@ class Liquid:
         object.__setattr__(self, "viscosity", _positive("viscosity", self.viscosity))
 
 
+WALL_LAW_CHOICES = ("auto", "winkler", "incompressible")
+"""Values of the layer's `model`: a named wall law, or "auto" (the cheapest accurate one, `physics.laws.choose`)."""
+
+
 @dataclasses.dataclass(frozen=True)
 class Layer:
-    """Thin elastic (Winkler) coating: thickness [m] (0 = rigid wall), shear modulus G [Pa], Lame lambda [Pa]."""
+    """Elastic coating bonded to a rigid base: thickness [m] (0 = rigid wall), shear modulus G [Pa], Poisson ratio nu
+    in [0, 1/2] (1/2: incompressible), and the wall law asked for (`WALL_LAW_CHOICES`)."""
 
     thickness: float
     shear_modulus: float
-    lame_lambda: float
+    poisson_ratio: float
+    model: str = "auto"
 
     def __post_init__(self):
         object.__setattr__(self, "thickness", _non_negative("layer_thickness", self.thickness))
         object.__setattr__(self, "shear_modulus", _positive("shear_modulus", self.shear_modulus))
-        object.__setattr__(self, "lame_lambda", _non_negative("lame_lambda", self.lame_lambda))
+        nu = check_range(
+            "poisson_ratio",
+            _number("poisson_ratio", self.poisson_ratio),
+            0.0,
+            0.5,
+            closed_lo=True,
+            error=ParameterError,
+        )
+        object.__setattr__(self, "poisson_ratio", nu)
+        if self.model not in WALL_LAW_CHOICES:
+            raise ParameterError("wall_law", self.model, f"one of {list(WALL_LAW_CHOICES)}")
+
+    @classmethod
+    def from_moduli(
+        cls, thickness, shear_modulus=None, lame_lambda=None, youngs_modulus=None, poisson_ratio=None, model="auto"
+    ) -> Layer:
+        """From the thickness and one pair of elastic constants: (G, lambda), (G, nu) or (E, nu) [Pa, Pa or -]."""
+        given = {
+            k
+            for k, v in (
+                ("shear_modulus", shear_modulus),
+                ("lame_lambda", lame_lambda),
+                ("youngs_modulus", youngs_modulus),
+                ("poisson_ratio", poisson_ratio),
+            )
+            if v is not None
+        }
+        pairs = (
+            {"shear_modulus", "lame_lambda"},
+            {"shear_modulus", "poisson_ratio"},
+            {"youngs_modulus", "poisson_ratio"},
+        )
+        if given not in pairs:
+            field = sorted(given - {"shear_modulus", "poisson_ratio"} or given or {"shear_modulus"})[0]
+            raise ParameterError(
+                field,
+                "given" if field in given else None,
+                f"exactly one pair of elastic constants: (shear_modulus, lame_lambda), (shear_modulus, poisson_ratio) "
+                f"or (youngs_modulus, poisson_ratio); given: {sorted(given)}",
+            )
+        if "lame_lambda" in given:
+            G = _positive("shear_modulus", shear_modulus)
+            lam = _non_negative("lame_lambda", lame_lambda)
+            nu = lam / (2.0 * (lam + G))
+        elif "youngs_modulus" in given:
+            E = _positive("youngs_modulus", youngs_modulus)
+            nu = check_range(
+                "poisson_ratio", _number("poisson_ratio", poisson_ratio), 0.0, 0.5, closed_lo=True, error=ParameterError
+            )
+            G = E / (2.0 * (1.0 + nu))
+        else:
+            G, nu = shear_modulus, poisson_ratio
+        return cls(thickness, G, nu, model)
+
+    @property
+    def compliant(self) -> bool:
+        """Whether there is a layer at all (thickness > 0)."""
+        return self.thickness > 0
+
+    @property
+    def lame_lambda(self) -> float:
+        """Lame's first parameter 2 G nu/(1 - 2 nu) [Pa]; inf when incompressible."""
+        nu = self.poisson_ratio
+        return math.inf if nu == 0.5 else 2.0 * self.shear_modulus * nu / (1.0 - 2.0 * nu)
+
+    @property
+    def youngs_modulus(self) -> float:
+        """E = 2 G (1 + nu) [Pa]."""
+        return 2.0 * self.shear_modulus * (1.0 + self.poisson_ratio)
 
     @property
     def kappa(self) -> float:
-        """Winkler compliance h_e/(2G + lambda) [m/Pa]: delta = -kappa p."""
-        return self.thickness / (2.0 * self.shear_modulus + self.lame_lambda)
+        """Winkler compliance h_e/(2G + lambda) = h_e (1 - 2 nu)/(2 G (1 - nu)) [m/Pa]: 0 when incompressible."""
+        nu = self.poisson_ratio
+        return self.thickness * (1.0 - 2.0 * nu) / (2.0 * self.shear_modulus * (1.0 - nu))
+
+    @property
+    def bending(self) -> float:
+        """Incompressible thin-layer compliance h_e^3/(3G) [m^3/Pa]: opening = -(h_e^3/(3G)) p_xx."""
+        return self.thickness**3 / (3.0 * self.shear_modulus)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,6 +176,11 @@ class Parameters:
     incline: Incline
     gravity: float = 9.81
 
+    wall_law: str = dataclasses.field(init=False, compare=False, repr=False, default="rigid")
+    """The law the layer is modelled by (`physics.laws.choose`): rigid, winkler or incompressible."""
+    wall_law_reason: str = dataclasses.field(init=False, compare=False, repr=False, default="")
+    """Why: the numbers that decided it."""
+
     def __post_init__(self):
         object.__setattr__(self, "gravity", _positive("gravity", self.gravity))
         if self.cylinder.density <= self.liquid.density:
@@ -104,14 +189,18 @@ class Parameters:
                 self.cylinder.density,
                 f"(liquid_density = {self.liquid.density!r}, inf): the cylinder must sink",
             )
-        from .closed_forms import check_scales  # closed_forms imports this module
+        from .closed_forms import check_scales  # closed_forms and laws import this module
+        from .laws import choose
 
+        law, reason = choose(self)
+        object.__setattr__(self, "wall_law", law)
+        object.__setattr__(self, "wall_law_reason", reason)
         check_scales(self)
 
     @classmethod
     def from_flat(cls, **values) -> Parameters:
         """Build from the flat SI names used in scenarios and JSON (see `FLAT_FIELDS`)."""
-        missing = [k for k in FLAT_FIELDS if k not in values and k != "gravity"]
+        missing = [k for k in FLAT_FIELDS if k not in values and k not in OPTIONAL_FIELDS]
         if missing:
             raise ParameterError(missing[0], None, "a value (missing)")
         unknown = sorted(set(values) - set(FLAT_FIELDS))
@@ -120,7 +209,11 @@ class Parameters:
         return cls(
             cylinder=Cylinder(values["radius"], values["cylinder_density"]),
             liquid=Liquid(values["liquid_density"], values["viscosity"]),
-            layer=Layer(values["layer_thickness"], values["shear_modulus"], values["lame_lambda"]),
+            layer=Layer.from_moduli(
+                values["layer_thickness"],
+                **{k: values[k] for k in ELASTIC_FIELDS if k in values},
+                model=values.get("wall_law", "auto"),
+            ),
             incline=Incline(values["angle_deg"]),
             gravity=values.get("gravity", 9.81),
         )
@@ -134,14 +227,23 @@ class Parameters:
             "viscosity": self.liquid.viscosity,
             "layer_thickness": self.layer.thickness,
             "shear_modulus": self.layer.shear_modulus,
-            "lame_lambda": self.layer.lame_lambda,
+            "poisson_ratio": self.layer.poisson_ratio,
+            "wall_law": self.layer.model,
             "angle_deg": self.incline.angle_deg,
             "gravity": self.gravity,
         }
 
     def replace(self, **flat_values) -> Parameters:
-        """A copy with some flat fields changed."""
-        return Parameters.from_flat(**{**self.flat(), **flat_values})
+        """A copy with some flat fields changed (elastic constants given as any one pair replace the layer's)."""
+        base = self.flat()
+        if set(flat_values) & set(ELASTIC_FIELDS):
+            for k in ELASTIC_FIELDS:
+                base.pop(k, None)
+            if set(flat_values) & set(ELASTIC_FIELDS) == {"lame_lambda"}:
+                base["shear_modulus"] = self.layer.shear_modulus
+            if set(flat_values) & set(ELASTIC_FIELDS) <= {"youngs_modulus", "shear_modulus"}:
+                base["poisson_ratio"] = self.layer.poisson_ratio
+        return Parameters.from_flat(**{**base, **flat_values})
 
     @property
     def rho_star(self) -> float:
@@ -162,9 +264,17 @@ FLAT_FIELDS = {
     "layer_thickness": "m",
     "shear_modulus": "Pa",
     "lame_lambda": "Pa",
+    "youngs_modulus": "Pa",
+    "poisson_ratio": "1",
+    "wall_law": "",
     "angle_deg": "deg",
     "gravity": "m/s^2",
 }
+"""Flat SI names of the inputs and their units (wall_law: a name from `WALL_LAW_CHOICES`)."""
+
+ELASTIC_FIELDS = ("shear_modulus", "lame_lambda", "youngs_modulus", "poisson_ratio")
+"""The layer's elastic constants: give one pair, (G, lambda), (G, nu) or (E, nu)."""
+OPTIONAL_FIELDS = ("gravity", "wall_law", *ELASTIC_FIELDS)
 
 MODERATE = {
     "radius": 5e-3,

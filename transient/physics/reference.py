@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 from . import closed_forms as cf
+from .laws import LAWS
 from .params import Parameters
 
 
@@ -17,7 +18,8 @@ class Reference:
     u: float
     radius: float
     viscosity: float
-    kappa: float
+    compliance: float  # the wall law's constant C: kappa [m/Pa] (Winkler), h_e^3/(3G) [m^3/Pa] (incompressible)
+    length_power: int = 1  # s in Lambda = C p_r l_r^(s - 1)/h_r
 
     @property
     def l(self) -> float:
@@ -36,8 +38,8 @@ class Reference:
 
     @property
     def Lambda(self) -> float:
-        """Lambda_r = kappa p_r/h_r: the compliance at the reference state."""
-        return self.kappa * self.p / self.h
+        """Lambda_r = C p_r l_r^(s-1)/h_r (Winkler: kappa p_r/h_r): the wall law's compliance at the reference state."""
+        return self.compliance * self.p * self.l ** (self.length_power - 1) / self.h
 
     @property
     def lift(self) -> float:
@@ -59,10 +61,12 @@ class Reference:
         """The closed-form steady state for a compliant layer; for a rigid wall (or when h is
         given) the gap h and the rigid-wall drag speed F_g sin(alpha) h^(1/2)/(2 sqrt(2) pi mu a^(1/2))."""
         a, mu = p.cylinder.radius, p.liquid.viscosity
-        if h is None and p.layer.kappa > 0:
+        law = LAWS.get(p.wall_law)
+        C, s = (law.compliance_constant(p), law.length_power) if law else (0.0, 1)
+        if h is None and law is not None:
             c = cf.buoyancy_closed_form(p)
-            return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, kappa=p.layer.kappa)
+            return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, compliance=C, length_power=s)
         if h is None:
             raise ValueError("a rigid wall has no steady gap: give the reference gap h")
         u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag is linear in u_c
-        return cls(h=h, u=u, radius=a, viscosity=mu, kappa=p.layer.kappa)
+        return cls(h=h, u=u, radius=a, viscosity=mu, compliance=C, length_power=s)

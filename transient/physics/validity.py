@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .laws import LAW_TOLERANCE, LAWS, law_error
 from .params import Parameters
 
 # Thresholds for the validity warnings: each "<<" of docs/model.md section 7 is taken as "below 0.1" (0.3 for
@@ -15,6 +16,7 @@ LIMITS = {
     "thickness_over_contact_length": 0.3,
     "reynolds": 0.1,
     "reynolds_lubrication": 0.1,
+    "wall_law_error": LAW_TOLERANCE,  # the law's deformation error against the exact layer (`laws.law_error`)
 }
 
 
@@ -32,7 +34,10 @@ def validity(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, u_c: np.ndarra
     }
     if p.layer.thickness > 0:
         out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
-        if pressure is not None:
+        h_small = float(np.min(h[h > 0])) if np.any(h > 0) else None
+        if h_small is not None and p.wall_law in LAWS:
+            out["wall_law_error"] = law_error(p, p.wall_law, h_small)
+        if pressure is not None and p.wall_law == "winkler":
             out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(pressure)) / p.layer.thickness)
     return {k: {"value": v, "limit": LIMITS[k], "violated": bool(v > LIMITS[k])} for k, v in out.items()}
 

@@ -56,7 +56,7 @@ def analyse(tr: Trajectory) -> dict:
             "over_final": float(tr.omega[i] / tr.omega[-1]) if tr.omega[-1] else None,
         }
         p = tr.parameters
-        if p.layer.kappa > 0:
+        if p.layer.compliant:
             c = cf.buoyancy_closed_form(p)
             out["time_scales_s"] = vars(cf.time_scales(p.cylinder.radius, c.u_c, c.h_f, c.Lambda_star))
     out["warnings"] = warnings(out["validity"])

@@ -19,7 +19,7 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
     delta = -kappa p at chosen times [s] (default: four log-spaced saved times). Writes a PNG."""
     t = tr.t
     s = tr.steady
-    has_profiles = tr.pressure is not None and tr.parameters.layer.kappa > 0
+    has_profiles = tr.pressure is not None and tr.parameters.layer.compliant
     fig = Figure(figsize=(11, 7.5), constrained_layout=True)
     axes = fig.subplots(2, 2)
     tt = np.where(t > 0, t, np.nan)
@@ -54,18 +54,28 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
             float(sv["map_scale"]),
         )
         X = np.linspace(-6.0, 6.0, 601)
+        law, layer = tr.parameters.wall_law, tr.parameters.layer
         for i in idx:
-            delta = -tr.parameters.layer.kappa * grid.interpolate(tr.pressure[i], X)
+            p_X = grid.interpolate(tr.pressure[i], X)
+            if law == "winkler":
+                delta = -layer.kappa * p_X
+            else:  # delta = (h_e^3/(3G)) p_xx, p_xx of the interpolant on the plotted points
+                x = X * l_ref
+                delta = layer.bending * np.gradient(np.gradient(p_X, x), x)
             ax.plot(X * l_ref * 1e3, delta, "-", label=f"t = {t[i]:.3g} s")
             chosen.append(float(t[i]))
         ax.set_xlabel("position $x$ relative to the lowest point [mm]")
-        ax.set_ylabel(r"deformation $\delta = -\kappa p$ [m]")
+        ax.set_ylabel(
+            r"deformation $\delta = -\kappa p$ [m]"
+            if law == "winkler"
+            else r"deformation $\delta = h_e^3 p_{xx}/(3G)$ [m]"
+        )
         ax.legend(fontsize=8)
     else:
         ax.text(
             0.5,
             0.5,
-            "rigid wall: no deformation" if tr.parameters.layer.kappa == 0 else "pressure not saved",
+            "rigid wall: no deformation" if not tr.parameters.layer.compliant else "pressure not saved",
             ha="center",
             va="center",
             transform=ax.transAxes,
@@ -184,15 +194,72 @@ def figure_buoyancy_spin(path: str, params=None) -> dict:
     return {"modulus": kept, "omega": num, "omega_closed": closed}
 
 
+def figure_wall_laws(path: str) -> dict:
+    """(e) a realistic coating (300 um, nu = 0.3 to 0.5) under each wall law: buoyancy-driven steady spin and gap
+    against G, and each law's deformation error against the exact elastic layer (`physics.laws.law_error`)."""
+    from ..errors import NonConvergence, NoSteadyState
+    from ..models.steady import steady_state
+    from ..physics.laws import LAW_TOLERANCE, law_error
+    from ..physics.params import MODERATE, Parameters
+
+    base = {k: v for k, v in MODERATE.items() if k != "lame_lambda"}
+    base.update(layer_thickness=3e-4)
+    moduli = np.geomspace(1e4, 1e7, 13)
+    fig = Figure(figsize=(14, 4.4), constrained_layout=True)
+    a1, a2, a3 = fig.subplots(1, 3)
+    out = {"G": moduli}
+    cases = [("winkler", nu) for nu in (0.3, 0.45, 0.49)] + [("incompressible", 0.5)]
+    for j, (law, nu) in enumerate(cases):
+        rows, missing = [], []
+        for G in moduli:
+            p = Parameters.from_flat(**{**base, "shear_modulus": G, "poisson_ratio": nu, "wall_law": law})
+            try:
+                s = steady_state(p)
+            except (NoSteadyState, NonConvergence):  # the error at the law's closed-form gap, hollow
+                missing.append((G, law_error(p, law, cf.buoyancy_closed_form(p).h_f)))
+                continue
+            rows.append((G, s.omega, s.h_f, law_error(p, law, s.h_f)))
+        style = dict(color=f"C{j}", marker="o", ms=3, ls="-" if law == "winkler" else "--")
+        label = f"{law}, nu = {nu:g}" + ("" if rows else " (no steady state found)")
+        key = f"{law}_nu{nu:g}"
+        out[key] = {"G": [], "omega": [], "h_f": [], "error": []}
+        if rows:
+            G, om, hf, err = (np.array(c) for c in zip(*rows))
+            out[key] = {"G": G, "omega": om, "h_f": hf, "error": err}
+            a1.loglog(G, om, label=label, **style)
+            a2.loglog(G, hf * 1e6, label=label, **style)
+            a3.loglog(G, err, label=label, **style)
+        if missing:
+            Gm, em = (np.array(c) for c in zip(*missing))
+            out[key]["missing_G"], out[key]["missing_error"] = Gm, em
+            a3.loglog(Gm, em, color=f"C{j}", marker="o", mfc="none", ms=4, ls=":", label=None if rows else label)
+    a3.axhline(LAW_TOLERANCE, color="k", lw=0.8, ls=":")
+    a3.text(1.1e4, LAW_TOLERANCE * 1.15, "auto's tolerance", fontsize=8)
+    for ax, ylabel in (
+        (a1, r"steady spin $\Omega$ [rad/s]"),
+        (a2, r"steady gap $h_f$ [$\mu$m]"),
+        (a3, "deformation error against the exact layer"),
+    ):
+        ax.set_xlabel("shear modulus G [Pa]")
+        ax.set_ylabel(ylabel)
+    a1.legend(fontsize=8)
+    a1.set_title("a = 5 mm, alpha = 10 deg, mu = 1 Pa s, h_e = 300 um", fontsize=9)
+    a3.set_title("at the steady gap (hollow: none found; closed-form gap)", fontsize=9)
+    a3.legend(fontsize=8)
+    fig.savefig(path, dpi=110)
+    return out
+
+
 FIGURES = {
     "rotation_vs_compliance.png": figure_rotation,
     "deformation_profiles.png": figure_deformation,
     "drag_lift_vs_compliance.png": figure_forces,
     "buoyancy_spin_vs_modulus.png": figure_buoyancy_spin,
+    "wall_laws_vs_modulus.png": figure_wall_laws,
 }
 
 
 def seed_figures(outdir: str) -> dict:
-    """Write the four seed figures into outdir; returns {file name: data}."""
+    """Write the four seed figures and the wall-law figure into outdir; returns {file name: data}."""
     os.makedirs(outdir, exist_ok=True)
     return {name: fn(os.path.join(outdir, name)) for name, fn in FIGURES.items()}

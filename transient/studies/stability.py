@@ -91,7 +91,7 @@ CONFIRM_TIME_TOL = 0.1  # a contact is reproduced if the confirming run closes w
 
 def horizon(setup: simulation.Setup) -> float:
     """End time [t_r]: HORIZON x max(gap time, elastic time Lambda* t_r)."""
-    compliant = setup.scenario.parameters.layer.kappa > 0
+    compliant = setup.scenario.parameters.layer.compliant
     return HORIZON * max(setup.gap_time, setup.ref.Lambda if compliant else 0.0)
 
 
@@ -99,7 +99,7 @@ def _validity(setup: simulation.Setup, ts, obs) -> dict:
     """The validity indicators of the trajectory (`transient.physics.validity`)."""
     si = simulation.to_si(setup, np.asarray(ts), obs)
     p = setup.scenario.parameters
-    pressure = np.asarray(obs["pressure"]) * setup.ref.p if p.layer.kappa > 0 else None
+    pressure = np.asarray(obs["pressure"]) * setup.ref.p if p.layer.compliant else None
     return validity(p, si["h_f"], si["min_gap"], si["u_c"], pressure)
 
 
@@ -128,8 +128,8 @@ def run_case(setup: simulation.Setup, method: str, rtol: float, max_steps: int =
         "method": method,
         "solver": solver,
         "root_finder": rf,
-        "Lambda_star": setup.ref.Lambda if p.layer.kappa > 0 else 0.0,
-        "n": setup.grid.n if p.layer.kappa > 0 else 0,
+        "Lambda_star": setup.ref.Lambda if p.layer.compliant else 0.0,
+        "n": setup.grid.n if p.layer.compliant else 0,
         "rtol": float(rtol),
         "atol": float(rtol) * 1e-3,
         "status": o.status,
@@ -171,7 +171,7 @@ def steady_verdict(setup: simulation.Setup) -> dict:
     from ..models.steady import steady_state
 
     p = setup.scenario.parameters
-    if p.layer.kappa == 0:
+    if not p.layer.compliant:
         return {"exists": False, "reason": "rigid wall: no steady state under buoyancy (h_f ~ t^-2)"}
     try:
         s = steady_state(p)
@@ -518,6 +518,7 @@ def _chart(result, path):
         "thickness_over_contact_length": "h_e / l",
         "reynolds": "Re",
         "reynolds_lubrication": "Re (lubrication)",
+        "wall_law_error": "wall-law error",
     }
     rows_y = keys + ["steady_solver", "final"]
     for j, case in enumerate(result["cases"]):
