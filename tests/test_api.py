@@ -10,7 +10,7 @@ import pytest
 
 import transient
 
-from .helpers import write_scenario
+from .helpers import SCENARIOS, write_scenario
 
 
 def test_public_names():
@@ -78,3 +78,14 @@ def test_errors_are_one_family():
         assert issubclass(cls, transient.TransientError)
     with pytest.raises(transient.TrajectoryFileError, match="no_such.h5"):
         transient.load("no_such.h5")
+
+
+def test_check_loads_no_jax():
+    """`transient check` validates a run (the plan of `transient.planning`) without importing JAX."""
+    code = (
+        "import json, sys; from transient.cli import main; rc = main(['check', sys.argv[1], sys.argv[2]]); "
+        "print(json.dumps({'rc': rc, 'mods': sorted(m for m in ('jax', 'diffrax', 'equinox') if m in sys.modules)}))"
+    )
+    paths = [os.path.join(SCENARIOS, f) for f in ("moderate_compliance.toml", "incompressible_gel.toml")]
+    out = subprocess.run([sys.executable, "-c", code, *paths], capture_output=True, text=True, check=True).stdout
+    assert json.loads(out.splitlines()[-1]) == {"rc": 0, "mods": []}

@@ -14,9 +14,21 @@ ALLOWED = {
     "models": {"physics", "discretisation", "integration", "errors"},
     "io": {"physics", "errors", "discretisation.grids", "integration.methods", "models.scenes"},
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
-    "simulation": {"physics", "discretisation", "integration", "models", "io", "errors"},
-    "studies": {"physics", "discretisation", "integration", "models", "io", "post", "simulation", "errors"},
-    "cli": {"physics", "discretisation", "integration", "models", "io", "post", "simulation", "studies", "errors"},
+    "planning": {"physics", "discretisation.grids", "integration.options", "io", "errors"},
+    "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
+    "studies": {"physics", "discretisation", "integration", "models", "io", "post", "planning", "simulation", "errors"},
+    "cli": {
+        "physics",
+        "discretisation",
+        "integration",
+        "models",
+        "io",
+        "post",
+        "planning",
+        "simulation",
+        "studies",
+        "errors",
+    },
 }
 PRIVATE = {"_jax", "_lazy", "__version__"}  # private helpers, and the version defined once at the root
 

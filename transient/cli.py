@@ -18,13 +18,13 @@ def _steady(args) -> int:
     from .io.scenario import load, unused_settings
     from .models.steady import steady_state
     from .physics import laws
-    from .simulation import build
+    from .planning import plan
 
     scenario = load(args.scenario)
     t0 = time.perf_counter()
     try:
         if scenario.parameters.layer.compliant:
-            build(scenario, check=True)  # the run settings too: a bad file is reported by every verb
+            plan(scenario)  # the run settings too: a bad file is reported by every verb
         s = steady_state(scenario.parameters)
     except (NoSteadyState, NonConvergence) as e:
         print(f"transient steady: {e}", file=sys.stderr)
@@ -90,7 +90,7 @@ def _run(args) -> int:
 def _check_outputs(scenarios, out: str | None) -> dict:
     """Every scenario's output path checked (before any run), and no two runs of one command on one file."""
     from .io.output import OutputError, check_output_path
-    from .simulation import output_path
+    from .planning import output_path
 
     targets = {}
     for sc in scenarios:
@@ -140,18 +140,18 @@ def _summary(path, r) -> str:
 
 def _check(args) -> int:
     from .io.scenario import load, unused_settings
-    from .simulation import build
+    from .planning import plan
 
     scenarios = [load(path) for path in args.scenarios]
     _check_outputs(scenarios, None)
     for path, sc in zip(args.scenarios, scenarios):
-        setup = build(sc, check=True)
+        setup = plan(sc)  # everything a run validates, without JAX
         for w in unused_settings(sc):
             print(f"{path}: warning: {w}")
         p, r = sc.parameters, setup.ref
         kind = "rigid wall" if not p.layer.compliant else f"{p.wall_law} layer, Lambda* = {r.Lambda:.4g}"
         print(
-            f"{path}: valid ({kind}; scene {setup.system.scene}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
+            f"{path}: valid ({kind}; scene {sc.scene.kind}; grid n = {setup.grid.n}, X_L = {setup.grid.X_L:g}; "
             f"{len(setup.t_save)} samples to t = {setup.t_save[-1] * r.t:.4g} s; output {setup.out_path})"
         )
         if p.layer.compliant:

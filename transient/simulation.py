@@ -5,18 +5,16 @@ holds no defaults of its own (they are in `transient.io.settings`)."""
 from __future__ import annotations
 
 import dataclasses
-import math
-import os
 
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import _jax  # noqa: F401
+from . import _jax, planning  # noqa: F401
 from .discretisation.films import build_film
-from .discretisation.grids import FiniteVolume, Truncated, make_grid
-from .errors import NoSteadyState, SettingError, TrajectoryFileError, check_range
+from .discretisation.grids import FiniteVolume, Truncated
+from .errors import NoSteadyState, SettingError
 from .integration import interrupts
 from .integration.integrate import integrate
 from .integration.options import SolverOptions, StopRules
@@ -34,20 +32,7 @@ from .physics.laws import LAWS
 from .physics.params import FLAT_FIELDS
 from .physics.reference import Reference
 from .physics.wall import wall_law
-
-BLOCK = 10  # saved times per observation chunk, and the smallest integration block
-MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
-
-# Above this closed-form Lambda* the default spectral grid is n = 128, not 64. Measured relaxed-state error of
-# n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at Lambda* = 0.495, 7e-8 at 0.7,
-# 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
-SOFT_LAMBDA_STAR = 0.6
-DEFAULT_GAP_OVER_STEADY = 2.0
-DEFAULT_T_END_GAP_TIMES = 100.0
-DEFAULT_CONTACT_GAP_OVER_REFERENCE = 1e-2
-DEFAULT_RAMP_GAP_TIMES = 0.05  # rest and restart starts
-STEADY_AFTER_ELASTIC_TIMES = 20.0
-MAX_GAP_OVER_RADIUS = 0.1
+from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, default_grid_n, output_path  # noqa: F401
 
 
 @dataclasses.dataclass
@@ -68,17 +53,6 @@ class Setup:
     block: int = BLOCK  # saved times per integration block (a multiple of BLOCK; at most MAX_BLOCKS blocks)
 
 
-def default_grid_n(discretisation: str, Lambda_star: float | None, law: str = "winkler") -> int | None:
-    """The grid size when the scenario names none (None: the grid's own default)."""
-    if discretisation == "spectral" and law == "incompressible":
-        # the nonlocal layer steepens the inlet side of the gap (a kink in H near X = -1): at Lambda* = 0.043 the
-        # steady state agrees with the direct solve at n = 384 to 5e-6 at n = 128, 8e-5 at n = 64 (docs/model.md)
-        return 128
-    if discretisation == "spectral" and Lambda_star is not None and Lambda_star > SOFT_LAMBDA_STAR:
-        return 128  # the deformation sharpens the pressure: see SOFT_LAMBDA_STAR
-    return None
-
-
 def build(scenario: Scenario, out_path: str | None = None, check: bool = False) -> Setup:
     """Turn a validated scenario into a ready-to-integrate setup (errors name the file, the key and its line).
     check=True validates everything but skips the consistent initial state (no JAX work)."""
@@ -89,170 +63,58 @@ def build(scenario: Scenario, out_path: str | None = None, check: bool = False) 
 
 
 def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
-    p, ini, scene, sv, so, out = (
-        scenario.parameters,
-        scenario.initial,
-        scenario.scene,
-        scenario.solver,
-        scenario.stop,
-        scenario.output,
+    pl = planning.plan(scenario, out_path)
+    p, ref, grid = scenario.parameters, pl.ref, pl.grid
+    loads = Loads(
+        start=jnp.asarray(pl.start), end=jnp.asarray(pl.full), t0=jnp.asarray(0.0), duration=jnp.asarray(pl.ramp)
     )
-    compliant = p.layer.compliant
-    gap_m = ini.gap_m
-    if scene.kind == "prescribed":
-        gap_m = scene.gap_m[0]
-    if not compliant and gap_m is None:
-        raise SettingError(
-            "initial.gap_m",
-            None,
-            "a gap in metres",
-            "a rigid wall (layer.thickness_m = 0) has no steady gap: give initial.gap_m",
-        )
-    ref = Reference.for_parameters(p) if compliant else Reference.for_parameters(p, h=gap_m)
-    if gap_m is None:
-        gap_m = ref.h * (DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady)
-    _check_initial_gap(gap_m, ref, p.cylinder.radius, ini, scene)
-    eta0 = gap_m / ref.h
-
-    # loads in reference units; third component: the hydrodynamic torque the balance asks for, minus the external
-    weight, alpha = p.weight, p.incline.alpha
-    full = np.array(
-        [weight * math.cos(alpha) / ref.lift, weight * math.sin(alpha) / ref.shear_force, -scene.torque_N / ref.torque]
-    )
-    gap_time = 1.0 / ref.Lambda if compliant else 3.0 * math.pi / full[0]
-    ramp = (
-        ini.load_ramp_s / ref.t
-        if ini.load_ramp_s is not None
-        else ini.load_ramp_gap_times * gap_time
-        if ini.load_ramp_gap_times is not None
-        else None
-    )
-
-    grid_n = (
-        sv.grid_n
-        if sv.grid_n is not None
-        else default_grid_n(sv.discretisation, ref.Lambda if compliant else None, p.wall_law)
-    )
-    grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
-    options = SolverOptions(
-        method=sv.method,
-        rtol=sv.rtol,
-        atol=sv.atol,
-        root_finder=sv.root_finder,
-        max_steps=sv.max_steps,
-        linear_solver=sv.linear_solver_used,
-    )
-    a = p.cylinder.radius
     prescribed = None
-    if scene.kind == "prescribed":
-        times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
-        prescribed = Prescribed(
-            times=jnp.asarray(times / ref.t), gap=jnp.asarray(gaps / ref.h), speed=jnp.asarray(speeds / ref.u)
-        )
-
-    start = full.copy()
-    if ini.kind == "rest":
-        start = np.zeros(3)
-        ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
-    y_restart = None
-    if ini.kind == "restart":
-        y_restart, start = _restart_state(scenario, ref, grid, compliant)
-        ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
-    ramp = 0.0 if ramp is None else ramp
-    if scene.kind == "prescribed":
-        start = full = np.zeros(3)
-    loads = Loads(start=jnp.asarray(start), end=jnp.asarray(full), t0=jnp.asarray(0.0), duration=jnp.asarray(ramp))
-    theta_rate = jnp.asarray(ref.l / (2.0 * a))
-    if compliant:
-        film = build_film(grid, wall_law(p.wall_law, float(ref.Lambda), grid))
+    if pl.prescribed is not None:
+        times, gaps, speeds = (jnp.asarray(v) for v in pl.prescribed)
+        prescribed = Prescribed(times=times, gap=gaps, speed=speeds)
+    kind = scenario.scene.kind
+    if pl.compliant:
         system = FilmSystem(
-            film=film,
+            film=build_film(grid, wall_law(p.wall_law, float(ref.Lambda), grid)),
             loads=loads,
-            theta_rate=theta_rate,
-            gamma=jnp.asarray(sv.lift_stabilisation / ref.Lambda),
+            theta_rate=jnp.asarray(pl.theta_rate),
+            gamma=jnp.asarray(pl.gamma),
             prescribed=prescribed,
-            scene=scene.kind,
+            scene=kind,
         )
     else:
         system = RigidSystem(
             X=jnp.asarray(grid.X),
             loads=loads,
-            theta_rate=theta_rate,
-            gap_time=jnp.asarray(gap_time),
+            theta_rate=jnp.asarray(pl.theta_rate),
+            gap_time=jnp.asarray(pl.gap_time),
             prescribed=prescribed,
-            scene=scene.kind,
+            scene=kind,
         )
-
     # initial state
-    if y_restart is not None:
-        y0 = y_restart
-    elif not compliant:
-        y0 = np.array([eta0, 0.0, 0.0])
-    elif ini.kind == "rest":
-        y0 = np.concatenate([np.zeros(grid.n + 1), [eta0, 0.0, 0.0]])
+    if pl.y_restart is not None:
+        y0 = pl.y_restart
+    elif not pl.compliant:
+        y0 = np.array([pl.eta0, 0.0, 0.0])
+    elif scenario.initial.kind == "rest":
+        y0 = np.concatenate([np.zeros(grid.n + 1), [pl.eta0, 0.0, 0.0]])
     else:
-        y0 = rigid_pressure_state(system, eta0, grid)
-    if compliant and not check:
+        y0 = rigid_pressure_state(system, pl.eta0, grid)
+    if pl.compliant and not check:
         y0 = consistent(system, y0)
-
-    # stopping and saving
-    if so.t_end_s is not None:
-        t_end = so.t_end_s / ref.t
-    else:
-        t_end = (DEFAULT_T_END_GAP_TIMES if so.t_end_gap_times is None else so.t_end_gap_times) * gap_time
-    if so.contact_gap_m is not None:
-        contact = so.contact_gap_m / ref.h
-    else:
-        contact = (
-            DEFAULT_CONTACT_GAP_OVER_REFERENCE
-            if so.contact_gap_over_reference is None
-            else so.contact_gap_over_reference
-        )
-    # steady is checked once the load ramp and twenty elastic times (Lambda_r t_r each) are over
-    after = ramp + (STEADY_AFTER_ELASTIC_TIMES * ref.Lambda if compliant else 0.0)
-    stop = StopRules(t_end=t_end, steady_tol=so.steady_tol, steady_after=after, contact_gap=contact)
-    block = BLOCK * math.ceil(out.samples / (BLOCK * MAX_BLOCKS))
-    samples = block * math.ceil(out.samples / block)
-    if out.spacing == "log":
-        first = out.first_sample_gap_times * gap_time
-        t_save = np.geomspace(min(first, t_end / 10), t_end, samples)
-    else:
-        t_save = np.linspace(t_end / samples, t_end, samples)
-    out_path = output_path(scenario, out_path)
     return Setup(
-        scenario, ref, system, np.asarray(y0), t_save, stop, options, grid, gap_time, out.save_pressure, out_path, block
-    )
-
-
-def output_path(scenario: Scenario, out_path: str | None = None) -> str:
-    """The run's output file: `out_path`, else the scenario's output.path, else outputs/<scenario name>.h5."""
-    if out_path is not None:
-        return str(out_path)
-    return scenario.output.path or os.path.join("outputs", os.path.splitext(os.path.basename(scenario.path))[0] + ".h5")
-
-
-def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, scene) -> None:
-    """The initial gap within lubrication (<= 0.1 radius), the error naming the key the user wrote."""
-    limit = MAX_GAP_OVER_RADIUS * radius
-    if gap_m <= limit:
-        return
-    if scene.kind == "prescribed":
-        check_range("scene.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius) for the first value")
-    if ini.gap_m is not None:
-        check_range("initial.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius)")
-    ratio = DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady
-    reason = (
-        f"the closed-form steady gap h* = {ref.h:.3g} m is {ref.h / radius:.3g} of the radius, so a start at {ratio:g} h* "
-        f"exceeds 0.1 radius (lubrication needs h_f << a)"
-    )
-    if ini.gap_over_steady is not None:
-        check_range("initial.gap_over_steady", ratio, 0.0, limit / ref.h, units=f"({reason})")
-    raise SettingError(
-        "initial.gap_over_steady",
-        None,
-        "",
-        f"{reason}: set initial.gap_over_steady (at most "
-        f"{limit / ref.h:.3g}) or initial.gap_m, or stiffen the layer or lower the angle",
+        scenario,
+        ref,
+        system,
+        np.asarray(y0),
+        pl.t_save,
+        pl.stop,
+        pl.options,
+        grid,
+        pl.gap_time,
+        pl.save_pressure,
+        pl.out_path,
+        pl.block,
     )
 
 
@@ -285,43 +147,6 @@ def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 6) -> np.nd
             break
         alpha = alpha - float(r) / float(g)
     return np.asarray(y0.at[:n].add(alpha * shape))
-
-
-def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated | FiniteVolume, compliant: bool):
-    """Start (c): the last state of an earlier trajectory, interpolated onto this grid; returns the
-    state and the earlier run's loads (reference units of this run), the start of the ramp."""
-    path = scenario.initial.restart_file
-    if not os.path.isabs(path):
-        path = os.path.join(os.path.dirname(os.path.abspath(scenario.path)), path)
-    try:
-        old = storage.load(path)
-    except TrajectoryFileError as e:
-        raise SettingError(
-            "initial.restart_file", path, "a readable trajectory", f"initial.restart_file: {e}"
-        ) from None
-    if len(old.t) == 0:
-        raise SettingError(
-            "initial.restart_file",
-            path,
-            "a trajectory with a saved state",
-            f"initial.restart_file = {path!r} holds no saved state",
-        )
-    if old.pressure is None:
-        raise SettingError(
-            "initial.restart_file",
-            path,
-            "a trajectory with the pressure",
-            f"initial.restart_file = {path!r} was written without the pressure (output.save_pressure = false)",
-        )
-    start = np.array(
-        [old.load_lift[-1] / ref.lift, old.load_drag[-1] / ref.shear_force, -old.load_torque[-1] / ref.torque]
-    )
-    state = [old.h_f[-1] / ref.h, old.x[-1] / ref.l, old.theta[-1]]
-    if not compliant:
-        return np.array(state), start
-    x_new = grid.X * ref.l
-    P = np.interp(x_new, old.grid_x, old.pressure[-1], left=0.0, right=0.0) / ref.p
-    return np.concatenate([P, state]), start
 
 
 @dataclasses.dataclass

@@ -1,16 +1,10 @@
-"""Integrator settings (reference units) and the diffrax solver and controller they build."""
+"""Integrator settings (reference units) and the diffrax solver and controller they build (JAX imported only then)."""
 
 from __future__ import annotations
 
 import dataclasses
 
-import diffrax as dfx
-import jax.numpy as jnp
-
-from .. import _jax  # noqa: F401
-from . import rosenbrock
 from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT
-from .rootfind import StateChord
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,6 +28,12 @@ class SolverOptions:
 
     def build(self):
         """(diffrax solver, step-size controller)."""
+        import diffrax as dfx  # here, not at the top: a plan (`transient.planning`) needs no JAX
+        import jax.numpy as jnp
+
+        from . import rosenbrock
+        from .rootfind import StateChord
+
         # tolerances as arrays: traced values, so a new tolerance reuses the compiled solve
         rtol, atol = jnp.asarray(self.rtol), jnp.asarray(self.atol)
         if self.method in LINEARLY_IMPLICIT:

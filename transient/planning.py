@@ -1,0 +1,269 @@
+"""The plan of a run: every number a run needs (reference scales, grid, loads, ramp, solver options, stop rules,
+save times, output path), validated, and no JAX, so that `transient check` stays light. `transient.simulation`
+builds the system on it."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+
+import numpy as np
+
+from .discretisation.grids import FiniteVolume, Truncated, make_grid
+from .errors import SettingError, TrajectoryFileError, check_range
+from .integration.options import SolverOptions, StopRules
+from .io import storage
+from .io.scenario import Scenario
+from .physics.reference import Reference
+
+BLOCK = 10  # saved times per observation chunk, and the smallest integration block
+MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
+
+# Above this closed-form Lambda* the default spectral grid is n = 128, not 64. Measured relaxed-state error of
+# n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at Lambda* = 0.495, 7e-8 at 0.7,
+# 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
+SOFT_LAMBDA_STAR = 0.6
+DEFAULT_GAP_OVER_STEADY = 2.0
+DEFAULT_T_END_GAP_TIMES = 100.0
+DEFAULT_CONTACT_GAP_OVER_REFERENCE = 1e-2
+DEFAULT_RAMP_GAP_TIMES = 0.05  # rest and restart starts
+STEADY_AFTER_ELASTIC_TIMES = 20.0
+MAX_GAP_OVER_RADIUS = 0.1
+
+
+@dataclasses.dataclass
+class Plan:
+    """A validated run before any JAX work: reference units inside."""
+
+    scenario: Scenario
+    ref: Reference
+    grid: Truncated | FiniteVolume
+    options: SolverOptions
+    stop: StopRules
+    t_save: np.ndarray
+    block: int
+    gap_time: float  # tau units
+    eta0: float  # initial gap
+    start: np.ndarray  # loads at the start of the ramp (lift, drag, torque)
+    full: np.ndarray  # loads after it
+    ramp: float  # ramp duration
+    prescribed: tuple | None  # (times, gaps, speeds) in reference units, prescribed scenes
+    theta_rate: float  # l_r/(2a)
+    gamma: float  # lift stabilisation rate
+    y_restart: np.ndarray | None
+    compliant: bool
+    save_pressure: bool
+    out_path: str
+
+
+def default_grid_n(discretisation: str, Lambda_star: float | None, law: str = "winkler") -> int | None:
+    """The grid size when the scenario names none (None: the grid's own default)."""
+    if discretisation == "spectral" and law == "incompressible":
+        # the nonlocal layer steepens the inlet side of the gap (a kink in H near X = -1): at Lambda* = 0.043 the
+        # steady state agrees with the direct solve at n = 384 to 5e-6 at n = 128, 8e-5 at n = 64 (docs/model.md)
+        return 128
+    if discretisation == "spectral" and Lambda_star is not None and Lambda_star > SOFT_LAMBDA_STAR:
+        return 128  # the deformation sharpens the pressure: see SOFT_LAMBDA_STAR
+    return None
+
+
+def plan(scenario: Scenario, out_path: str | None = None) -> Plan:
+    """The run's plan (errors name the file, the key and its line)."""
+    try:
+        return _plan(scenario, out_path)
+    except SettingError as e:
+        raise scenario.error(e) from None
+
+
+def _plan(scenario: Scenario, out_path: str | None) -> Plan:
+    p, ini, scene, sv, so, out = (
+        scenario.parameters,
+        scenario.initial,
+        scenario.scene,
+        scenario.solver,
+        scenario.stop,
+        scenario.output,
+    )
+    compliant = p.layer.compliant
+    gap_m = ini.gap_m
+    if scene.kind == "prescribed":
+        gap_m = scene.gap_m[0]
+    if not compliant and gap_m is None:
+        raise SettingError(
+            "initial.gap_m",
+            None,
+            "a gap in metres",
+            "a rigid wall (layer.thickness_m = 0) has no steady gap: give initial.gap_m",
+        )
+    ref = Reference.for_parameters(p) if compliant else Reference.for_parameters(p, h=gap_m)
+    if gap_m is None:
+        gap_m = ref.h * (DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady)
+    _check_initial_gap(gap_m, ref, p.cylinder.radius, ini, scene)
+    eta0 = gap_m / ref.h
+
+    # loads in reference units; third component: the hydrodynamic torque the balance asks for, minus the external
+    weight, alpha = p.weight, p.incline.alpha
+    full = np.array(
+        [weight * math.cos(alpha) / ref.lift, weight * math.sin(alpha) / ref.shear_force, -scene.torque_N / ref.torque]
+    )
+    gap_time = 1.0 / ref.Lambda if compliant else 3.0 * math.pi / full[0]
+    ramp = (
+        ini.load_ramp_s / ref.t
+        if ini.load_ramp_s is not None
+        else ini.load_ramp_gap_times * gap_time
+        if ini.load_ramp_gap_times is not None
+        else None
+    )
+
+    grid_n = (
+        sv.grid_n
+        if sv.grid_n is not None
+        else default_grid_n(sv.discretisation, ref.Lambda if compliant else None, p.wall_law)
+    )
+    grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
+    if p.wall_law == "incompressible" and sv.discretisation != "spectral":
+        raise SettingError(
+            "solver.discretisation",
+            sv.discretisation,
+            "'spectral'",
+            "the incompressible wall law needs the spectral film (solver.discretisation = 'spectral')",
+        )
+    options = SolverOptions(
+        method=sv.method,
+        rtol=sv.rtol,
+        atol=sv.atol,
+        root_finder=sv.root_finder,
+        max_steps=sv.max_steps,
+        linear_solver=sv.linear_solver_used,
+    )
+    a = p.cylinder.radius
+    prescribed = None
+    if scene.kind == "prescribed":
+        times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
+        prescribed = (times / ref.t, gaps / ref.h, speeds / ref.u)
+
+    start = full.copy()
+    if ini.kind == "rest":
+        start = np.zeros(3)
+        ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
+    y_restart = None
+    if ini.kind == "restart":
+        y_restart, start = _restart_state(scenario, ref, grid, compliant)
+        ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
+    ramp = 0.0 if ramp is None else ramp
+    if scene.kind == "prescribed":
+        start = full = np.zeros(3)
+    # stopping and saving
+    if so.t_end_s is not None:
+        t_end = so.t_end_s / ref.t
+    else:
+        t_end = (DEFAULT_T_END_GAP_TIMES if so.t_end_gap_times is None else so.t_end_gap_times) * gap_time
+    if so.contact_gap_m is not None:
+        contact = so.contact_gap_m / ref.h
+    else:
+        contact = (
+            DEFAULT_CONTACT_GAP_OVER_REFERENCE
+            if so.contact_gap_over_reference is None
+            else so.contact_gap_over_reference
+        )
+    # steady is checked once the load ramp and twenty elastic times (Lambda_r t_r each) are over
+    after = ramp + (STEADY_AFTER_ELASTIC_TIMES * ref.Lambda if compliant else 0.0)
+    stop = StopRules(t_end=t_end, steady_tol=so.steady_tol, steady_after=after, contact_gap=contact)
+    block = BLOCK * math.ceil(out.samples / (BLOCK * MAX_BLOCKS))
+    samples = block * math.ceil(out.samples / block)
+    if out.spacing == "log":
+        first = out.first_sample_gap_times * gap_time
+        t_save = np.geomspace(min(first, t_end / 10), t_end, samples)
+    else:
+        t_save = np.linspace(t_end / samples, t_end, samples)
+    return Plan(
+        scenario=scenario,
+        ref=ref,
+        grid=grid,
+        options=options,
+        stop=stop,
+        t_save=t_save,
+        block=block,
+        gap_time=gap_time,
+        eta0=eta0,
+        start=start,
+        full=full,
+        ramp=ramp,
+        prescribed=prescribed,
+        theta_rate=ref.l / (2.0 * a),
+        gamma=sv.lift_stabilisation / ref.Lambda if compliant else 0.0,
+        y_restart=y_restart,
+        compliant=compliant,
+        save_pressure=out.save_pressure,
+        out_path=output_path(scenario, out_path),
+    )
+
+
+def output_path(scenario: Scenario, out_path: str | None = None) -> str:
+    """The run's output file: `out_path`, else the scenario's output.path, else outputs/<scenario name>.h5."""
+    if out_path is not None:
+        return str(out_path)
+    return scenario.output.path or os.path.join("outputs", os.path.splitext(os.path.basename(scenario.path))[0] + ".h5")
+
+
+def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, scene) -> None:
+    """The initial gap within lubrication (<= 0.1 radius), the error naming the key the user wrote."""
+    limit = MAX_GAP_OVER_RADIUS * radius
+    if gap_m <= limit:
+        return
+    if scene.kind == "prescribed":
+        check_range("scene.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius) for the first value")
+    if ini.gap_m is not None:
+        check_range("initial.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius)")
+    ratio = DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady
+    reason = (
+        f"the closed-form steady gap h* = {ref.h:.3g} m is {ref.h / radius:.3g} of the radius, so a start at {ratio:g} h* "
+        f"exceeds 0.1 radius (lubrication needs h_f << a)"
+    )
+    if ini.gap_over_steady is not None:
+        check_range("initial.gap_over_steady", ratio, 0.0, limit / ref.h, units=f"({reason})")
+    raise SettingError(
+        "initial.gap_over_steady",
+        None,
+        "",
+        f"{reason}: set initial.gap_over_steady (at most "
+        f"{limit / ref.h:.3g}) or initial.gap_m, or stiffen the layer or lower the angle",
+    )
+
+
+def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated | FiniteVolume, compliant: bool):
+    """Start (c): the last state of an earlier trajectory, interpolated onto this grid; returns the
+    state and the earlier run's loads (reference units of this run), the start of the ramp."""
+    path = scenario.initial.restart_file
+    if not os.path.isabs(path):
+        path = os.path.join(os.path.dirname(os.path.abspath(scenario.path)), path)
+    try:
+        old = storage.load(path)
+    except TrajectoryFileError as e:
+        raise SettingError(
+            "initial.restart_file", path, "a readable trajectory", f"initial.restart_file: {e}"
+        ) from None
+    if len(old.t) == 0:
+        raise SettingError(
+            "initial.restart_file",
+            path,
+            "a trajectory with a saved state",
+            f"initial.restart_file = {path!r} holds no saved state",
+        )
+    if old.pressure is None:
+        raise SettingError(
+            "initial.restart_file",
+            path,
+            "a trajectory with the pressure",
+            f"initial.restart_file = {path!r} was written without the pressure (output.save_pressure = false)",
+        )
+    start = np.array(
+        [old.load_lift[-1] / ref.lift, old.load_drag[-1] / ref.shear_force, -old.load_torque[-1] / ref.torque]
+    )
+    state = [old.h_f[-1] / ref.h, old.x[-1] / ref.l, old.theta[-1]]
+    if not compliant:
+        return np.array(state), start
+    x_new = grid.X * ref.l
+    P = np.interp(x_new, old.grid_x, old.pressure[-1], left=0.0, right=0.0) / ref.p
+    return np.concatenate([P, state]), start
