@@ -25,6 +25,8 @@ import numpy as np
 from .. import _jax  # noqa: F401  (float64)
 from ..discretisation import spectral
 from ..discretisation.grids import WholeLine
+from ..discretisation.influence import layer_multiplier as _layer_multiplier
+from ..discretisation.influence import whole_line_operator
 from ..errors import NonConvergence, NoSteadyState
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
@@ -63,8 +65,9 @@ def _parts(P, opening, C, beta, Lam, g, sn, sc, c):
     }
 
 
-LAWS = ("winkler", "incompressible")
-"""The wall laws the steady solver takes: the opening per unit Lambda is P (Winkler) or -P_XX (incompressible)."""
+LAWS = ("winkler", "incompressible", "elastic_layer")
+"""The wall laws the steady solver takes: the opening per unit Lambda is P (Winkler), -P_XX (incompressible) or the exact
+layer's influence operator (elastic_layer, `discretisation.influence`)."""
 
 
 def _opening_operator(grid: WholeLine) -> np.ndarray:
@@ -88,23 +91,19 @@ def _compiled(n: int, mode: str, law: str = "winkler", powers: tuple = (4, 3)):
     grid = WholeLine(n)
     g, sn, sc = (jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos))
     w, S = jnp.asarray(grid.weights), jnp.asarray(grid.integration)
-    A = jnp.asarray(_opening_operator(grid))
 
-    def opening(P, c):
-        return P if law == "winkler" else -(A @ P) / c**2
-
-    def observables(z, Lam, c):
+    def observables(z, Lam, c, Op):
         P, C, beta = z[: n + 1], z[n + 1], z[n + 2]
-        p = _parts(P, opening(P, c), C, beta, Lam, g, sn, sc, c)
+        p = _parts(P, Op @ P, C, beta, Lam, g, sn, sc, c)
         out = {k: w @ p[k] for k in ("shear", "lift", "moment")}
         out["drag"] = (2.0 * out["moment"] + out["shear"]) / (2.0 * math.pi)
         return p, out
 
-    def residual(z, Lam, c, target):
+    def residual(z, Lam, c, target, Op):
         if mode == "buoyancy":
             Lam = jnp.exp(z[n + 3])
         P, beta = z[: n + 1], z[n + 2]
-        p, o = observables(z, Lam, c)
+        p, o = observables(z, Lam, c, Op)
         rows = [P - S @ p["F"], (w @ p["F"])[None]]
         rows.append((o["shear"] if mode != "held" else beta)[None])
         if mode == "buoyancy":
@@ -114,8 +113,24 @@ def _compiled(n: int, mode: str, law: str = "winkler", powers: tuple = (4, 3)):
 
     res = jax.jit(residual)
     jac = jax.jit(jax.jacfwd(residual))
-    obs = jax.jit(lambda z, Lam, c: observables(z, Lam, c)[1])
+    obs = jax.jit(lambda z, Lam, c, Op: observables(z, Lam, c, Op)[1])
     return res, jac, obs
+
+
+def _operator(law: str, grid: WholeLine, shape: tuple | None = None) -> jnp.ndarray:
+    """The opening per unit Lambda as a matrix on the grid's nodes: the identity (Winkler), -d^2/dX^2
+    (incompressible), or the exact layer's influence operator for shape = (h_e/l, nu) (elastic_layer)."""
+    if law == "winkler":
+        return jnp.eye(grid.n + 1)
+    if law == "incompressible":
+        return jnp.asarray(-_opening_operator(grid) / grid.c**2)
+    tau, nu = shape
+    return jnp.asarray(_influence(grid.n, grid.c, float(tau), float(nu)))
+
+
+@functools.lru_cache(maxsize=16)
+def _influence(n: int, c: float, tau: float, nu: float) -> np.ndarray:
+    return whole_line_operator(WholeLine(n, c), lambda k: _layer_multiplier(k, tau, nu))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,24 +178,39 @@ def _regrid(z: np.ndarray, old: WholeLine, new: WholeLine) -> np.ndarray:
 
 
 def sliding_coefficients(
-    Lambda: float, torque_free: bool = True, n: int | None = None, law: str = "winkler"
+    Lambda: float,
+    torque_free: bool = True,
+    n: int | None = None,
+    law: str = "winkler",
+    slenderness: float | None = None,
+    poisson_ratio: float | None = None,
 ) -> SlidingSolution:
     """Steady sliding at dimensionless compliance Lambda in [0, 100] (prescribed u_c and h_f) under a wall law
-    (`LAWS`; Lambda is that law's compliance, `physics.laws.LawConstants.Lambda`).
+    (`LAWS`; Lambda is that law's compliance, `physics.laws.LawConstants.Lambda`). law = "elastic_layer": the exact
+    layer of slenderness h_e/l and Poisson ratio nu, Lambda = (1 - nu) mu u_c l^2/(G h_f^3) its half-space compliance.
 
     torque_free=True: beta from zero torque (torque = 0). False: held, beta = 0, torque reported.
     Solved by Newton with continuation in Lambda from the rigid-wall solution.
     """
     law = _check_law(law)
+    shape = None
+    if law == "elastic_layer":
+        if slenderness is None or poisson_ratio is None or not (slenderness > 0 and 0 <= poisson_ratio <= 0.5):
+            raise ValueError(
+                f"elastic_layer needs slenderness > 0 and poisson_ratio in [0, 0.5]: got {slenderness!r}, {poisson_ratio!r}"
+            )
+        shape = (float(slenderness), float(poisson_ratio))
     Lambda = float(Lambda)
-    if not (math.isfinite(Lambda) and 0.0 <= Lambda <= 100.0):
-        raise ValueError(f"Lambda = {Lambda!r} is invalid: allowed [0, 100]")
+    # the exact layer's effective compliance: its multiplier at the contact's wavenumber 1/l
+    scale = float(_layer_multiplier(np.array([1.0]), *shape)[0]) if shape else 1.0
+    if not (math.isfinite(Lambda) and 0.0 <= Lambda * scale <= 100.0):
+        raise ValueError(f"Lambda = {Lambda!r} is invalid: allowed [0, {100.0 / scale:g}]")
     n = default_n(Lambda, law) if n is None else n
     mode = "free" if torque_free else "held"
-    path = _continuation_path(Lambda, law)
-    *_, (_, z, grid, it) = _walk(n, mode, path, law)  # the last solve of the continuation
+    path = [x / scale for x in _continuation_path(Lambda * scale, law)]
+    *_, (_, z, grid, it) = _walk(n, mode, path, law, shape, scale)  # the last solve of the continuation
     _, _, obs = _compiled(n, mode, law)
-    o = {k: float(v) for k, v in obs(z, Lambda, grid.c).items()}
+    o = {k: float(v) for k, v in obs(z, Lambda, grid.c, _operator(law, grid, shape)).items()}
     return SlidingSolution(
         Lambda=Lambda,
         torque_free=torque_free,
@@ -198,21 +228,23 @@ def sliding_coefficients(
     )
 
 
-def _at(fun, lam, c, v):
-    return fun(v, lam, c, 1.0)
+def _at(fun, lam, c, Op, v):
+    return fun(v, lam, c, 1.0, Op)
 
 
-def _walk(n: int, mode: str, path, law: str = "winkler"):
-    """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations)."""
+def _walk(n: int, mode: str, path, law: str = "winkler", shape: tuple | None = None, scale: float = 1.0):
+    """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations).
+    `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer)."""
     res, jac, _ = _compiled(n, mode, law)
     z = grid = None
     for lam in path:
-        new_grid = WholeLine(n, map_scale(lam))
+        new_grid = WholeLine(n, map_scale(lam * scale))
         z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid)
         grid, c = new_grid, new_grid.c
+        Op = _operator(law, grid, shape)
         r = solve(
-            functools.partial(_at, res, lam, c),
-            functools.partial(_at, jac, lam, c),
+            functools.partial(_at, res, lam, c, Op),
+            functools.partial(_at, jac, lam, c, Op),
             z,
             what=f"sliding at Lambda = {lam:g}",
         )
@@ -223,7 +255,7 @@ def _walk(n: int, mode: str, path, law: str = "winkler"):
 def _continuation_path(Lambda: float, law: str = "winkler") -> list[float]:
     """Lambda values walked from the rigid wall: direct below 0.5, then factors of 1.6 (incompressible: 0.02, where its
     series stops holding, then factors of 1.25)."""
-    first, factor = (0.5, 1.6) if law == "winkler" else (0.02, 1.25)
+    first, factor = (0.5, 1.6) if law != "incompressible" else (0.02, 1.25)
     if Lambda <= first:
         return [Lambda]
     path = [first]
@@ -259,7 +291,7 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
                 f"{prev[1] if prev else 0.0:.4g} before steady sliding stopped converging ({e}); the {law} film has no "
                 f"steady sliding state beyond Lambda ~ {prev[0] if prev else 0.0:.3g} on this path"
             ) from None
-        o = obs(z, lam, grid.c)
+        o = obs(z, lam, grid.c, _operator(law, grid))
         f = lam * float(o["lift"]) ** m / float(o["drag"]) ** k
         if f >= target:
             if prev is None:
@@ -356,10 +388,13 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     res, jac, obs = _compiled(n, "buoyancy", law, (m, k))
     c = grid.c
     z0 = np.concatenate([z, [math.log(lam)]])
-    r = solve(lambda v: res(v, 0.0, c, target), lambda v: jac(v, 0.0, c, target), z0, what="buoyancy steady state")
+    Op = _operator(law, grid)
+    r = solve(
+        lambda v: res(v, 0.0, c, target, Op), lambda v: jac(v, 0.0, c, target, Op), z0, what="buoyancy steady state"
+    )
     z = r.z
     Lam = math.exp(z[n + 3])
-    o = {k: float(v) for k, v in obs(z, Lam, c).items()}
+    o = {k: float(v) for k, v in obs(z, Lam, c, Op).items()}
     u_c, h_f = cf.state_from_coefficients(params, o["drag"], o["lift"])
     beta = float(z[n + 2])
     return SteadyState(

@@ -1,0 +1,47 @@
+"""The exact layer's influence operator: against an independent quadrature, and its thin-layer limits in the steady
+sliding problem."""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from transient.discretisation.grids import WholeLine
+from transient.discretisation.influence import layer_multiplier, whole_line_operator
+
+
+@pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.3), (1.0, 0.5), (5.0, 0.45)])
+def test_operator_matches_a_quadrature_of_the_multiplier(tau, nu):
+    # For P0 = 2X/(1 + X^2)^2 (Fourier transform -i pi k e^{-|k|}) the opening is int_0^inf m(k) k e^{-k} sin(kX) dk,
+    # a 1-D oscillatory quadrature independent of the FFT construction; measured agreement ~1e-13, tolerance 1e-10.
+    grid = WholeLine(64)
+    A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu))
+    X = grid.X[1:-1]
+    P0 = np.concatenate([[0.0], 2 * X / (1 + X**2) ** 2, [0.0]])
+    opening = (A @ P0)[1:-1]
+    sel = np.abs(X) < 20
+    m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
+    ref = np.array([quad(lambda k: m(k) * k * np.exp(-k), 0, 60, weight="sin", wvar=x, limit=400)[0] for x in X[sel]])
+    assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("nu, law", [(0.3, "winkler"), (0.5, "incompressible")])
+def test_exact_layer_tends_to_the_thin_layer_laws(nu, law):
+    # Steady torque-free sliding on the exact layer of slenderness tau, at the same effective compliance as the thin
+    # law: Winkler's kappa = tau (1 - 2 nu)/(2 (1 - nu)^2) per unit half-space compliance, the incompressible layer's
+    # (2/3) tau^3. The differences must fall like tau^2, the next order of the layer's multiplier (measured ratios
+    # 3.98 and 3.96 when tau halves; 4 within 5 %).
+    from transient.models.steady import sliding_coefficients
+
+    thin = {
+        "winkler": (0.3, lambda t: t * (1 - 2 * nu) / (2 * (1 - nu) ** 2)),
+        "incompressible": (0.003, lambda t: 2 * t**3 / 3),
+    }
+    L, per_unit = thin[law]
+    ref = sliding_coefficients(L, law=law)
+    diffs = []
+    for tau in (0.02, 0.01):
+        e = sliding_coefficients(L / per_unit(tau), law="elastic_layer", slenderness=tau, poisson_ratio=nu)
+        diffs.append((abs(e.lift / ref.lift - 1), abs(e.beta / ref.beta - 1)))
+    for k in range(2):
+        assert diffs[0][k] / diffs[1][k] == pytest.approx(4.0, rel=0.05)
+    assert diffs[1][0] < 3e-3
