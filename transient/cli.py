@@ -254,8 +254,13 @@ def _plot(args) -> int:
 def _figures(args) -> int:
     import os
 
-    from .post.plots import seed_figures
+    from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, seed_figures
 
+    if args.wall_laws:
+        os.makedirs(args.output, exist_ok=True)
+        figure_wall_laws(os.path.join(args.output, WALL_LAW_FIGURE))
+        print(os.path.join(args.output, WALL_LAW_FIGURE))
+        return 0
     data = seed_figures(args.output)
     for name in data:
         print(os.path.join(args.output, name))
@@ -424,6 +429,11 @@ def build_parser() -> argparse.ArgumentParser:
         "21/128 law.",
     )
     p.add_argument("-o", "--output", default="outputs/figures", help="output folder (default outputs/figures)")
+    p.add_argument(
+        "--wall-laws",
+        action="store_true",
+        help="instead: the wall-law figure (a 300 um coating under each law and the exact layer; about 5 minutes)",
+    )
     p.set_defaults(func=_figures)
 
     p = sub.add_parser(

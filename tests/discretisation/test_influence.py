@@ -45,3 +45,30 @@ def test_exact_layer_tends_to_the_thin_layer_laws(nu, law):
     for k in range(2):
         assert diffs[0][k] / diffs[1][k] == pytest.approx(4.0, rel=0.05)
     assert diffs[1][0] < 3e-3
+
+
+def test_exact_layer_buoyancy_state_tends_to_winkler():
+    # The buoyancy-driven state on the exact layer (fixed point on h_e/l) against Winkler's at the same kappa: a thin
+    # compressible layer (nu = 0.3) halved in thickness and in G keeps kappa, so Winkler's state is unchanged and
+    # h_e/l halves (0.056 -> 0.028). The differences must fall like (h_e/l)^2: measured ratios 3.93 (h_f), 3.91 (u_c),
+    # 3.79 (Omega); asked: 4 within 10 %, and below 2e-3.
+    from transient.models.steady import exact_layer_steady_state, steady_state
+    from transient.physics.params import MODERATE, Parameters
+
+    base = {k: v for k, v in MODERATE.items() if k != "lame_lambda"}
+    diffs = []
+    for h in (8e-6, 4e-6):
+        p = Parameters.from_flat(
+            **{
+                **base,
+                "layer_thickness": h,
+                "shear_modulus": 9e4 * h / 3e-5,
+                "poisson_ratio": 0.3,
+                "wall_law": "winkler",
+            }
+        )
+        w, e = steady_state(p), exact_layer_steady_state(p)
+        diffs.append([abs(getattr(e, k) / getattr(w, k) - 1) for k in ("h_f", "u_c", "omega")])
+    for k in range(3):
+        assert diffs[0][k] / diffs[1][k] == pytest.approx(4.0, rel=0.1)
+        assert diffs[0][k] < 2e-3

@@ -322,6 +322,7 @@ class SteadyState:
     parameters: Parameters
     iterations: int
     n: int
+    law: str = ""  # the law solved, when not the parameters' (elastic_layer)
 
     @property
     def relative_differences(self) -> dict:
@@ -336,6 +337,8 @@ class SteadyState:
     @property
     def wall_law_error(self) -> float:
         """The wall law's deformation error against the exact elastic layer at this steady gap (`laws.law_error`)."""
+        if self.law == "elastic_layer":
+            return 0.0
         return cf_laws.law_error(self.parameters, self.parameters.wall_law, self.h_f)
 
     def as_dict(self) -> dict:
@@ -412,4 +415,85 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     )
 
 
-__all__ = ["DEFAULT_N", "SlidingSolution", "SteadyState", "default_n", "sliding_coefficients", "steady_state"]
+def _at_target(fun, c, target, Op, v):
+    return fun(v, 0.0, c, target, Op)
+
+
+def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: float = 1e-12) -> SteadyState:
+    """The buoyancy-driven torque-free steady state on the exact elastic layer (docs/wall_laws.md section 6).
+
+    The layer's shape in contact lengths, tau = h_e/sqrt(2 a h_f), depends on the unknown gap: a fixed point on tau,
+    each pass one Newton solve for (P, C, beta, log Lambda_h) closing Lambda_h lift^3/drag^2 = T (s = 2 in
+    `closed_forms.load_balance`, Lambda_h = (1 - nu) mu u_c l^2/(G h_f^3)), until tau changes by less than tol. Starts
+    from the thin law's closed form (`closed`, kept for comparison)."""
+    if not params.layer.compliant:
+        raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
+    p, layer = params, params.layer
+    a, nu = p.cylinder.radius, layer.poisson_ratio
+    closed = cf.buoyancy_closed_form(p)
+    C = (1.0 - nu) / layer.shear_modulus
+    alpha = p.incline.alpha
+    Ws, tan = p.weight * math.sin(alpha), math.tan(alpha)
+    # Lambda_h lift^3/drag^2 = K0 (the general elimination of closed_forms.load_balance with s = 2)
+    K0 = C * Ws * (2 * a) * (a * tan**2 / (2 * math.pi**2)) ** -1.5 / (2 * math.sqrt(2) * math.pi * math.sqrt(a))
+    h = closed.h_f
+    tau = layer.thickness / math.sqrt(2 * a * h)
+    u = Ws * math.sqrt(h) / (2 * math.sqrt(2) * math.pi * p.liquid.viscosity * math.sqrt(a))
+    Lam0 = C * p.liquid.viscosity * u * (2 * a * h) / h**3
+    n = DEFAULT_N if n is None else n
+    scale = float(_layer_multiplier(np.array([1.0]), tau, nu)[0])
+    path = [x / scale for x in _continuation_path(Lam0 * scale, "elastic_layer")]
+    *_, (lam, z, grid, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
+    res, jac, obs = _compiled(n, "buoyancy", "elastic_layer", (3, 2))
+    c = grid.c
+    z = np.concatenate([z, [math.log(lam)]])
+    iterations = 0
+    history = []  # (tau, residual of the fixed point): secant steps once two are known
+    for _ in range(50):
+        Op = _operator("elastic_layer", grid, (tau, nu))
+        r = solve(
+            functools.partial(_at_target, res, c, K0, Op),
+            functools.partial(_at_target, jac, c, K0, Op),
+            z,
+            what="exact-layer steady state",
+        )
+        z, iterations = r.z, iterations + r.iterations
+        o = {k: float(v) for k, v in obs(z, math.exp(z[n + 3]), c, Op).items()}
+        u_c, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
+        new = layer.thickness / math.sqrt(2 * a * h_f)
+        if abs(new / tau - 1.0) < tol:
+            break
+        history.append((tau, new - tau))
+        if len(history) >= 2 and history[-1][1] != history[-2][1]:
+            (t0, g0), (t1, g1) = history[-2], history[-1]
+            tau = t1 - g1 * (t1 - t0) / (g1 - g0)
+        else:
+            tau = new
+    else:
+        raise NonConvergence("exact-layer steady state (fixed point on h_e/l)", 50, abs(new / tau - 1.0))
+    beta = float(z[n + 2])
+    return SteadyState(
+        u_c=u_c,
+        h_f=h_f,
+        omega=beta * u_c / a,
+        Lambda=math.exp(z[n + 3]),
+        beta=beta,
+        drag=o["drag"],
+        lift=o["lift"],
+        closed=closed,
+        parameters=p,
+        iterations=iterations,
+        n=n,
+        law="elastic_layer",
+    )
+
+
+__all__ = [
+    "DEFAULT_N",
+    "SlidingSolution",
+    "SteadyState",
+    "default_n",
+    "exact_layer_steady_state",
+    "sliding_coefficients",
+    "steady_state",
+]

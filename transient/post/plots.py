@@ -195,57 +195,64 @@ def figure_buoyancy_spin(path: str, params=None) -> dict:
 
 
 def figure_wall_laws(path: str) -> dict:
-    """(e) a realistic coating (300 um, nu = 0.3 to 0.5) under each wall law: buoyancy-driven steady spin and gap
-    against G, and each law's deformation error against the exact elastic layer (`physics.laws.law_error`)."""
+    """(e) a realistic coating (300 um, nu = 0.3 to 0.5): the buoyancy-driven steady spin and gap against G on the
+    exact elastic layer (solid) and under the thin-layer law for that nu (dashed: Winkler below 1/2, incompressible
+    at 1/2), and each thin law's deformation error against the exact layer (`physics.laws.law_error`)."""
     from ..errors import NonConvergence, NoSteadyState
-    from ..models.steady import steady_state
+    from ..models.steady import exact_layer_steady_state, steady_state
     from ..physics.laws import LAW_TOLERANCE, law_error
     from ..physics.params import MODERATE, Parameters
 
     base = {k: v for k, v in MODERATE.items() if k != "lame_lambda"}
     base.update(layer_thickness=3e-4)
-    moduli = np.geomspace(1e4, 1e7, 13)
+    moduli = np.geomspace(1e4, 1e7, 10)
     fig = Figure(figsize=(14, 4.4), constrained_layout=True)
     a1, a2, a3 = fig.subplots(1, 3)
     out = {"G": moduli}
     cases = [("winkler", nu) for nu in (0.3, 0.45, 0.49)] + [("incompressible", 0.5)]
     for j, (law, nu) in enumerate(cases):
-        rows, missing = [], []
+        thin, exact, errors = [], [], []
         for G in moduli:
             p = Parameters.from_flat(**{**base, "shear_modulus": G, "poisson_ratio": nu, "wall_law": law})
             try:
                 s = steady_state(p)
-            except (NoSteadyState, NonConvergence):  # the error at the law's closed-form gap, hollow
-                missing.append((G, law_error(p, law, cf.buoyancy_closed_form(p).h_f)))
-                continue
-            rows.append((G, s.omega, s.h_f, law_error(p, law, s.h_f)))
-        style = dict(color=f"C{j}", marker="o", ms=3, ls="-" if law == "winkler" else "--")
-        label = f"{law}, nu = {nu:g}" + ("" if rows else " (no steady state found)")
-        key = f"{law}_nu{nu:g}"
-        out[key] = {"G": [], "omega": [], "h_f": [], "error": []}
-        if rows:
-            G, om, hf, err = (np.array(c) for c in zip(*rows))
-            out[key] = {"G": G, "omega": om, "h_f": hf, "error": err}
-            a1.loglog(G, om, label=label, **style)
-            a2.loglog(G, hf * 1e6, label=label, **style)
-            a3.loglog(G, err, label=label, **style)
-        if missing:
-            Gm, em = (np.array(c) for c in zip(*missing))
-            out[key]["missing_G"], out[key]["missing_error"] = Gm, em
-            a3.loglog(Gm, em, color=f"C{j}", marker="o", mfc="none", ms=4, ls=":", label=None if rows else label)
+                thin.append((G, s.omega, s.h_f))
+                errors.append((G, law_error(p, law, s.h_f)))
+            except (NoSteadyState, NonConvergence):  # the error at the law's closed-form gap
+                errors.append((G, law_error(p, law, cf.buoyancy_closed_form(p).h_f)))
+            try:
+                e = exact_layer_steady_state(p)
+                exact.append((G, e.omega, e.h_f))
+            except (NoSteadyState, NonConvergence):
+                pass
+        key = f"nu{nu:g}"
+        out[key] = {"law": law, "thin": np.array(thin), "exact": np.array(exact), "error": np.array(errors)}
+        color = f"C{j}"
+        if exact:
+            G, om, hf = np.array(exact).T
+            a1.loglog(G, om, "-", color=color, marker="o", ms=3, label=f"exact layer, nu = {nu:g}")
+            a2.loglog(G, hf * 1e6, "-", color=color, marker="o", ms=3)
+        if thin:
+            G, om, hf = np.array(thin).T
+            a1.loglog(G, om, "--", color=color, lw=1, label=f"{law}, nu = {nu:g}")
+            a2.loglog(G, hf * 1e6, "--", color=color, lw=1)
+        G, err = np.array(errors).T
+        a3.loglog(
+            G, err, "--", color=color, marker="o", ms=3, mfc="none" if not thin else color, label=f"{law}, nu = {nu:g}"
+        )
     a3.axhline(LAW_TOLERANCE, color="k", lw=0.8, ls=":")
     a3.text(1.1e4, LAW_TOLERANCE * 1.15, "auto's tolerance", fontsize=8)
     for ax, ylabel in (
         (a1, r"steady spin $\Omega$ [rad/s]"),
         (a2, r"steady gap $h_f$ [$\mu$m]"),
-        (a3, "deformation error against the exact layer"),
+        (a3, "thin law's deformation error against the exact layer"),
     ):
         ax.set_xlabel("shear modulus G [Pa]")
         ax.set_ylabel(ylabel)
-    a1.legend(fontsize=8)
-    a1.set_title("a = 5 mm, alpha = 10 deg, mu = 1 Pa s, h_e = 300 um", fontsize=9)
-    a3.set_title("at the steady gap (hollow: none found; closed-form gap)", fontsize=9)
-    a3.legend(fontsize=8)
+    a1.legend(fontsize=7)
+    a3.legend(fontsize=7)
+    a1.set_title("h_e = 300 um, a = 5 mm, 10 deg, 1 Pa s; solid: exact layer, dashed: thin law", fontsize=8)
+    a3.set_title("at the steady gap (hollow: no thin-law steady state)", fontsize=9)
     fig.savefig(path, dpi=110)
     return out
 
@@ -255,11 +262,12 @@ FIGURES = {
     "deformation_profiles.png": figure_deformation,
     "drag_lift_vs_compliance.png": figure_forces,
     "buoyancy_spin_vs_modulus.png": figure_buoyancy_spin,
-    "wall_laws_vs_modulus.png": figure_wall_laws,
 }
+WALL_LAW_FIGURE = "wall_laws_vs_modulus.png"
+"""`transient figures --wall-laws` (`figure_wall_laws`): minutes of exact-layer solves, so not with the seed's four."""
 
 
 def seed_figures(outdir: str) -> dict:
-    """Write the four seed figures and the wall-law figure into outdir; returns {file name: data}."""
+    """Write the four seed figures into outdir; returns {file name: data}."""
     os.makedirs(outdir, exist_ok=True)
     return {name: fn(os.path.join(outdir, name)) for name, fn in FIGURES.items()}
