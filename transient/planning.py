@@ -49,12 +49,26 @@ class Plan:
     full: np.ndarray  # loads after it
     ramp: float  # ramp duration
     prescribed: tuple | None  # (times, gaps, speeds) in reference units, prescribed scenes
-    theta_rate: float  # l_r/(2a)
-    gamma: float  # lift stabilisation rate
     y_restart: np.ndarray | None
-    compliant: bool
-    save_pressure: bool
     out_path: str
+
+    @property
+    def compliant(self) -> bool:
+        return self.scenario.parameters.layer.compliant
+
+    @property
+    def theta_rate(self) -> float:
+        """l_r/(2a): dtheta/dtau = theta_rate (V - W)."""
+        return self.ref.l / (2.0 * self.scenario.parameters.cylinder.radius)
+
+    @property
+    def gamma(self) -> float:
+        """The lift stabilisation rate (compliant layers)."""
+        return self.scenario.solver.lift_stabilisation / self.ref.Lambda if self.compliant else 0.0
+
+    @property
+    def save_pressure(self) -> bool:
+        return self.scenario.output.save_pressure
 
 
 def default_grid_n(discretisation: str, Lambda_star: float | None, law: str = "winkler") -> int | None:
@@ -137,7 +151,6 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         max_steps=sv.max_steps,
         linear_solver=sv.linear_solver_used,
     )
-    a = p.cylinder.radius
     prescribed = None
     if scene.kind == "prescribed":
         times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
@@ -191,11 +204,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         full=full,
         ramp=ramp,
         prescribed=prescribed,
-        theta_rate=ref.l / (2.0 * a),
-        gamma=sv.lift_stabilisation / ref.Lambda if compliant else 0.0,
         y_restart=y_restart,
-        compliant=compliant,
-        save_pressure=out.save_pressure,
         out_path=output_path(scenario, out_path),
     )
 

@@ -17,7 +17,6 @@ from .discretisation.grids import FiniteVolume, Truncated
 from .errors import NoSteadyState, SettingError
 from .integration import interrupts
 from .integration.integrate import integrate
-from .integration.options import SolverOptions, StopRules
 from .integration.outcomes import Status
 from .io import output, storage
 from .io.recorders import HDF5Recorder, ProgressMeter, SeriesRecorder
@@ -30,27 +29,29 @@ from .physics import closed_forms as cf
 from .physics import validity
 from .physics.laws import LAWS
 from .physics.params import FLAT_FIELDS
-from .physics.reference import Reference
 from .physics.wall import wall_law
 from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, default_grid_n, output_path  # noqa: F401
 
 
 @dataclasses.dataclass
 class Setup:
-    """Everything a run needs, built from a scenario (reference units inside)."""
+    """Everything a run needs: its plan (`transient.planning.Plan`: scenario, reference scales, grid, options, stop
+    rules, save times, output), the system built on it and the initial state (reference units inside)."""
 
-    scenario: Scenario
-    ref: Reference
+    plan: planning.Plan
     system: AbstractSystem
     y0: np.ndarray
-    t_save: np.ndarray
-    stop: StopRules
-    options: SolverOptions
-    grid: Truncated | FiniteVolume
-    gap_time: float  # tau units
-    save_pressure: bool
-    out_path: str
-    block: int = BLOCK  # saved times per integration block (a multiple of BLOCK; at most MAX_BLOCKS blocks)
+
+    scenario = property(lambda self: self.plan.scenario)
+    ref = property(lambda self: self.plan.ref)
+    t_save = property(lambda self: self.plan.t_save)
+    stop = property(lambda self: self.plan.stop)
+    options = property(lambda self: self.plan.options)
+    grid = property(lambda self: self.plan.grid)
+    gap_time = property(lambda self: self.plan.gap_time)  # tau units
+    save_pressure = property(lambda self: self.plan.save_pressure)
+    out_path = property(lambda self: self.plan.out_path)
+    block = property(lambda self: self.plan.block)  # saved times per integration block (at most MAX_BLOCKS blocks)
 
 
 def build(scenario: Scenario, out_path: str | None = None, check: bool = False) -> Setup:
@@ -102,20 +103,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         y0 = rigid_pressure_state(system, pl.eta0, grid)
     if pl.compliant and not check:
         y0 = consistent(system, y0)
-    return Setup(
-        scenario,
-        ref,
-        system,
-        np.asarray(y0),
-        pl.t_save,
-        pl.stop,
-        pl.options,
-        grid,
-        pl.gap_time,
-        pl.save_pressure,
-        pl.out_path,
-        pl.block,
-    )
+    return Setup(pl, system, np.asarray(y0))
 
 
 def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:

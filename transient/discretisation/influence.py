@@ -31,29 +31,13 @@ def layer_multiplier(kappa, tau: float, nu: float) -> np.ndarray:
     return out
 
 
-def _barycentric_matrix(xi_nodes: np.ndarray, w: np.ndarray, xi: np.ndarray) -> np.ndarray:
-    """I with (I v)_i = the interpolant of nodal values v at xi_i (second barycentric form)."""
-    d = xi[:, None] - xi_nodes[None, :]
-    exact = d == 0.0
-    d[exact] = 1.0
-    K = w[None, :] / d
-    I = K / K.sum(axis=1, keepdims=True)
-    rows = exact.any(axis=1)
-    I[rows] = exact[rows].astype(float)
-    return I
-
-
 def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacing: float = 0.02) -> np.ndarray:
     """A ((n+1) x (n+1)) with opening_i = sum_j A_ij P_j at the nodes of a `WholeLine` grid (P = 0 at X = +-inf, and
     the opening there 0), for `multiplier(kappa)` (kappa in 1/l). The box [-box/2, box/2) truncates the pressure
     where it is ~ 16/box^3 of its peak; `spacing` resolves the contact."""
     N = 2 * int(math.ceil(box / (2 * spacing)))
     x = (np.arange(N) - N // 2) * spacing
-    xi_nodes = spectral.nodes(grid.n)
-    w = (-1.0) ** np.arange(grid.n + 1)
-    w[0] *= 0.5
-    w[-1] *= 0.5
-    I = _barycentric_matrix(xi_nodes, w, np.arctan(x / grid.c) / (0.5 * math.pi))
+    I = spectral.interpolation_matrix(grid.n, np.arctan(x / grid.c) / (0.5 * math.pi))
     I[:, 0] = I[:, -1] = 0.0  # the end values are P(+-inf) = 0
     kappa = 2 * math.pi * np.fft.fftfreq(N, d=spacing)
     spec = np.fft.fft(I, axis=0) * multiplier(kappa)[:, None]

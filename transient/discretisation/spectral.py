@@ -44,31 +44,40 @@ def weights(n: int) -> np.ndarray:
     return integration(n)[-1].copy()
 
 
-def interpolate(values: np.ndarray, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536) -> np.ndarray:
-    """Barycentric interpolation (second form) of nodal values at points xi; the nodes are the
-    Chebyshev-Lobatto points (closed-form weights) unless `points` gives others (e.g. LGL)."""
-    n = len(values) - 1
+def _barycentric_weights(n: int, points: np.ndarray | None):
+    """Nodes and barycentric weights: Chebyshev-Lobatto (closed form) unless `points` gives others (e.g. LGL)."""
     if points is None:
-        x = nodes(n)
         w = (-1.0) ** np.arange(n + 1)
         w[0] *= 0.5
         w[-1] *= 0.5
-    else:
-        x = np.asarray(points, dtype=float)
-        diff = x[:, None] - x[None, :]
-        np.fill_diagonal(diff, 1.0)
-        logs = np.log(np.abs(diff)).sum(axis=1)  # weights 1/prod(x_j - x_k), scaled to avoid under/overflow
-        w = np.sign(np.prod(np.sign(diff), axis=1)) * np.exp(-(logs - logs.min()))
+        return nodes(n), w
+    x = np.asarray(points, dtype=float)
+    diff = x[:, None] - x[None, :]
+    np.fill_diagonal(diff, 1.0)
+    logs = np.log(np.abs(diff)).sum(axis=1)  # weights 1/prod(x_j - x_k), scaled to avoid under/overflow
+    return x, np.sign(np.prod(np.sign(diff), axis=1)) * np.exp(-(logs - logs.min()))
+
+
+def interpolation_matrix(n: int, xi: np.ndarray, points: np.ndarray | None = None) -> np.ndarray:
+    """I (len(xi) x (n + 1)) with I v the interpolant of nodal values v at the points xi (second barycentric form);
+    nodes as in `_barycentric_weights`."""
+    x, w = _barycentric_weights(n, points)
+    d = np.asarray(xi, dtype=float)[:, None] - x[None, :]
+    exact = d == 0.0
+    d[exact] = 1.0
+    k = w / d
+    I = k / k.sum(axis=1, keepdims=True)
+    hit = exact.any(axis=1)
+    I[hit] = exact[hit].astype(float)
+    return I
+
+
+def interpolate(values: np.ndarray, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536) -> np.ndarray:
+    """Barycentric interpolation of nodal values at points xi (`interpolation_matrix`, applied in chunks of xi)."""
+    n = len(values) - 1
     out = np.empty(len(xi))
     for i in range(0, len(xi), chunk):
-        d = xi[i : i + chunk, None] - x[None, :]
-        exact = d == 0.0
-        d[exact] = 1.0
-        k = w / d
-        r = (k @ values) / k.sum(axis=1)
-        hit = exact.any(axis=1)
-        r[hit] = values[np.argmax(exact[hit], axis=1)]
-        out[i : i + chunk] = r
+        out[i : i + chunk] = interpolation_matrix(n, xi[i : i + chunk], points) @ values
     return out
 
 

@@ -84,9 +84,9 @@ def _check_law(law: str) -> str:
 
 
 @functools.cache
-def _compiled(n: int, mode: str, law: str = "winkler", powers: tuple = (4, 3)):
-    """Jitted residual, Jacobian and observables of (z, Lambda, c, target); c is traced, so
-    changing the map scale does not recompile. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'
+def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
+    """Jitted residual, Jacobian and observables of (z, Lambda, c, target, Op); c and the opening operator Op
+    (`_operator`) are traced, so neither the map scale nor the wall law recompiles. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'
     (Lambda lift^m/drag^k = target, (m, k) = powers)."""
     grid = WholeLine(n)
     g, sn, sc = (jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos))
@@ -209,7 +209,7 @@ def sliding_coefficients(
     mode = "free" if torque_free else "held"
     path = [x / scale for x in _continuation_path(Lambda * scale, law)]
     *_, (_, z, grid, it) = _walk(n, mode, path, law, shape, scale)  # the last solve of the continuation
-    _, _, obs = _compiled(n, mode, law)
+    _, _, obs = _compiled(n, mode)
     o = {k: float(v) for k, v in obs(z, Lambda, grid.c, _operator(law, grid, shape)).items()}
     return SlidingSolution(
         Lambda=Lambda,
@@ -235,7 +235,7 @@ def _at(fun, lam, c, Op, v):
 def _walk(n: int, mode: str, path, law: str = "winkler", shape: tuple | None = None, scale: float = 1.0):
     """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations).
     `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer)."""
-    res, jac, _ = _compiled(n, mode, law)
+    res, jac, _ = _compiled(n, mode)
     z = grid = None
     for lam in path:
         new_grid = WholeLine(n, map_scale(lam * scale))
@@ -277,7 +277,7 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
     if Lstar <= (0.3 if law == "winkler" else 0.005):  # where the leading order is a good start for Newton
         return Lstar
     n = default_n(MAX_STEADY_LAMBDA, law)
-    _, _, obs = _compiled(n, "free", law)
+    _, _, obs = _compiled(n, "free")
     prev = None
     walk = _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA, law), law)
     while True:
@@ -388,7 +388,7 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     Lam0 = _bracket_compliance(target, law, (m, k))
     n = default_n(Lam0, law) if n is None else n
     *_, (lam, z, grid, _) = _walk(n, "free", _continuation_path(Lam0, law), law)
-    res, jac, obs = _compiled(n, "buoyancy", law, (m, k))
+    res, jac, obs = _compiled(n, "buoyancy", (m, k))
     c = grid.c
     z0 = np.concatenate([z, [math.log(lam)]])
     Op = _operator(law, grid)
@@ -431,20 +431,17 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     p, layer = params, params.layer
     a, nu = p.cylinder.radius, layer.poisson_ratio
     closed = cf.buoyancy_closed_form(p)
-    C = (1.0 - nu) / layer.shear_modulus
-    alpha = p.incline.alpha
-    Ws, tan = p.weight * math.sin(alpha), math.tan(alpha)
-    # Lambda_h lift^3/drag^2 = K0 (the general elimination of closed_forms.load_balance with s = 2)
-    K0 = C * Ws * (2 * a) * (a * tan**2 / (2 * math.pi**2)) ** -1.5 / (2 * math.sqrt(2) * math.pi * math.sqrt(a))
+    C, mu = (1.0 - nu) / layer.shear_modulus, p.liquid.viscosity  # Lambda_h = C mu u_c l^2/h_f^3
+    m, k, K0 = cf.load_balance_for(p, C, 2)
     h = closed.h_f
-    tau = layer.thickness / math.sqrt(2 * a * h)
-    u = Ws * math.sqrt(h) / (2 * math.sqrt(2) * math.pi * p.liquid.viscosity * math.sqrt(a))
-    Lam0 = C * p.liquid.viscosity * u * (2 * a * h) / h**3
+    tau = layer.thickness / cf.contact_length(a, h)
+    u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag balance, linear in u_c
+    Lam0 = cf.law_compliance(C, 2, mu, u, a, h)
     n = DEFAULT_N if n is None else n
     scale = float(_layer_multiplier(np.array([1.0]), tau, nu)[0])
     path = [x / scale for x in _continuation_path(Lam0 * scale, "elastic_layer")]
     *_, (lam, z, grid, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
-    res, jac, obs = _compiled(n, "buoyancy", "elastic_layer", (3, 2))
+    res, jac, obs = _compiled(n, "buoyancy", (m, k))
     c = grid.c
     z = np.concatenate([z, [math.log(lam)]])
     iterations = 0
@@ -460,7 +457,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         z, iterations = r.z, iterations + r.iterations
         o = {k: float(v) for k, v in obs(z, math.exp(z[n + 3]), c, Op).items()}
         u_c, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
-        new = layer.thickness / math.sqrt(2 * a * h_f)
+        new = layer.thickness / cf.contact_length(a, h_f)
         if abs(new / tau - 1.0) < tol:
             break
         history.append((tau, new - tau))

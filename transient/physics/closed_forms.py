@@ -120,14 +120,23 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
 
 
+def law_compliance(C: float, s: int, viscosity: float, u_c: float, radius: float, h_f: float) -> float:
+    """Lambda = C mu u_c l^s/h_f^3, l = sqrt(2 a h_f): a wall law's compliance (Winkler: C = kappa, s = 1)."""
+    return C * viscosity * u_c * contact_length(radius, h_f) ** s / h_f**3
+
+
 def load_balance(p: Parameters, law: str | None = None) -> tuple[int, int, float]:
-    """(m, n, T) with Lambda lift^m/drag^n = T the one equation left for the steady compliance once u_c and h_f are
-    eliminated between the drag and lift balances (lift, drag normalised, weight rho* g pi a^2 per length):
-    m = 5 - s, n = 4 - s for Lambda = C mu u_c l^s/h_f^3; Winkler: Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha)."""
+    """(m, n, T) of `load_balance_for` for a named wall law (default: the parameters')."""
     from .laws import LAWS
 
     k = LAWS[p.wall_law if law is None else law]
-    s, C = k.length_power, k.compliance_constant(p)
+    return load_balance_for(p, k.compliance_constant(p), k.length_power)
+
+
+def load_balance_for(p: Parameters, C: float, s: int) -> tuple[int, int, float]:
+    """(m, n, T) with Lambda lift^m/drag^n = T the one equation left for the steady compliance once u_c and h_f are
+    eliminated between the drag and lift balances (lift, drag normalised, weight rho* g pi a^2 per length):
+    m = 5 - s, n = 4 - s for Lambda = C mu u_c l^s/h_f^3; Winkler: Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha)."""
     a, alpha = p.cylinder.radius, p.incline.alpha
     tan = math.tan(alpha)
     K0 = (

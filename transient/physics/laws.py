@@ -61,8 +61,11 @@ class LawConstants:
 
     def Lambda(self, p: Parameters, u_c: float, h_f: float) -> float:
         """The law's dimensionless compliance at a sliding state (u_c [m/s], h_f [m])."""
-        l = math.sqrt(2.0 * p.cylinder.radius * h_f)
-        return self.compliance_constant(p) * p.liquid.viscosity * u_c * l**self.length_power / h_f**3
+        from .closed_forms import law_compliance
+
+        return law_compliance(
+            self.compliance_constant(p), self.length_power, p.liquid.viscosity, u_c, p.cylinder.radius, h_f
+        )
 
     def multiplier(self, p: Parameters, k):
         """The law's m(k) [m/Pa]."""

@@ -97,14 +97,9 @@ def wall_law(name: str, Lambda_r: float, grid) -> AbstractWallLaw:
         return Winkler(Lambda_r=jnp.asarray(Lambda_r))
     if name == "incompressible":
         D_X = getattr(grid, "D_X", None)
-        if D_X is None:
-            from ..errors import SettingError
-
-            raise SettingError(
-                "solver.discretisation",
-                "finite_volume",
-                "'spectral'",
-                "the incompressible wall law needs the spectral film (solver.discretisation = 'spectral')",
+        if D_X is None:  # scenarios are refused earlier, naming solver.discretisation (`transient.planning`)
+            raise ValueError(
+                f"the incompressible wall law needs a spectral (Truncated) grid, not {type(grid).__name__}"
             )
         return Incompressible.build(Lambda_r, D_X, grid.weights)
     raise ValueError(f"wall law {name!r} is invalid: allowed {list(WALL_LAWS)}")
