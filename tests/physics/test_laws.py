@@ -164,3 +164,11 @@ def test_auto_choice():
     # a forced law is kept, with the numbers
     forced = _p(wall_law="incompressible")
     assert forced.wall_law == "incompressible" and "asked for" in forced.wall_law_reason
+
+
+def test_winkler_forced_on_an_incompressible_layer_is_refused():
+    # kappa = 0 at nu = 1/2: a Winkler layer would be a rigid wall, and its closed forms divide by zero
+    with pytest.raises(ParameterError) as e:
+        _p(poisson_ratio=0.5, wall_law="winkler")
+    assert e.value.field == "poisson_ratio" and "incompressible" in str(e.value)
+    assert _p(poisson_ratio=0.5).wall_law == "incompressible"

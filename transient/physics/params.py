@@ -21,6 +21,11 @@ def _positive(field: str, value) -> float:
     return check_range(field, _number(field, value), 0.0, math.inf, error=ParameterError)
 
 
+def _poisson(value) -> float:
+    """A Poisson ratio in [0, 1/2] (1/2: incompressible)."""
+    return check_range("poisson_ratio", _number("poisson_ratio", value), 0.0, 0.5, closed_lo=True, error=ParameterError)
+
+
 def _non_negative(field: str, value) -> float:
     return check_range(field, _number(field, value), 0.0, math.inf, closed_lo=True, error=ParameterError)
 
@@ -66,33 +71,29 @@ class Layer:
     def __post_init__(self):
         object.__setattr__(self, "thickness", _non_negative("layer_thickness", self.thickness))
         object.__setattr__(self, "shear_modulus", _positive("shear_modulus", self.shear_modulus))
-        nu = check_range(
-            "poisson_ratio",
-            _number("poisson_ratio", self.poisson_ratio),
-            0.0,
-            0.5,
-            closed_lo=True,
-            error=ParameterError,
-        )
-        object.__setattr__(self, "poisson_ratio", nu)
+        object.__setattr__(self, "poisson_ratio", _poisson(self.poisson_ratio))
         if self.model not in WALL_LAW_CHOICES:
             raise ParameterError("wall_law", self.model, f"one of {list(WALL_LAW_CHOICES)}")
+        if self.model == "winkler" and self.poisson_ratio == 0.5 and self.thickness > 0:
+            raise ParameterError(
+                "poisson_ratio",
+                0.5,
+                "[0, 0.5) with layer.model = 'winkler' (its compliance h_e/(2G + lambda) vanishes at 1/2: use "
+                "'incompressible' or 'auto')",
+            )
 
     @classmethod
     def from_moduli(
         cls, thickness, shear_modulus=None, lame_lambda=None, youngs_modulus=None, poisson_ratio=None, model="auto"
     ) -> Layer:
         """From the thickness and one pair of elastic constants: (G, lambda), (G, nu) or (E, nu) [Pa, Pa or -]."""
-        given = {
-            k
-            for k, v in (
-                ("shear_modulus", shear_modulus),
-                ("lame_lambda", lame_lambda),
-                ("youngs_modulus", youngs_modulus),
-                ("poisson_ratio", poisson_ratio),
-            )
-            if v is not None
+        values = {
+            "shear_modulus": shear_modulus,
+            "lame_lambda": lame_lambda,
+            "youngs_modulus": youngs_modulus,
+            "poisson_ratio": poisson_ratio,
         }
+        given = {k for k, v in values.items() if v is not None}
         pairs = (
             {"shear_modulus", "lame_lambda"},
             {"shear_modulus", "poisson_ratio"},
@@ -102,7 +103,7 @@ class Layer:
             field = sorted(given - {"shear_modulus", "poisson_ratio"} or given or {"shear_modulus"})[0]
             raise ParameterError(
                 field,
-                "given" if field in given else None,
+                values[field],
                 f"exactly one pair of elastic constants: (shear_modulus, lame_lambda), (shear_modulus, poisson_ratio) "
                 f"or (youngs_modulus, poisson_ratio); given: {sorted(given)}",
             )
@@ -112,9 +113,7 @@ class Layer:
             nu = lam / (2.0 * (lam + G))
         elif "youngs_modulus" in given:
             E = _positive("youngs_modulus", youngs_modulus)
-            nu = check_range(
-                "poisson_ratio", _number("poisson_ratio", poisson_ratio), 0.0, 0.5, closed_lo=True, error=ParameterError
-            )
+            nu = _poisson(poisson_ratio)
             G = E / (2.0 * (1.0 + nu))
         else:
             G, nu = shear_modulus, poisson_ratio
