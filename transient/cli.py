@@ -47,7 +47,9 @@ def _steady(args) -> int:
             f"{scenario.path}: buoyancy-driven steady state (Lambda = {s.Lambda:.6g}, Lambda* = {s.closed.Lambda_star:.6g})"
         )
         print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
-        print(f"  {'':8s} {'numerical':>14s} {'closed form':>14s} {'rel. diff':>11s}")
+        print(
+            f"  {'':8s} {'numerical':>14s} {_closed_label(s.closed.law, s.parameters.wall_law):>14s} {'rel. diff':>11s}"
+        )
         for name, unit, num, closed in (
             ("u_c", "m/s", s.u_c, s.closed.u_c),
             ("h_f", "m", s.h_f, s.closed.h_f),
@@ -104,6 +106,11 @@ def _check_outputs(scenarios, out: str | None) -> dict:
     return targets
 
 
+def _closed_label(law: str, wall_law: str) -> str:
+    """The closed-form column's head, naming the thin law whose closed form stands in for the exact layer's."""
+    return "closed form" if law == wall_law else f"{law} form"
+
+
 def _summary(path, r) -> str:
     s, sv = r.steady, r.solver
     lines = [
@@ -116,7 +123,7 @@ def _summary(path, r) -> str:
         head = (
             f"  {'':14s} {'final':>14s}"
             + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "")
-            + f" {'closed form':>14s} {'rel. diff':>10s}"
+            + f" {_closed_label(s['closed_form_law'], r.setup.scenario.parameters.wall_law):>14s} {'rel. diff':>10s}"
         )
         lines.append(head)
         for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
@@ -267,6 +274,17 @@ def _figures(args) -> int:
     return 0
 
 
+def _repeats(text: str) -> int:
+    """--repeats: an integer in [1, 100]."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = None
+    if n is None or not 1 <= n <= 100:
+        raise argparse.ArgumentTypeError(f"--repeats = {text!r} is invalid: allowed an integer in [1, 100]")
+    return n
+
+
 def _bench(args) -> int:
     try:
         import scipy  # noqa: F401
@@ -277,11 +295,20 @@ def _bench(args) -> int:
         return 2
     from .studies.bench import bench
 
-    r = bench(quick=args.quick, outdir=args.output)
+    r = bench(quick=args.quick, outdir=args.output, repeats=args.repeats)
     if args.json:
         from .io.storage import json_default
 
-        keys = ("case", "machine", "ratios", "compile_s_second_process", "start_up", "time_at_1e-6")
+        keys = (
+            "case",
+            "machine",
+            "ratios",
+            "ratio_spread",
+            "repeats",
+            "compile_s_second_process",
+            "start_up",
+            "time_at_1e-6",
+        )
         print(json.dumps({k: r[k] for k in keys}, default=json_default))
         return 0
     print(r["case"])
@@ -298,7 +325,13 @@ def _bench(args) -> int:
             f"{row['compile_s']:11.2f}"
         )
     print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
-    print("ratios (above 1: the default is faster): " + ", ".join(f"{k} {v:.3g}" for k, v in r["ratios"].items()))
+    print(
+        f"ratios (above 1: the default is faster; medians of {r['repeats']} runs, spread in brackets): "
+        + ", ".join(
+            f"{k} {v:.3g}" + (" [{:.3g}, {:.3g}]".format(*r["ratio_spread"][k]) if k in r["ratio_spread"] else "")
+            for k, v in r["ratios"].items()
+        )
+    )
     dom = r["pareto_dominated_default_points"]
     print(
         "default on the Pareto front (total error against wall time)"
@@ -452,6 +485,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="fewer tolerances, methods and grids (CI-sized; about 5 minutes on 2 cores, mostly compilation)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
+    p.add_argument(
+        "--repeats",
+        type=_repeats,
+        default=3,
+        help="timed runs of each point after its warm-up (default 3): the median is reported, with the spread",
+    )
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
     p.set_defaults(func=_bench)
 

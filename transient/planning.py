@@ -136,12 +136,12 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         else default_grid_n(sv.discretisation, ref.Lambda if compliant else None, p.wall_law)
     )
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
-    if p.wall_law == "incompressible" and sv.discretisation != "spectral":
+    if p.wall_law in ("incompressible", "elastic_layer") and sv.discretisation != "spectral":
         raise SettingError(
             "solver.discretisation",
             sv.discretisation,
             "'spectral'",
-            "the incompressible wall law needs the spectral film (solver.discretisation = 'spectral')",
+            f"the {p.wall_law} wall law needs the spectral film (solver.discretisation = 'spectral')",
         )
     options = SolverOptions(
         method=sv.method,

@@ -14,6 +14,7 @@ import numpy as np
 from . import _jax, planning  # noqa: F401
 from .discretisation.films import build_film
 from .discretisation.grids import FiniteVolume, Truncated
+from .discretisation.influence import wall_law
 from .errors import NoSteadyState, SettingError
 from .integration import interrupts
 from .integration.integrate import integrate
@@ -29,7 +30,6 @@ from .physics import closed_forms as cf
 from .physics import validity
 from .physics.laws import LAWS
 from .physics.params import FLAT_FIELDS
-from .physics.wall import wall_law
 from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, default_grid_n, output_path  # noqa: F401
 
 
@@ -76,7 +76,10 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     kind = scenario.scene.kind
     if pl.compliant:
         system = FilmSystem(
-            film=build_film(grid, wall_law(p.wall_law, float(ref.Lambda), grid)),
+            film=build_film(
+                grid,
+                wall_law(p.wall_law, float(ref.Lambda), grid, p.layer.thickness / ref.l, p.layer.poisson_ratio),
+            ),
             loads=loads,
             theta_rate=jnp.asarray(pl.theta_rate),
             gamma=jnp.asarray(pl.gamma),
@@ -367,6 +370,7 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
     if p.layer.compliant:
         c = cf.buoyancy_closed_form(p)
         out.update(u_c_closed=c.u_c, h_f_closed=c.h_f, omega_closed=c.omega, Lambda_star=c.Lambda_star)
+        out["closed_form_law"] = c.law
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)

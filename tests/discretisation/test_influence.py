@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from transient.discretisation.grids import WholeLine
-from transient.discretisation.influence import layer_multiplier, whole_line_operator
+from transient.discretisation.grids import Truncated, WholeLine
+from transient.discretisation.influence import layer_multiplier, reach_for, truncated_operator, whole_line_operator
 
 
 @pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.3), (1.0, 0.5), (5.0, 0.45)])
@@ -22,6 +22,28 @@ def test_operator_matches_a_quadrature_of_the_multiplier(tau, nu):
     m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
     ref = np.array([quad(lambda k: m(k) * k * np.exp(-k), 0, 60, weight="sin", wvar=x, limit=400)[0] for x in X[sel]])
     assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.5), (1.3, 0.35)])
+@pytest.mark.parametrize("n", [64, 128])
+def test_truncated_operator_matches_a_quadrature_of_the_multiplier(tau, nu, n):
+    # The transient film's operator (LGL grid on |X| <= 30, far-field tail P(X_L) (X_L/X)^3 beyond) on the same P0,
+    # whose own tail 2/X^3 (1 - 2/X^2 + ...) the extension matches to ~1e-7 of P0's peak at X_L; the kernel's reach
+    # being a few thicknesses, that difference is invisible for |X| < 25. Measured agreement 4e-12 to 1.3e-10 (the
+    # quadrature's own accuracy at epsabs = 1e-16 included); tolerance 1e-9.
+    grid = Truncated(n)
+    A = truncated_operator(grid, lambda k: layer_multiplier(k, tau, nu), reach_for(tau))
+    X = grid.X
+    opening = A @ (2 * X / (1 + X**2) ** 2)
+    sel = np.abs(X) < 25
+    m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
+    ref = np.array(
+        [
+            quad(lambda k: m(k) * k * np.exp(-k), 0, 60, weight="sin", wvar=x, limit=2000, epsabs=1e-16)[0]
+            for x in X[sel]
+        ]
+    )
+    assert np.max(np.abs(opening[sel] - ref)) < 1e-9 * np.max(np.abs(ref))
 
 
 @pytest.mark.parametrize("nu, law", [(0.3, "winkler"), (0.5, "incompressible")])

@@ -12,7 +12,8 @@ from transient.physics import closed_forms as cf
 from transient.physics.laws import LAWS, choose, exact_multiplier, law_errors
 from transient.physics.params import MODERATE, Layer, Parameters
 
-BASE = {k: v for k, v in MODERATE.items() if k != "lame_lambda"}
+AUTO = {k: v for k, v in MODERATE.items() if k != "wall_law"}  # the default scenario's layer, its law chosen
+BASE = {k: v for k, v in AUTO.items() if k != "lame_lambda"}
 
 
 def _layer_bvp(k, nu):
@@ -94,7 +95,7 @@ def test_bad_elastic_constants_name_the_field(given, field):
 
 def _p(**over):
     """The default scenario's parameters (G = lambda: nu = 1/4), or with nu given instead of lambda."""
-    return Parameters.from_flat(**{**(BASE if "poisson_ratio" in over else MODERATE), **over})
+    return Parameters.from_flat(**{**(BASE if "poisson_ratio" in over else AUTO), **over})
 
 
 def test_incompressible_closed_form_balances_the_weight():
@@ -156,14 +157,32 @@ def test_auto_choice():
     # a 10 micron incompressible gel under a 2 cm cylinder: h_e/l = 0.023
     gel = _p(radius=2e-2, layer_thickness=1e-5, shear_modulus=1e3, poisson_ratio=0.5)
     assert gel.wall_law == "incompressible" and "cheapest law within" in gel.wall_law_reason
-    # a 300 micron gel at nu = 0.45 (h_e/l ~ 1): neither thin-layer law holds; the reason says so
+    # a 300 micron gel at nu = 0.45 (h_e/l ~ 1): neither thin-layer law holds, the exact layer is chosen
     thick = _p(layer_thickness=3e-4, shear_modulus=3e4, poisson_ratio=0.45)
     errors = law_errors(thick)
     assert min(e["error"] for e in errors.values()) > 0.05
-    assert "no law within" in thick.wall_law_reason
+    assert thick.wall_law == "elastic_layer" and "no thin law within" in thick.wall_law_reason
     # a forced law is kept, with the numbers
     forced = _p(wall_law="incompressible")
     assert forced.wall_law == "incompressible" and "asked for" in forced.wall_law_reason
+
+
+@pytest.mark.parametrize(
+    "file, model, law",
+    [
+        ("moderate_compliance.toml", "auto", "winkler"),  # nu = 1/4, h_e/l = 0.18: Winkler within 0.3 %
+        ("incompressible_gel.toml", None, "incompressible"),  # nu = 1/2, h_e/l = 0.023: within 2 %
+        ("thick_coating.toml", None, "elastic_layer"),  # nu = 0.45, h_e/l ~ 1: Winkler 41 % off, incompressible 8x
+    ],
+)
+def test_auto_choice_in_three_shipped_scenes(tmp_path, file, model, law):
+    from transient.io import scenario
+
+    from ..helpers import write_scenario
+
+    path = write_scenario(tmp_path / "s.toml", file, **({"layer": {"model": model}} if model else {}))
+    p = scenario.load(path).parameters
+    assert p.layer.model == "auto" and p.wall_law == law, p.wall_law_reason
 
 
 def test_winkler_forced_on_an_incompressible_layer_is_refused():
@@ -171,4 +190,4 @@ def test_winkler_forced_on_an_incompressible_layer_is_refused():
     with pytest.raises(ParameterError) as e:
         _p(poisson_ratio=0.5, wall_law="winkler")
     assert e.value.field == "poisson_ratio" and "incompressible" in str(e.value)
-    assert _p(poisson_ratio=0.5).wall_law == "incompressible"
+    assert _p(poisson_ratio=0.5).wall_law in ("incompressible", "elastic_layer")  # auto never picks kappa = 0

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 
+import jax.numpy as jnp
 import numpy as np
 
 from ..physics.laws import kernel
+from ..physics.wall import WALL_LAWS, AbstractWallLaw, ElasticLayer, Incompressible, Winkler
 from . import spectral
-from .grids import WholeLine
+from .grids import Truncated, WholeLine
 
 
 def layer_multiplier(kappa, tau: float, nu: float) -> np.ndarray:
@@ -49,4 +51,54 @@ def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacin
     return A
 
 
-__all__ = ["layer_multiplier", "whole_line_operator"]
+def truncated_operator(grid: Truncated, multiplier, reach: float, resolution: int = 4) -> np.ndarray:
+    """A ((n+1) x (n+1)) with opening_i = sum_j A_ij P_j at the nodes of a `Truncated` grid, for `multiplier(kappa)`.
+
+    Inside |X| <= X_L the pressure is its interpolant; beyond, the quasi-static far field's leading order
+    P = P(+-X_L) (X_L/|X|)^3, carried by the end columns. The periodic sampling box reaches `reach` (units of l;
+    `reach_for` a layer) past X_L on either side, so the wrapped tail and the kernel's spread (exponential beyond a
+    few thicknesses) are negligible at the nodes; the spacing is the smallest node spacing
+    over `resolution`, so the grid's own modes are sampled too (the operator's inverse is the mass operator)."""
+    X = grid.X
+    spacing = float(np.min(np.diff(X))) / resolution
+    half = grid.X_L + reach
+    N = 2 * int(math.ceil(half / spacing))
+    x = (np.arange(N) - N // 2) * spacing
+    inside = np.abs(x) <= grid.X_L
+    I = np.zeros((N, grid.n + 1))
+    xi = np.arctan(x[inside] / grid.c) / grid.s_L
+    I[inside] = spectral.interpolation_matrix(grid.n, xi, grid.xi)
+    I[x > grid.X_L, -1] = (grid.X_L / x[x > grid.X_L]) ** 3
+    I[x < -grid.X_L, 0] = (grid.X_L / -x[x < -grid.X_L]) ** 3
+    kappa = 2 * math.pi * np.fft.fftfreq(N, d=spacing)
+    spec = np.fft.fft(I, axis=0) * multiplier(kappa)[:, None]
+    E = np.exp(1j * np.outer(X - x[0], kappa)) / N
+    return (E @ spec).real
+
+
+def reach_for(tau: float) -> float:
+    """How far past X_L (units of l) the truncated operator samples the pressure for a layer of slenderness tau."""
+    return 30.0 * max(1.0, tau)
+
+
+def wall_law(
+    name: str, Lambda_r: float, grid, slenderness: float | None = None, poisson_ratio: float = 0.0
+) -> AbstractWallLaw:
+    """The law `name` at compliance Lambda_r on a grid: nonlocal laws need a `Truncated` (spectral) grid, the elastic
+    layer its slenderness tau = h_e/l_r and Poisson ratio."""
+    if name == "winkler":
+        return Winkler(Lambda_r=jnp.asarray(Lambda_r))
+    if name not in WALL_LAWS:
+        raise ValueError(f"wall law {name!r} is invalid: allowed {list(WALL_LAWS)}")
+    if not isinstance(grid, Truncated):  # scenarios are refused earlier, naming solver.discretisation (`planning`)
+        raise ValueError(f"the {name} wall law needs a spectral (Truncated) grid, not {type(grid).__name__}")
+    if name == "incompressible":
+        return Incompressible.build(Lambda_r, grid.D_X, grid.weights)
+    if slenderness is None:
+        raise ValueError("the elastic_layer wall law needs the layer's slenderness h_e/l_r")
+    K = float(kernel(slenderness, poisson_ratio))  # Lambda_r counts the opening at kappa = 1
+    A = truncated_operator(grid, lambda k: layer_multiplier(k, slenderness, poisson_ratio) / K, reach_for(slenderness))
+    return ElasticLayer.build(Lambda_r, A, grid.weights)
+
+
+__all__ = ["layer_multiplier", "reach_for", "truncated_operator", "wall_law", "whole_line_operator"]

@@ -375,7 +375,7 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     torque and Lambda lift^m/drag^k = T (`closed_forms.load_balance`: the drag and lift balances with
     u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
     sliding solution at the compliance where that balance is bracketed along the continuation path.
-    A rigid wall (layer_thickness = 0) has none: NoSteadyState.
+    A rigid wall (layer_thickness = 0) has none: NoSteadyState. The exact elastic layer: `exact_layer_steady_state`.
     """
     if not params.layer.compliant:
         raise NoSteadyState(
@@ -383,6 +383,8 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
             "h_f ~ t^-2, until contact (`transient run` integrates that)"
         )
     law = _check_law(params.wall_law)
+    if law == "elastic_layer":
+        return exact_layer_steady_state(params, n)
     closed = cf.buoyancy_closed_form(params)
     m, k, target = cf.load_balance(params)
     Lam0 = _bracket_compliance(target, law, (m, k))
@@ -473,7 +475,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         u_c=u_c,
         h_f=h_f,
         omega=beta * u_c / a,
-        Lambda=math.exp(z[n + 3]),
+        Lambda=math.exp(z[n + 3]) * float(cf_laws.kernel(new, nu)),  # at the contact wavenumber (`LawConstants`)
         beta=beta,
         drag=o["drag"],
         lift=o["lift"],

@@ -83,8 +83,9 @@ class BuoyancyClosedForm:
     u_c: float  # m/s
     h_f: float  # m
     omega: float  # rad/s
-    Lambda_star: float  # dimensionless
+    Lambda_star: float  # dimensionless (the asked-for law's compliance at this state)
     beta: float  # a Omega / u_c
+    law: str = "winkler"  # the thin law whose closed form this is
 
 
 def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClosedForm:
@@ -94,12 +95,16 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     Any law with lift = lift_1 Lambda, Lambda = C mu u_c l^s/h_f^3 (`laws.LawConstants`): the drag balance
     W sin(alpha) = 2 sqrt(2) pi mu u_c (a/h_f)^(1/2) and the lift balance W cos(alpha) = lift_1 Lambda 2 mu u_c a/h_f give
     h_f^(6 - s) = lift_1^2 C^2 W^2 sin^2(alpha) tan^2(alpha) (2a)^s/(16 pi^4) (docs/wall_laws.md section 3).
+    The exact elastic layer has no closed form: that of its nearest thin law (`laws.nearest_thin_law`), an estimate.
     """
-    from .laws import LAWS
+    from .laws import LAWS, nearest_thin_law
 
     law = p.wall_law if law is None else law
     if not p.layer.compliant or law not in LAWS:
         raise ValueError("the buoyancy closed forms need a compliant layer (layer_thickness > 0)")
+    if law == "elastic_layer":
+        c = buoyancy_closed_form(p, nearest_thin_law(p))
+        return dataclasses.replace(c, Lambda_star=LAWS["elastic_layer"].Lambda(p, c.u_c, c.h_f))
     a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
     tan = math.tan(alpha)
     if law == "winkler":
@@ -117,7 +122,7 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     u_c = Ws * math.sqrt(h_f) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
     Lambda_star = k.Lambda(p, u_c, h_f)
     beta = k.beta_2 * Lambda_star**2
-    return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
+    return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta, law=law)
 
 
 def law_compliance(C: float, s: int, viscosity: float, u_c: float, radius: float, h_f: float) -> float:
@@ -211,6 +216,11 @@ def check_scales(p: Parameters) -> None:
         layer_inputs = ("layer_thickness", "shear_modulus")
         if p.wall_law == "winkler":
             scales["Winkler compliance kappa [m/Pa]"] = (_safe(lambda: p.layer.kappa), layer_inputs)
+        elif p.wall_law == "elastic_layer":
+            scales["half-space compliance (1 - nu)/G [1/Pa]"] = (
+                _safe(lambda: (1 - p.layer.poisson_ratio) / p.layer.shear_modulus),
+                layer_inputs,
+            )
         else:
             scales["layer compliance h_e^3/(3G) [m^3/Pa]"] = (_safe(lambda: p.layer.bending), layer_inputs)
         c = _safe(lambda: buoyancy_closed_form(p))

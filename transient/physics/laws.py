@@ -10,6 +10,7 @@ surface, answers a surface pressure p_hat(k) e^{ikx} with the opening (the surfa
 layer. The laws here are its limits:
 - `winkler`: m = kappa = h_e/(2G + lambda) (thin, compressible): opening = kappa p.
 - `incompressible`: m = h_e^3 k^2/(3G) (thin, nu = 1/2): opening = -(h_e^3/(3G)) p_xx.
+- `elastic_layer`: m(k) itself (any thickness, any nu): a dense influence operator on the grid.
 """
 
 from __future__ import annotations
@@ -24,8 +25,10 @@ from .params import Parameters
 LAW_TOLERANCE = 0.05
 """The auto choice takes the cheapest law whose deformation error (`law_errors`) is at most this."""
 
-LAW_COST = ("winkler", "incompressible")
-"""The laws from cheapest to dearest."""
+THIN_LAWS = ("winkler", "incompressible")
+"""The thin-layer limits, with closed forms."""
+LAW_COST = (*THIN_LAWS, "elastic_layer")
+"""The laws from cheapest to dearest (the exact layer: a dense operator, and the spectral film only)."""
 
 
 def kernel(t, nu):
@@ -46,9 +49,10 @@ def exact_multiplier(k, thickness, shear_modulus, nu):
 
 @dataclasses.dataclass(frozen=True)
 class LawConstants:
-    """A law's compliance Lambda = compliance(layer) mu u_c l^s / h_f^3 (s = +1 Winkler, -1 incompressible, l =
-    sqrt(2 a h_f)) and its torque-free sliding series: lift = lift_1 Lambda, a Omega/u_c = beta_2 Lambda^2
-    (lift normalised by 2 mu u_c a/h_f; docs/wall_laws.md section 3)."""
+    """A law's compliance Lambda = compliance(layer) mu u_c l^s / h_f^3 (s = +1 Winkler, -1 incompressible, +2 the
+    exact layer's half-space compliance, times `contact_factor`; l = sqrt(2 a h_f)) and, for the thin laws, its torque-free sliding series:
+    lift = lift_1 Lambda, a Omega/u_c = beta_2 Lambda^2 (lift normalised by 2 mu u_c a/h_f; docs/wall_laws.md
+    section 3). The exact layer has no such series (its coefficients depend on h_e/l too): NaN."""
 
     name: str
     lift_1: float
@@ -56,20 +60,33 @@ class LawConstants:
     length_power: int
 
     def compliance_constant(self, p: Parameters) -> float:
-        """kappa [m/Pa] (Winkler) or h_e^3/(3G) [m^3/Pa] (incompressible)."""
+        """kappa [m/Pa] (Winkler), h_e^3/(3G) [m^3/Pa] (incompressible) or (1 - nu)/G [1/Pa] (elastic_layer)."""
+        if self.name == "elastic_layer":
+            return (1.0 - p.layer.poisson_ratio) / p.layer.shear_modulus
         return p.layer.kappa if self.name == "winkler" else p.layer.bending
 
     def Lambda(self, p: Parameters, u_c: float, h_f: float) -> float:
-        """The law's dimensionless compliance at a sliding state (u_c [m/s], h_f [m])."""
-        from .closed_forms import law_compliance
+        """The law's dimensionless compliance at a sliding state (u_c [m/s], h_f [m]); the exact layer's is taken at
+        the contact wavenumber 1/l (times `contact_factor`), so that it tends to each thin law's own in its limit."""
+        from .closed_forms import contact_length, law_compliance
 
-        return law_compliance(
-            self.compliance_constant(p), self.length_power, p.liquid.viscosity, u_c, p.cylinder.radius, h_f
-        )
+        C, s = self.compliance_constant(p), self.length_power
+        Lam = law_compliance(C, s, p.liquid.viscosity, u_c, p.cylinder.radius, h_f)
+        return Lam * self.contact_factor(p, contact_length(p.cylinder.radius, h_f))
+
+    def contact_factor(self, p: Parameters, l: float) -> float:
+        """K(h_e/l) for the exact layer at contact length l [m] (its opening per unit half-space compliance at
+        kl = 1), 1 for the thin laws."""
+        if self.name != "elastic_layer":
+            return 1.0
+        return float(kernel(p.layer.thickness / l, p.layer.poisson_ratio))
 
     def multiplier(self, p: Parameters, k):
         """The law's m(k) [m/Pa]."""
         k = np.asarray(k, dtype=float)
+        if self.name == "elastic_layer":
+            layer = p.layer
+            return exact_multiplier(k, layer.thickness, layer.shear_modulus, layer.poisson_ratio)
         c = self.compliance_constant(p)
         return c * np.ones_like(k) if self.name == "winkler" else c * k**2
 
@@ -77,6 +94,7 @@ class LawConstants:
 LAWS = {
     "winkler": LawConstants("winkler", lift_1=3 * math.pi / 8, beta_2=21 / 256, length_power=1),
     "incompressible": LawConstants("incompressible", lift_1=45 * math.pi / 16, beta_2=1521 / 128, length_power=-1),
+    "elastic_layer": LawConstants("elastic_layer", lift_1=math.nan, beta_2=math.nan, length_power=2),
 }
 """Each law's constants. Winkler's from the seed; the incompressible layer's from the same perturbation expansion
 (docs/wall_laws.md section 3), both checked by extrapolating the steady solver (tests/physics/test_laws.py)."""
@@ -99,11 +117,11 @@ def law_error(p: Parameters, law: str, h_f: float) -> float:
 
 
 def law_errors(p: Parameters) -> dict:
-    """Each law's deformation error (`law_error`) at its own closed-form steady gap, and that gap's h_e/l."""
+    """Each thin law's deformation error (`law_error`) at its own closed-form steady gap, and that gap's h_e/l."""
     from .closed_forms import buoyancy_closed_form
 
     out = {}
-    for name in LAW_COST:
+    for name in THIN_LAWS:
         if name == "winkler" and p.layer.poisson_ratio == 0.5:
             out[name] = {"error": math.inf, "slenderness": math.nan}
             continue
@@ -115,10 +133,18 @@ def law_errors(p: Parameters) -> dict:
     return out
 
 
+def nearest_thin_law(p: Parameters) -> str:
+    """The thin law with the least deformation error for these parameters (the exact layer's stand-in where a closed
+    form is needed: reference scales, the closed-form columns)."""
+    with np.errstate(all="ignore"):
+        errors = law_errors(p)
+    return min(errors, key=lambda n: errors[n]["error"])
+
+
 def choose(p: Parameters) -> tuple[str, str]:
     """(wall law, reason with the deciding numbers) for these parameters: 'rigid' without a layer; the asked-for
-    law; or, for 'auto', the cheapest law (`LAW_COST`) whose deformation error is within LAW_TOLERANCE (the least
-    inaccurate when none is, the reason saying so)."""
+    law; or, for 'auto', the cheapest thin law (`LAW_COST`) whose deformation error is within LAW_TOLERANCE, else the
+    exact elastic layer (the reason says which numbers decided)."""
     layer = p.layer
     if not layer.compliant:
         return "rigid", "layer_thickness = 0"
@@ -136,13 +162,12 @@ def choose(p: Parameters) -> tuple[str, str]:
     where = f"nu = {layer.poisson_ratio:.4g}; deformation error against the exact layer at each law's gap: {numbers}"
     if layer.model != "auto":
         return layer.model, f"asked for (layer.model = {layer.model!r}); {where}"
-    for name in LAW_COST:
+    for name in THIN_LAWS:
         if name in errors and errors[name]["error"] <= LAW_TOLERANCE:
             return name, f"auto: the cheapest law within {LAW_TOLERANCE:g}; {where}"
     if not errors:
         return ("incompressible" if layer.poisson_ratio == 0.5 else "winkler"), f"auto: {where}"
-    best = min(errors, key=lambda n: errors[n]["error"])
-    return best, f"auto: no law within {LAW_TOLERANCE:g} (the exact elastic layer is needed), least error; {where}"
+    return "elastic_layer", f"auto: no thin law within {LAW_TOLERANCE:g}, the exact elastic layer; {where}"
 
 
 __all__ = [
@@ -150,9 +175,11 @@ __all__ = [
     "LAW_COST",
     "LAW_TOLERANCE",
     "LawConstants",
+    "THIN_LAWS",
     "choose",
     "exact_multiplier",
     "kernel",
     "law_error",
     "law_errors",
+    "nearest_thin_law",
 ]

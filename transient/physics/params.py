@@ -54,7 +54,7 @@ class Liquid:
         object.__setattr__(self, "viscosity", _positive("viscosity", self.viscosity))
 
 
-WALL_LAW_CHOICES = ("auto", "winkler", "incompressible")
+WALL_LAW_CHOICES = ("auto", "winkler", "incompressible", "elastic_layer")
 """Values of the layer's `model`: a named wall law, or "auto" (the cheapest accurate one, `physics.laws.choose`)."""
 
 
@@ -176,7 +176,7 @@ class Parameters:
     gravity: float = 9.81
 
     wall_law: str = dataclasses.field(init=False, compare=False, repr=False, default="rigid")
-    """The law the layer is modelled by (`physics.laws.choose`): rigid, winkler or incompressible."""
+    """The law the layer is modelled by (`physics.laws.choose`): rigid, winkler, incompressible or elastic_layer."""
     wall_law_reason: str = dataclasses.field(init=False, compare=False, repr=False, default="")
     """Why: the numbers that decided it."""
 
@@ -284,6 +284,7 @@ MODERATE = {
     "shear_modulus": 9e4,
     "lame_lambda": 9e4,
     "angle_deg": 10.0,
+    "wall_law": "winkler",
 }
 """The default scenario's inputs (scenarios/moderate_compliance.toml) under their flat SI names: the family the
-figures and the standard cases vary."""
+figures and the standard cases vary (the seed's Winkler layer, asked for by name as the scenario does)."""

@@ -18,8 +18,9 @@ class Reference:
     u: float
     radius: float
     viscosity: float
-    compliance: float  # the wall law's constant C: kappa [m/Pa] (Winkler), h_e^3/(3G) [m^3/Pa] (incompressible)
+    compliance: float  # the law's constant C: kappa [m/Pa] (Winkler), h_e^3/(3G) [m^3/Pa], (1 - nu)/G [1/Pa] (exact)
     length_power: int = 1  # s in Lambda = C p_r l_r^(s - 1)/h_r
+    contact_factor: float = 1.0  # the exact layer's K(h_e/l_r) (`laws.LawConstants.contact_factor`)
 
     @property
     def l(self) -> float:
@@ -38,8 +39,9 @@ class Reference:
 
     @property
     def Lambda(self) -> float:
-        """Lambda_r = C p_r l_r^(s-1)/h_r (Winkler: kappa p_r/h_r): the wall law's compliance at the reference state."""
-        return self.compliance * self.p * self.l ** (self.length_power - 1) / self.h
+        """Lambda_r = C p_r l_r^(s-1)/h_r (Winkler: kappa p_r/h_r; the exact layer: times K(h_e/l_r)): the wall law's
+        compliance at the reference state."""
+        return self.compliance * self.p * self.l ** (self.length_power - 1) / self.h * self.contact_factor
 
     @property
     def lift(self) -> float:
@@ -65,8 +67,10 @@ class Reference:
         C, s = (law.compliance_constant(p), law.length_power) if law else (0.0, 1)
         if h is None and law is not None:
             c = cf.buoyancy_closed_form(p)
-            return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, compliance=C, length_power=s)
+            K = law.contact_factor(p, cf.contact_length(a, c.h_f))
+            return cls(h=c.h_f, u=c.u_c, radius=a, viscosity=mu, compliance=C, length_power=s, contact_factor=K)
         if h is None:
             raise ValueError("a rigid wall has no steady gap: give the reference gap h")
         u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag is linear in u_c
-        return cls(h=h, u=u, radius=a, viscosity=mu, compliance=C, length_power=s)
+        K = law.contact_factor(p, cf.contact_length(a, h)) if law else 1.0
+        return cls(h=h, u=u, radius=a, viscosity=mu, compliance=C, length_power=s, contact_factor=K)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .laws import LAW_TOLERANCE, LAWS, law_error
+from .laws import LAW_TOLERANCE, THIN_LAWS, law_error
 from .params import Parameters
 
 # Thresholds for the validity warnings: each "<<" of docs/model.md section 7 is taken as "below 0.1" (0.3 for
@@ -33,9 +33,10 @@ def validity(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, u_c: np.ndarra
         "reynolds_lubrication": float(np.max(rho_f * u * h**2 / (mu * l))),
     }
     if p.layer.thickness > 0:
-        out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
+        if p.wall_law == "winkler":  # the exact layer holds at any thickness; the law error covers the thin laws
+            out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
         h_small = float(np.min(h[h > 0])) if np.any(h > 0) else None
-        if h_small is not None and p.wall_law in LAWS:
+        if h_small is not None and p.wall_law in THIN_LAWS:
             out["wall_law_error"] = law_error(p, p.wall_law, h_small)
         if pressure is not None and p.wall_law == "winkler":
             out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(pressure)) / p.layer.thickness)

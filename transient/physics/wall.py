@@ -51,35 +51,26 @@ class Winkler(AbstractWallLaw):
         return volume_rate / self.Lambda_r
 
 
-class Incompressible(AbstractWallLaw):
-    """Thin incompressible layer: delta = (h_e^3/(3G)) p_xx, the opening -Lambda_r P_XX (Lambda_r = h_e^3 p_r/(3 G l_r^2
-    h_r)), nonlocal. Its mass operator M = Lambda_r (-d^2/dX^2) has constants and lines in its kernel; at the two end
-    nodes, where the film meets the quasi-static far field, its rows are Lambda_r times those of the identity, so that
-    the weakly imposed far-field closure relaxes there as it does for a Winkler layer (docs/wall_laws.md section 5; the
-    steady state does not depend on those rows). Built once per grid: M^{-1} and w^T M^{-1} as matrices."""
+class AbstractNonlocalLaw(AbstractWallLaw):
+    """A nonlocal law: the opening Lambda_r Op P with a dense operator Op built once per grid, and the mass operator
+    M (Op, or Op with rows changed where the film meets the far field), kept as M^{-1} and w^T M^{-1}."""
 
-    Lambda_r: jnp.ndarray
-    D2: jnp.ndarray  # d^2/dX^2 at the nodes
-    M_inv: jnp.ndarray  # M^{-1} Lambda_r
-    lift_row: jnp.ndarray  # w^T M^{-1} Lambda_r
+    Op: eqx.AbstractVar[jnp.ndarray]  # opening per unit Lambda_r at the nodes
+    M_inv: eqx.AbstractVar[jnp.ndarray]
+    lift_row: eqx.AbstractVar[jnp.ndarray]  # w^T M^{-1}
 
-    @classmethod
-    def build(cls, Lambda_r, D_X: np.ndarray, weights: np.ndarray) -> Incompressible:
-        """From the nodal derivative d/dX (a matrix) and the quadrature weights of a grid."""
-        D2 = D_X @ D_X
-        M = -D2.copy()
-        M[0], M[-1] = 0.0, 0.0
-        M[0, 0] = M[-1, -1] = 1.0
+    @staticmethod
+    def _operators(Lambda_r, Op: np.ndarray, M: np.ndarray, weights: np.ndarray) -> dict:
         M_inv = np.linalg.inv(M)
-        return cls(
-            Lambda_r=jnp.asarray(Lambda_r),
-            D2=jnp.asarray(D2),
-            M_inv=jnp.asarray(M_inv),
-            lift_row=jnp.asarray(weights @ M_inv),
-        )
+        return {
+            "Lambda_r": jnp.asarray(Lambda_r),
+            "Op": jnp.asarray(Op),
+            "M_inv": jnp.asarray(M_inv),
+            "lift_row": jnp.asarray(weights @ M_inv),
+        }
 
     def opening(self, P):
-        return -self.Lambda_r * (self.D2 @ P)
+        return self.Lambda_r * (self.Op @ P)
 
     def pressure_rate(self, R):
         return (self.M_inv @ R) / self.Lambda_r
@@ -88,21 +79,48 @@ class Incompressible(AbstractWallLaw):
         return (self.lift_row @ R) / self.Lambda_r
 
 
-WALL_LAWS = {"winkler": Winkler, "incompressible": Incompressible}
+class Incompressible(AbstractNonlocalLaw):
+    """Thin incompressible layer: delta = (h_e^3/(3G)) p_xx, the opening -Lambda_r P_XX (Lambda_r = h_e^3 p_r/(3 G l_r^2
+    h_r)). Its mass operator M = -d^2/dX^2 has constants and lines in its kernel; at the two end nodes, where the film
+    meets the quasi-static far field, its rows are those of the identity, so that the weakly imposed far-field closure
+    relaxes there as it does for a Winkler layer (docs/wall_laws.md section 5; the steady state does not depend on
+    those rows)."""
+
+    Lambda_r: jnp.ndarray
+    Op: jnp.ndarray
+    M_inv: jnp.ndarray
+    lift_row: jnp.ndarray
+
+    @classmethod
+    def build(cls, Lambda_r, D_X: np.ndarray, weights: np.ndarray) -> Incompressible:
+        """From the nodal derivative d/dX (a matrix) and the quadrature weights of a grid."""
+        Op = -(D_X @ D_X)
+        M = Op.copy()
+        M[0], M[-1] = 0.0, 0.0
+        M[0, 0] = M[-1, -1] = 1.0
+        return cls(**cls._operators(Lambda_r, Op, M, weights))
 
 
-def wall_law(name: str, Lambda_r: float, grid) -> AbstractWallLaw:
-    """The law `name` at compliance Lambda_r on a grid (nonlocal laws need a `Truncated` spectral grid)."""
-    if name == "winkler":
-        return Winkler(Lambda_r=jnp.asarray(Lambda_r))
-    if name == "incompressible":
-        D_X = getattr(grid, "D_X", None)
-        if D_X is None:  # scenarios are refused earlier, naming solver.discretisation (`transient.planning`)
-            raise ValueError(
-                f"the incompressible wall law needs a spectral (Truncated) grid, not {type(grid).__name__}"
-            )
-        return Incompressible.build(Lambda_r, D_X, grid.weights)
-    raise ValueError(f"wall law {name!r} is invalid: allowed {list(WALL_LAWS)}")
+class ElasticLayer(AbstractNonlocalLaw):
+    """The exact linear-elastic layer bonded to a rigid base (any thickness, any Poisson ratio): the opening
+    Lambda_r A P with A the influence operator of the multiplier K(kappa tau)/(kappa K(tau)) on the truncated grid
+    (tau = h_e/l_r), the far-field pressure tails included (`transient.discretisation.influence.truncated_operator`),
+    and Lambda_r = (1 - nu) p_r l_r K(tau)/(G h_r), the compliance at the contact wavenumber (Winkler's or the
+    incompressible layer's own in their limits). Its mass operator is A itself: positive definite, with its smallest
+    eigenvalues ~ tau^2/X_L^2 of its largest at nu = 1/2 (docs/wall_laws.md section 6)."""
+
+    Lambda_r: jnp.ndarray
+    Op: jnp.ndarray
+    M_inv: jnp.ndarray
+    lift_row: jnp.ndarray
+
+    @classmethod
+    def build(cls, Lambda_r, A: np.ndarray, weights: np.ndarray) -> ElasticLayer:
+        """From the influence operator A on a grid and its quadrature weights."""
+        return cls(**cls._operators(Lambda_r, A, A, weights))
 
 
-__all__ = ["AbstractWallLaw", "Incompressible", "WALL_LAWS", "Winkler", "wall_law"]
+WALL_LAWS = {"winkler": Winkler, "incompressible": Incompressible, "elastic_layer": ElasticLayer}
+
+
+__all__ = ["AbstractNonlocalLaw", "AbstractWallLaw", "ElasticLayer", "Incompressible", "WALL_LAWS", "Winkler"]
