@@ -21,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -35,6 +36,22 @@ from ..integration.options import SolverOptions, StopRules
 from ..io.recorders import StateRecorder
 from ..io.storage import json_default
 from .cases import MODERATE, standard_setup
+
+
+class Timed(NamedTuple):
+    """A method's result: states at the sample times (None on failure), status, the wall times [s] of the repeated
+    runs (compilation excluded), compile time [s] and work (steps or right-hand sides)."""
+
+    ys: object
+    status: str
+    walls: list
+    compile_s: float
+    work: int
+
+    @property
+    def wall_s(self) -> float:
+        """The median wall time [s]."""
+        return float(np.median(self.walls))
 
 
 def _observables(setup, ys):
@@ -54,8 +71,9 @@ def run_diffrax(
     atol=None,
     max_steps=100_000,
     linear_solver="dense",
+    repeats=1,
 ):
-    """Integrate with diffrax; returns (states at the sample times or None, status, wall_s, compile_s, steps)."""
+    """Integrate with diffrax: one warm-up run, then `repeats` timed runs (`Timed`)."""
     options = SolverOptions(
         method=method,
         rtol=rtol,
@@ -66,11 +84,15 @@ def run_diffrax(
     )
     stop = StopRules(t_end=setup.t_save[-1], steady_tol=0.0, contact_gap=1e-2)
     first = integrate(setup.system, setup.y0, setup.t_save, options, stop, block=len(setup.t_save))
-    states = StateRecorder()
-    o = integrate(setup.system, setup.y0, setup.t_save, options, stop, [states], block=len(setup.t_save))
+    walls = []
+    for _ in range(repeats):
+        states = StateRecorder()
+        o = integrate(setup.system, setup.y0, setup.t_save, options, stop, [states], block=len(setup.t_save))
+        walls.append(o.wall_s)
     ys = states.y if len(states.t) else None
     ok = o.status == "t_end" and ys is not None and len(ys) == len(setup.t_save)
-    return (ys if ok else None), o.status, o.wall_s, first.compile_s + max(first.wall_s - o.wall_s, 0.0), o.steps
+    compile_s = first.compile_s + max(first.wall_s - float(np.median(walls)), 0.0)
+    return Timed((ys if ok else None), o.status, walls, compile_s, o.steps)
 
 
 def _numpy_functions(setup):
@@ -85,20 +107,35 @@ def _numpy_functions(setup):
     return (lambda t, y: np.asarray(f(t, y))), (lambda t, y: np.asarray(J(t, y))), compile_s
 
 
-def run_scipy(setup, method, rtol, fns):
+def _repeated(run, repeats):
+    """`run()` once to warm up (NumPy and the jitted callbacks), then `repeats` timed runs: (last result, walls)."""
+    run()
+    walls = []
+    for _ in range(repeats):
+        tic = time.perf_counter()
+        sol = run()
+        walls.append(time.perf_counter() - tic)
+    return sol, walls
+
+
+def run_scipy(setup, method, rtol, fns, repeats=1):
+    """SciPy's `solve_ivp` (BDF or Radau) with the exact Jacobian, atol = rtol/1000 (`Timed`)."""
     from scipy.integrate import solve_ivp
 
     f, J, compile_s = fns
-    tic = time.perf_counter()
-    sol = solve_ivp(
-        f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol, atol=rtol * 1e-3, jac=J
+    sol, walls = _repeated(
+        lambda: solve_ivp(
+            f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol, atol=rtol * 1e-3, jac=J
+        ),
+        repeats,
     )
-    wall = time.perf_counter() - tic
     ok = sol.success and sol.y.shape[1] == len(setup.t_save)
-    return (sol.y.T if ok else None), ("t_end" if ok else sol.message), wall, compile_s, int(sol.nfev)
+    return Timed((sol.y.T if ok else None), ("t_end" if ok else sol.message), walls, compile_s, int(sol.nfev))
 
 
-def run_sundials(setup, rtol, fns):
+def run_sundials(setup, rtol, fns, repeats=1):
+    """SUNDIALS CVODE (BDF, maximum order 5, dense direct solve with the exact Jacobian, atol = rtol/1000; output
+    at the sample times by CVODE's own interpolation) (`Timed`)."""
     from sksundae.cvode import CVODE
 
     f, J, compile_s = fns
@@ -110,14 +147,12 @@ def run_sundials(setup, rtol, fns):
         JJ[:, :] = J(t, y)
 
     solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=100_000)
-    tic = time.perf_counter()
-    sol = solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0)
-    wall = time.perf_counter() - tic
+    sol, walls = _repeated(lambda: solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0), repeats)
     ok = bool(sol.success) and sol.y.shape[0] == len(setup.t_save) + 1
-    return (
+    return Timed(
         (sol.y[1:] if ok else None),
         ("t_end" if ok else str(sol.message)),
-        wall,
+        walls,
         compile_s,
         int(getattr(sol, "nfev", 0) or 0),
     )
@@ -162,8 +197,20 @@ def process_compile_times() -> dict:
     return out
 
 
-def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = True) -> dict:
-    """Run the comparison; returns the table (and writes JSON, CSV and charts under outdir)."""
+PEER_SETTINGS = {
+    "scipy_bdf": "scipy.integrate.solve_ivp(method='BDF'), exact JAX Jacobian (jitted), atol = rtol/1000, t_eval",
+    "scipy_radau": "scipy.integrate.solve_ivp(method='Radau'), exact JAX Jacobian (jitted), atol = rtol/1000, t_eval",
+    "sundials_cvode": "scikit-sundae CVODE BDF, max order 5 (lower orders measured slower at every accuracy), dense "
+    "direct solve with the exact JAX Jacobian, atol = rtol/1000, output by CVODE's interpolation",
+}
+"""How the peers are run (reported beside the chart). Their tolerances reach two decades below the default's: the
+spin, a small difference of the two speeds, carries ~100x the step error of the BDF codes (CVODE: 9e-5 at
+rtol = 1e-6, 1e-7 at 1e-9), so a 1e-6 target needs rtol ~ 1e-9 from them."""
+
+
+def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = True, repeats: int = 3) -> dict:
+    """Run the comparison; returns the table (and writes JSON, CSV and charts under outdir). Every timed point is
+    run `repeats` times after a warm-up: wall_s is the median, wall_s_min and wall_s_max the spread."""
     os.makedirs(outdir, exist_ok=True)
     setup = standard_setup()
     ref_ys, status, *_ = run_diffrax(setup, rtol=1e-11, atol=1e-14, max_steps=400_000)
@@ -175,10 +222,11 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
     fine = _observables(finest, fine_ys)
     rtols = [1e-5, 1e-6, 1e-7, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    peer_rtols = rtols + [rtols[-1] / 10, rtols[-1] / 100]
     rows = []
 
     def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
-        ys, st, wall, comp, work = result
+        ys, st, walls, comp, work = result
         obs = _observables(s, ys) if ys is not None else None
         rows.append(
             {
@@ -190,7 +238,10 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
                 "status": st,
                 "error": _error(obs, same_grid_ref) if obs is not None and same_grid_ref is not None else None,
                 "total_error": _error(obs, fine) if obs is not None else None,
-                "wall_s": wall,
+                "wall_s": float(np.median(walls)),
+                "wall_s_min": float(np.min(walls)),
+                "wall_s_max": float(np.max(walls)),
+                "repeats": len(walls),
                 "compile_s": comp,
                 "work": work,
             }
@@ -211,19 +262,22 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         # quick: plain Kvaerno5 stops at rtol 1e-7 (at 1e-8 it runs into its step limit, ~30 s, a known result)
         for rt in rtols[:-1] if quick and rf == "diffrax" else rtols:
             record(
-                name, method, rt, run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000)
+                name,
+                method,
+                rt,
+                run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000, repeats=repeats),
             )
     for method in ("Tsit5",) if quick else ("Tsit5", "Dopri5"):
-        record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000))
+        record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000, repeats=1))
     fns = _numpy_functions(setup)
     for method in ("BDF", "Radau"):
-        for rt in rtols:
-            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns))
+        for rt in peer_rtols:
+            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns, repeats))
     try:
         import sksundae  # noqa: F401
 
-        for rt in rtols:
-            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns))
+        for rt in peer_rtols:
+            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns, repeats))
     except ImportError:
         rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
 
@@ -252,13 +306,22 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     t_total = {k: _time_at(v, target) for k, v in _points(rows, "total_error").items()}
     t_def = t_at.get("default", math.inf)
     scipy_best = min(t_at.get("scipy_bdf", math.inf), t_at.get("scipy_radau", math.inf))
+    # the spread of each ratio: the peer at its fastest over the default at its slowest, and the reverse
+    t_lo = {k: _time_at(v, target) for k, v in _points(rows, "error", "wall_s_min").items()}
+    t_hi = {k: _time_at(v, target) for k, v in _points(rows, "error", "wall_s_max").items()}
+
+    def spread(*peers):
+        lo = min(t_lo.get(p, math.inf) for p in peers) / t_hi.get("default", math.inf)
+        hi = min(t_hi.get(p, math.inf) for p in peers) / t_lo.get("default", math.inf)
+        return [lo, hi]
 
     # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
     # from their runs above (cost per step at rtol 1e-6)
     grid = []
     for n in [32, 64] if quick else [16, 24, 32, 48, 64, 80]:
         s = standard_setup(n=n)
-        ys, st, wall, comp, steps = run_diffrax(s, rtol=1e-10)
+        ys, st, walls, comp, steps = run_diffrax(s, rtol=1e-10)
+        wall = float(np.median(walls))
         grid.append(
             {
                 "discretisation": "spectral",
@@ -304,6 +367,13 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
             "diffrax_plain_over_default": t_at.get("plain", math.inf) / t_def,
             "kvaerno5_statechord_over_default": t_at.get("kvaerno5", math.inf) / t_def,
         },
+        "ratio_spread": {
+            "scipy_best_over_default": spread("scipy_bdf", "scipy_radau"),
+            "sundials_over_default": spread("sundials_cvode"),
+            "diffrax_plain_over_default": spread("plain"),
+        },
+        "repeats": repeats,
+        "peer_settings": PEER_SETTINGS,
     }
     for k in ("fv_plain", "fv_default"):
         fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
@@ -363,11 +433,11 @@ def _dominated(rows, name, key):
     return out
 
 
-def _points(rows, key):
+def _points(rows, key, wall="wall_s"):
     by = {}
     for r in rows:
         if r.get(key) is not None:
-            by.setdefault(r["name"], []).append((r[key], r["wall_s"]))
+            by.setdefault(r["name"], []).append((r[key], r[wall]))
     return by
 
 
