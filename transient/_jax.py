@@ -2,6 +2,7 @@
 no environment variable is changed; equinox's runtime checks are made NaN-valued only while the integrator is
 traced, in `transient.integration.integrate`)."""
 
+import contextlib
 import os
 
 import jax
@@ -20,3 +21,101 @@ if _cache and _cache.lower() != "off":
         jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
     except OSError:  # read-only home: run without the cache
         pass
+
+
+_SOURCE_DIGEST: list[str] = []
+
+
+def _source_digest() -> str:
+    """sha256 of the package's source and of the versions of what it traces through: an exported program is
+    reused only by the code that made it."""
+    if not _SOURCE_DIGEST:
+        import hashlib
+        import importlib.metadata as md
+        import pathlib
+
+        h = hashlib.sha256()
+        for dist in ("jax", "jaxlib", "equinox", "diffrax", "lineax", "optimistix"):
+            try:
+                h.update(f"{dist}={md.version(dist)};".encode())
+            except md.PackageNotFoundError:
+                h.update(f"{dist}=none;".encode())
+        root = pathlib.Path(__file__).resolve().parent
+        for path in sorted(root.rglob("*.py")):
+            h.update(str(path.relative_to(root)).encode())
+            h.update(path.read_bytes())
+        h.update(jax.default_backend().encode())
+        _SOURCE_DIGEST.append(h.hexdigest())
+    return _SOURCE_DIGEST[0]
+
+
+_AOT: dict = {}
+
+
+def aot(name: str, fn, *args):
+    """`fn(*args)` compiled ahead of time for the static structure of `args` (equinox's split: arrays are traced,
+    everything else is static), as a callable taking the same arguments; `name` must name everything `fn`
+    closes over that is not in `args`.
+
+    Cached in the process, and on disk beside the persistent compilation cache as a `jax.export` program keyed by
+    the name, the structure, the shapes and dtypes, the package's source and the library versions: a later
+    process deserialises it instead of tracing and lowering `fn` again, and XLA's compilation of it is served by
+    the persistent cache. Returns (callable, how: "process", "disk" or "traced"). `fn` must return a pytree of
+    arrays in tuples, lists and dicts (what `jax.export` serialises)."""
+    import equinox as eqx
+
+    dynamic, static = eqx.partition(args, eqx.is_array)
+    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
+    shapes = tuple((tuple(a.shape), str(a.dtype)) for a in leaves)
+    key = (name, str(treedef), repr(static), shapes)
+    if key in _AOT:
+        return _AOT[key], "process"
+    path = None
+    if _cache and _cache.lower() != "off":
+        import hashlib
+
+        digest = hashlib.sha256(repr((key, _source_digest())).encode()).hexdigest()[:32]
+        path = os.path.join(_cache, "export", f"{name}-{digest}.jaxexport")
+    exported, how = None, "traced"
+    if path and os.path.exists(path):
+        try:
+            with open(path, "rb") as f:
+                exported = jax.export.deserialize(bytearray(f.read()))
+            how = "disk"
+        except Exception:  # a truncated or foreign file: trace again and overwrite it
+            exported = None
+    if exported is None:
+
+        def flat(*xs):
+            return fn(*eqx.combine(jax.tree_util.tree_unflatten(treedef, xs), static))
+
+        exported = jax.export.export(jax.jit(flat))(*(jax.ShapeDtypeStruct(a.shape, a.dtype) for a in leaves))
+        if path:
+            tmp = f"{path}.{os.getpid()}.tmp"
+            try:
+                data = exported.serialize()
+                os.makedirs(os.path.dirname(path), exist_ok=True)
+                with open(tmp, "wb") as f:
+                    f.write(data)
+                os.replace(tmp, path)  # atomic: a concurrent process reads the whole program or none
+            except Exception:  # the cache is an optimisation: a failure to write it costs only the next start-up
+                with contextlib.suppress(OSError):
+                    os.remove(tmp)
+    compiled = jax.jit(exported.call).lower(*leaves).compile()
+
+    def call(*a):
+        return compiled(*jax.tree_util.tree_leaves(eqx.filter(a, eqx.is_array)))
+
+    _AOT[key] = call
+    return call, how
+
+
+def aot_later(name: str, fn):
+    """`fn` as a callable compiled by `aot` on its first call (and again for new shapes); like `jax.jit`, every
+    argument is traced (Python numbers become arrays)."""
+
+    def call(*args):
+        args = jax.tree_util.tree_map(jax.numpy.asarray, args)
+        return aot(name, fn, *args)[0](*args)
+
+    return call

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -109,6 +108,16 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     return Setup(pl, system, np.asarray(y0))
 
 
+def _lift_residual(system, y0, shape, alpha):
+    """Discrete lift minus the load at t = 0 with alpha x shape added to the pressure."""
+    y = y0.at[: system.n_nodes].add(alpha * shape)
+    return system.solve(0.0, y).film["lift"] - system.loads(0.0)[0]
+
+
+def _lift_and_slope(system, y0, shape, alpha):
+    return jax.value_and_grad(_lift_residual, argnums=3)(system, y0, shape, alpha)
+
+
 def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
@@ -125,15 +134,11 @@ def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 6) -> np.nd
     y0 = jnp.asarray(y0)
     n = system.n_nodes
     shape = 1.0 / (y0[n] + system.film.X**2) ** 2
-
-    def residual(alpha):
-        y = y0.at[:n].add(alpha * shape)
-        return system.solve(0.0, y).film["lift"] - system.loads(0.0)[0]
-
+    args = (system, y0, shape, jnp.asarray(0.0))
+    f = _jax.aot("consistent_lift", _lift_and_slope, *args)[0]
     alpha = 0.0
-    f = jax.jit(jax.value_and_grad(residual))
     for _ in range(iterations):
-        r, g = f(alpha)
+        r, g = f(system, y0, shape, jnp.asarray(alpha))
         if g == 0:
             break
         alpha = alpha - float(r) / float(g)
@@ -337,7 +342,6 @@ def _describe(setup: Setup):
     return lambda tau, y: f"t = {tau * r.t:.4g} s  h_f = {float(y[n]) * r.h:.5g} m"
 
 
-@eqx.filter_jit
 def _observe_block(system, ts, ys):
     return jax.vmap(system.observe)(ts, ys)
 
@@ -351,7 +355,8 @@ def observe(system: AbstractSystem, ts, ys) -> dict:
     yp = np.concatenate([ys, np.repeat(ys[-1:], pad, axis=0)])
     out = None
     for b in range(0, len(tp), BLOCK):
-        o = _observe_block(system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
+        args = (system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
+        o = _jax.aot("observe_block", _observe_block, *args)[0](*args)
         o = {key: np.asarray(v) for key, v in o.items()}
         out = o if out is None else {key: np.concatenate([out[key], o[key]]) for key in o}
     return {key: v[:k] for key, v in out.items()}

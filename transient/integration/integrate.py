@@ -12,12 +12,11 @@ import dataclasses
 import time
 
 import diffrax as dfx
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import _jax  # noqa: F401
+from .. import _jax
 from ..io.recorders import Block
 from . import interrupts
 from .options import SolverOptions, StopRules
@@ -41,9 +40,6 @@ class Outcome:
         return self.status.message
 
 
-_COMPILED: dict = {}
-
-
 @contextlib.contextmanager
 def _errors_as_nan():
     # equinox's runtime checks (inside diffrax) are host callbacks by default, and XLA programs with host
@@ -63,19 +59,12 @@ def _errors_as_nan():
 
 
 def _compiled(*args):
-    """Ahead-of-time compiled `_solve_block` for these argument structures, cached per process (scenarios that
-    differ only in values share it; the persistent cache in `_jax` serves later processes)."""
-    dynamic, static = eqx.partition(args, eqx.is_array)
-    leaves = jax.tree_util.tree_leaves(dynamic)
-    key = (jax.tree_util.tree_structure(dynamic), tuple((a.shape, a.dtype) for a in leaves), repr(static))
-    hit = key in _COMPILED
-    if not hit:
-        with _errors_as_nan():
-            _COMPILED[key] = _solve_block.lower(*args).compile()
-    return _COMPILED[key], hit
+    """`_solve_block` compiled ahead of time for these argument structures (`_jax.aot`: scenarios that differ
+    only in values share it, and a later process loads the exported program instead of tracing it again)."""
+    with _errors_as_nan():
+        return _jax.aot("solve_block", _solve_block, *args)
 
 
-@eqx.filter_jit
 def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
     steady_tol, steady_after, contact_gap = stop_args
 
@@ -103,7 +92,8 @@ def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
         args=system,  # structured linear solves ask the system (Rosenbrock with linear_solver = "woodbury")
         throw=False,
     )
-    return sol.ts, sol.ys, sol.result, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"]
+    code = sol.result._value  # the RESULTS item as its integer code (what jax.export can return)
+    return sol.ts, sol.ys, code, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"]
 
 
 def integrate(
@@ -189,9 +179,10 @@ def integrate(
 
 def _classify(result, mask, options: SolverOptions) -> Status | None:
     R = dfx.RESULTS
-    if result == R.successful:
+    code = int(result)
+    if code == _code(R.successful):
         return None
-    if result == R.event_occurred:
+    if code == _code(R.event_occurred):
         steady, contact, nonfinite = (bool(m) for m in mask)
         if nonfinite:
             return Status.non_finite
@@ -200,13 +191,18 @@ def _classify(result, mask, options: SolverOptions) -> Status | None:
         if steady:
             return Status.steady
         return Status.internal_error
-    if result == R.max_steps_reached:
+    if code == _code(R.max_steps_reached):
         return Status.step_limit if options.implicit else Status.stiff
-    if result == R.dt_min_reached:
+    if code == _code(R.dt_min_reached):
         return Status.step_size_underflow
-    if result == R.max_steps_rejected:
+    if code == _code(R.max_steps_rejected):
         return Status.nonconvergence
     return Status.internal_error
+
+
+def _code(item) -> int:
+    """A `diffrax.RESULTS` item's integer code (what `_solve_block` returns)."""
+    return int(item._value)
 
 
 __all__ = ["Outcome", "integrate"]

@@ -22,7 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .. import _jax  # noqa: F401  (float64)
+from .. import _jax
 from ..discretisation import spectral
 from ..discretisation.grids import WholeLine
 from ..discretisation.influence import layer_multiplier as _layer_multiplier
@@ -111,9 +111,10 @@ def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
             rows.append((z[n + 3] + m * jnp.log(o["lift"]) - k * jnp.log(o["drag"]) - jnp.log(target))[None])
         return jnp.concatenate(rows)
 
-    res = jax.jit(residual)
-    jac = jax.jit(jax.jacfwd(residual))
-    obs = jax.jit(lambda z, Lam, c, Op: observables(z, Lam, c, Op)[1])
+    tag = f"{n}_{mode}_{powers[0]}_{powers[1]}"
+    res = _jax.aot_later(f"steady_residual_{tag}", residual)
+    jac = _jax.aot_later(f"steady_jacobian_{tag}", jax.jacfwd(residual))
+    obs = _jax.aot_later(f"steady_observables_{tag}", lambda z, Lam, c, Op: observables(z, Lam, c, Op)[1])
     return res, jac, obs
 
 
