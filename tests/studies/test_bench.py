@@ -18,15 +18,15 @@ def test_bench_quick_json(tmp_path, capsys):
     default = [r for r in table["rows"] if r["name"] == "default"]
     errs = [r["error"] for r in default]
     assert all(r["status"] == "t_end" for r in default)
-    assert errs[-1] < errs[0] / 10 and errs[-1] < 1e-5  # rtol 1e-5 -> 1e-8
+    assert errs[-1] < errs[0] / 10 and errs[-1] < 1e-5  # rtol 1e-5 -> 1e-7
     # second-order finite volumes: the total error falls ~4x from n = 64 to 128 (a convergence study
     # against the spectral solution; 3x allowed for the pre-asymptotic far field)
     fv = {r["n"]: r["total_error"] for r in table["rows"] if r["name"].startswith("fv_plain") and r["rtol"] == 1e-6}
     assert fv[64] / fv[128] > 3.0, fv
     assert any(r["name"] == "tsit5" and r["status"] == "stiff" for r in table["rows"])
     # the peers' tolerances reach two decades further, so CVODE (its spin error ~100x rtol) reaches the 1e-6 target:
-    # measured 2.8e-8 at rtol = 1e-10
-    cvode = [r["error"] for r in table["rows"] if r["name"] == "sundials_cvode" and r["rtol"] == 1e-10]
+    # measured 9.9e-8 at rtol = 1e-9, the quick run's tightest
+    cvode = [r["error"] for r in table["rows"] if r["name"] == "sundials_cvode" and r["rtol"] == 1e-9]
     assert cvode and cvode[0] < 1e-6
     assert all(r["wall_s_min"] <= r["wall_s"] <= r["wall_s_max"] for r in table["rows"] if "wall_s_min" in r)
     for f in ("work_precision.png", "grid.png", "bench.csv"):

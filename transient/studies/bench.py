@@ -107,9 +107,11 @@ def _numpy_functions(setup):
     return (lambda t, y: np.asarray(f(t, y))), (lambda t, y: np.asarray(J(t, y))), compile_s
 
 
-def _repeated(run, repeats):
-    """`run()` once to warm up (NumPy and the jitted callbacks), then `repeats` timed runs: (last result, walls)."""
-    run()
+def _repeated(run, repeats, warm_up=True):
+    """`run()` once to warm up (NumPy and the jitted callbacks; a method's first point is enough), then `repeats`
+    timed runs: (last result, walls)."""
+    if warm_up:
+        run()
     walls = []
     for _ in range(repeats):
         tic = time.perf_counter()
@@ -118,7 +120,7 @@ def _repeated(run, repeats):
     return sol, walls
 
 
-def run_scipy(setup, method, rtol, fns, repeats=1):
+def run_scipy(setup, method, rtol, fns, repeats=1, warm_up=True):
     """SciPy's `solve_ivp` (BDF or Radau) with the exact Jacobian, atol = rtol/1000 (`Timed`)."""
     from scipy.integrate import solve_ivp
 
@@ -128,12 +130,13 @@ def run_scipy(setup, method, rtol, fns, repeats=1):
             f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol, atol=rtol * 1e-3, jac=J
         ),
         repeats,
+        warm_up,
     )
     ok = sol.success and sol.y.shape[1] == len(setup.t_save)
     return Timed((sol.y.T if ok else None), ("t_end" if ok else sol.message), walls, compile_s, int(sol.nfev))
 
 
-def run_sundials(setup, rtol, fns, repeats=1):
+def run_sundials(setup, rtol, fns, repeats=1, warm_up=True):
     """SUNDIALS CVODE (BDF, maximum order 5, dense direct solve with the exact Jacobian, atol = rtol/1000; output
     at the sample times by CVODE's own interpolation) (`Timed`)."""
     from sksundae.cvode import CVODE
@@ -147,7 +150,7 @@ def run_sundials(setup, rtol, fns, repeats=1):
         JJ[:, :] = J(t, y)
 
     solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=100_000)
-    sol, walls = _repeated(lambda: solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0), repeats)
+    sol, walls = _repeated(lambda: solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0), repeats, warm_up)
     ok = bool(sol.success) and sol.y.shape[0] == len(setup.t_save) + 1
     return Timed(
         (sol.y[1:] if ok else None),
@@ -221,8 +224,9 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     finest = standard_setup(n=96)
     fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
     fine = _observables(finest, fine_ys)
-    rtols = [1e-5, 1e-6, 1e-7, 1e-8] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
-    peer_rtols = rtols + [rtols[-1] / 10, rtols[-1] / 100]
+    rtols = [1e-5, 1e-6, 1e-7] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    tightest = round(math.log10(rtols[-1]))
+    peer_rtols = rtols + [10.0 ** (tightest - 1), 10.0 ** (tightest - 2)]  # two decades more, as decimal values
     rows = []
 
     def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
@@ -259,8 +263,8 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
             ("kvaerno3", "Kvaerno3", "state"),
         ]
     for name, method, rf in diffrax_methods:
-        # quick: plain Kvaerno5 stops at rtol 1e-7 (at 1e-8 it runs into its step limit, ~30 s, a known result)
-        for rt in rtols[:-1] if quick and rf == "diffrax" else rtols:
+        # (plain Kvaerno5 runs into its step limit at rtol <= 1e-8, ~30 s each: a known result the quick run skips)
+        for rt in rtols:
             record(
                 name,
                 method,
@@ -272,12 +276,14 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     fns = _numpy_functions(setup)
     for method in ("BDF", "Radau"):
         for rt in peer_rtols:
-            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns, repeats))
+            warm = rt == peer_rtols[0]
+            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns, repeats, warm))
     try:
         import sksundae  # noqa: F401
 
         for rt in peer_rtols:
-            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns, repeats))
+            warm = rt == peer_rtols[0]
+            record("sundials_cvode", "CVODE-BDF", rt, run_sundials(setup, rt, fns, repeats, warm))
     except ImportError:
         rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
 
