@@ -13,7 +13,8 @@ _cache = os.environ.get(
     "TRANSIENT_JAX_CACHE",
     os.path.join(os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "transient", "jax"),
 )
-if _cache and _cache.lower() != "off":
+_cache = _cache if _cache and _cache.lower() != "off" else None
+if _cache:
     try:
         os.makedirs(_cache, exist_ok=True)
         jax.config.update("jax_compilation_cache_dir", _cache)
@@ -71,7 +72,7 @@ def aot(name: str, fn, *args):
     if key in _AOT:
         return _AOT[key], "process"
     path = None
-    if _cache and _cache.lower() != "off":
+    if _cache:
         import hashlib
 
         digest = hashlib.sha256(repr((key, _source_digest())).encode()).hexdigest()[:32]

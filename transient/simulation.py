@@ -354,9 +354,9 @@ def observe(system: AbstractSystem, ts, ys) -> dict:
     tp = np.concatenate([ts, np.repeat(ts[-1:], pad)])
     yp = np.concatenate([ys, np.repeat(ys[-1:], pad, axis=0)])
     out = None
-    for b in range(0, len(tp), BLOCK):
-        args = (system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
-        o = _jax.aot("observe_block", _observe_block, *args)[0](*args)
+    f = _jax.aot("observe_block", _observe_block, system, jnp.asarray(tp[:BLOCK]), jnp.asarray(yp[:BLOCK]))[0]
+    for b in range(0, len(tp), BLOCK):  # every block has the same shapes: one lookup serves them all
+        o = f(system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
         o = {key: np.asarray(v) for key, v in o.items()}
         out = o if out is None else {key: np.concatenate([out[key], o[key]]) for key in o}
     return {key: v[:k] for key, v in out.items()}
