@@ -14,7 +14,7 @@ ALLOWED = {
     "models": {"physics", "discretisation", "integration", "errors"},
     "io": {"physics", "errors", "discretisation.grids", "integration.methods", "models.scenes"},
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
-    "planning": {"physics", "discretisation.grids", "integration.options", "io", "errors"},
+    "planning": {"physics", "discretisation.grids", "integration.options", "io", "models.choice", "errors"},
     "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
     "studies": {"physics", "discretisation", "integration", "models", "io", "post", "planning", "simulation", "errors"},
     "cli": {

@@ -116,6 +116,7 @@ def _summary(path, r) -> str:
     lines = [
         f"{path} -> {r.path}",
         f"  status: {r.status} ({r.message}) at t = {s['t_final']:.6g} s",
+        f"  model: {r.setup.plan.model} ({r.setup.plan.choice.reason})",
         f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
     ]
     if "u_c_closed" in s:
@@ -163,6 +164,7 @@ def _check(args) -> int:
         )
         if p.layer.compliant:
             print(f"{path}: wall law {p.wall_law}: {p.wall_law_reason}")
+        print(f"{path}: model {setup.model}: {setup.choice.reason}")
     return 0
 
 
@@ -187,6 +189,8 @@ def _inspect(args) -> int:
         + ", ".join(f"{k} = {v:g}" if not isinstance(v, str) else f"{k} = {v}" for k, v in tr.parameters.flat().items())
     )
     print(f"  wall law: {tr.parameters.wall_law} ({tr.parameters.wall_law_reason})")
+    if "model" in tr.attrs:
+        print(f"  model: {tr.attrs['model']} ({tr.attrs.get('model_reason', '')})")
     s, f = tr.steady, a["final"]
     for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
         row = f"  {k:6s} final {f[k]:.8e} {unit}"
@@ -263,6 +267,15 @@ def _figures(args) -> int:
 
     from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, seed_figures
 
+    if args.models:
+        from .studies.hierarchy import MODELS_FIGURE, figure_models
+
+        os.makedirs(args.output, exist_ok=True)
+        data = figure_models(os.path.join(args.output, MODELS_FIGURE))
+        with open(os.path.join(args.output, "models_error_cost.json"), "w") as f:
+            json.dump(data, f, indent=1)
+        print(os.path.join(args.output, MODELS_FIGURE))
+        return 0
     if args.wall_laws:
         os.makedirs(args.output, exist_ok=True)
         figure_wall_laws(os.path.join(args.output, WALL_LAW_FIGURE))
@@ -466,6 +479,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--wall-laws",
         action="store_true",
         help="instead: the wall-law figure (a 300 um coating under each law and the exact layer; about 5 minutes)",
+    )
+    p.add_argument(
+        "--models",
+        action="store_true",
+        help="instead: the rigid, reduced and full models' error and cost against Lambda* (about 2 minutes)",
     )
     p.set_defaults(func=_figures)
 

@@ -15,6 +15,7 @@ from .errors import SettingError, TrajectoryFileError, check_range
 from .integration.options import SolverOptions, StopRules
 from .io import storage
 from .io.scenario import Scenario
+from .models.choice import Choice, choose
 from .physics.reference import Reference
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
@@ -51,6 +52,11 @@ class Plan:
     prescribed: tuple | None  # (times, gaps, speeds) in reference units, prescribed scenes
     y_restart: np.ndarray | None
     out_path: str
+    choice: Choice  # the model (rigid, reduced, full) and why
+
+    @property
+    def model(self) -> str:
+        return self.choice.model
 
     @property
     def compliant(self) -> bool:
@@ -190,6 +196,36 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         t_save = np.geomspace(min(first, t_end / 10), t_end, samples)
     else:
         t_save = np.linspace(t_end / samples, t_end, samples)
+    choice = choose(
+        sv.model,
+        sv.accuracy,
+        eps=ref.Lambda if compliant else 0.0,
+        loads=tuple(full),
+        eta0=eta0,
+        t_end=t_end,
+        scene=scene.kind,
+        wall_law=p.wall_law,
+        initial=ini.kind,
+        compliant=compliant,
+        prescribed=prescribed,
+        contact=contact,
+    )
+    if choice.model != "full" and ini.kind == "restart":
+        raise SettingError(
+            "solver.model",
+            choice.model,
+            "'full' or 'auto'",
+            f"solver.model = {choice.model!r} cannot restart from a saved pressure field (initial.kind = 'restart'): "
+            "allowed 'full' or 'auto'",
+        )
+    if choice.model == "reduced" and p.wall_law != "winkler":
+        raise SettingError(
+            "solver.model",
+            "reduced",
+            "'rigid', 'full' or 'auto'",
+            f"solver.model = 'reduced' is derived for the Winkler law, not {p.wall_law!r}: allowed 'rigid', 'full' "
+            "or 'auto'",
+        )
     return Plan(
         scenario=scenario,
         ref=ref,
@@ -206,6 +242,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         prescribed=prescribed,
         y_restart=y_restart,
         out_path=output_path(scenario, out_path),
+        choice=choice,
     )
 
 

@@ -23,6 +23,7 @@ from .io.recorders import HDF5Recorder, ProgressMeter, SeriesRecorder
 from .io.scenario import Scenario
 from .models.base import AbstractSystem
 from .models.loads import Loads, Prescribed
+from .models.reduced import ReducedSystem
 from .models.rigid import RigidSystem, rigid_pressure, rigid_unknowns
 from .models.systems import FilmSystem
 from .physics import closed_forms as cf
@@ -73,7 +74,16 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         times, gaps, speeds = (jnp.asarray(v) for v in pl.prescribed)
         prescribed = Prescribed(times=times, gap=gaps, speed=speeds)
     kind = scenario.scene.kind
-    if pl.compliant:
+    if pl.model == "reduced":
+        system = ReducedSystem(
+            X=jnp.asarray(grid.X),
+            eps=jnp.asarray(float(ref.Lambda)),
+            loads=loads,
+            theta_rate=jnp.asarray(pl.theta_rate),
+            prescribed=prescribed,
+            scene=kind,
+        )
+    elif pl.model == "full":
         system = FilmSystem(
             film=build_film(
                 grid,
@@ -97,13 +107,13 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     # initial state
     if pl.y_restart is not None:
         y0 = pl.y_restart
-    elif not pl.compliant:
+    elif pl.model != "full":
         y0 = np.array([pl.eta0, 0.0, 0.0])
     elif scenario.initial.kind == "rest":
         y0 = np.concatenate([np.zeros(grid.n + 1), [pl.eta0, 0.0, 0.0]])
     else:
         y0 = rigid_pressure_state(system, pl.eta0, grid)
-    if pl.compliant and not check:
+    if pl.model == "full" and not check:
         y0 = consistent(system, y0)
     return Setup(pl, system, np.asarray(y0))
 
@@ -207,8 +217,8 @@ def observer(setup: Setup):
     def observe_si(ts, ys):
         obs = observe(setup.system, ts, ys)
         block = to_si(setup, np.asarray(ts), obs)
-        compliant = setup.scenario.parameters.layer.compliant
-        block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if compliant else np.zeros(len(ts))
+        full = setup.plan.model == "full"
+        block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if full else np.zeros(len(ts))
         if setup.save_pressure:
             block["pressure"] = obs["pressure"] * setup.ref.p
         return block
@@ -257,7 +267,8 @@ def run(
                 "grid_n": setup.grid.n,
                 "domain_half_width": setup.grid.X_L,
                 "map_scale": setup.grid.c,
-                "model": "film" if p.layer.compliant else "rigid",
+                "model": setup.plan.model,
+                "accuracy": scenario.solver.accuracy,
             },
         }
         writer = storage.Writer(
@@ -271,6 +282,8 @@ def run(
                 "package_version": __version__,
                 "wall_law": p.wall_law,
                 "wall_law_reason": p.wall_law_reason,
+                "model": setup.plan.model,
+                "model_reason": setup.plan.choice.reason,
             },
             groups=groups,
         )
@@ -298,7 +311,7 @@ def run(
             series, pressure = memory.series, memory.pressure
             steady = steady_summary(setup, series, status)
             indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
-            warnings = validity.warnings(indicators) + _grid_warnings(setup, series)
+            warnings = validity.warnings(indicators) + _grid_warnings(setup, series) + _model_warnings(setup, series)
             solver = {
                 "status": str(status),
                 "steps": outcome.steps,
@@ -325,6 +338,32 @@ def run(
     return RunResult(
         status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings
     )
+
+
+def _model_warnings(setup: Setup, series: dict) -> list[str]:
+    """A forced model whose estimated error exceeds the accuracy target, and a reduced run whose local compliance
+    left the range of its series."""
+    from .models.choice import REDUCED_LAMBDA_MAX
+
+    choice, accuracy = setup.plan.choice, setup.scenario.solver.accuracy
+    out = []
+    estimate = choice.estimates.get(choice.model, 0.0)
+    if estimate > accuracy:
+        out.append(
+            f"the {choice.model} model's estimated error {estimate:.2g} exceeds solver.accuracy = {accuracy:g} "
+            f"({choice.reason})"
+        )
+    if choice.model == "reduced" and len(series["h_f"]):
+        p = setup.scenario.parameters
+        ok = series["h_f"] > 0
+        lam = LAWS[p.wall_law].Lambda(p, np.abs(series["u_c"][ok]), series["h_f"][ok]) if ok.any() else np.inf
+        worst = float(np.max(lam))
+        if worst > REDUCED_LAMBDA_MAX:
+            out.append(
+                f"the local compliance reached {worst:.2g} > {REDUCED_LAMBDA_MAX:g}, outside the reduced model's "
+                "series: run solver.model = 'full'"
+            )
+    return out
 
 
 def _grid_warnings(setup: Setup, series: dict) -> list[str]:

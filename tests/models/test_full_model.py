@@ -75,6 +75,7 @@ def test_small_compliance_trend_through_the_transient(tmp_path):
             tmp_path / "s.toml",
             "moderate_compliance.toml",
             layer={"shear_modulus_Pa": p.layer.shear_modulus, "lame_lambda_Pa": p.layer.lame_lambda},
+            solver={"model": "full"},  # auto takes the reduced model at Lambda* = 0.02
             output=FAST_OUT,
         )
         r = run(path, tmp_path / "o.h5")
@@ -138,6 +139,7 @@ def test_transient_spin_matches_first_order_law(tmp_path, case):
             "moderate_compliance.toml",
             layer={"thickness_m": thickness},
             scene={"kind": "prescribed", "times_s": [0.0, T], "gap_m": gap, "speed_m_s": speed},
+            solver={"model": "full"},  # the law is checked against the DAE (auto would take the reduced model)
             stop={"t_end_s": T},
             output={"samples": 60, "spacing": "linear"},
         )

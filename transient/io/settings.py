@@ -14,7 +14,7 @@ from typing import ClassVar
 from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
 from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, ROOT_FINDERS
-from ..models.scenes import SCENES
+from ..models.scenes import MODELS, SCENES
 
 INF = math.inf
 
@@ -155,6 +155,8 @@ class SolverSettings(_Section):
     map_scale: float = 1.0
     max_steps: int = 200_000
     lift_stabilisation: float = 1e10
+    model: str = "auto"  # rigid, reduced, full or auto (`transient.models.choice`)
+    accuracy: float = 1e-3  # the relative error the model choice allows (h_f, u_c, and a Omega against u_c)
 
     SECTION: ClassVar[str] = "solver"
     KEYS: ClassVar[dict] = {
@@ -169,6 +171,8 @@ class SolverSettings(_Section):
         "map_scale": Key(float, *MAP_SCALE, closed_lo=True),
         "max_steps": Key(int, 10, 10**8, closed_lo=True),
         "lift_stabilisation": Key(float, 0.0, 1e12),
+        "model": Key(str, choices=("auto", *MODELS)),
+        "accuracy": Key(float, 0.0, 0.1),
     }
 
     def __post_init__(self):

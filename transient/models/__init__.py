@@ -1,5 +1,6 @@
-"""Models of the coupled motion: the full film DAE (`FilmSystem`), the rigid wall (`RigidSystem`), their loads
-and scenes, and the steady problems (`steady`).
+"""Models of the coupled motion: the full film DAE (`FilmSystem`), the reduced small-compliance ODE
+(`ReducedSystem`), the rigid wall (`RigidSystem`), the choice between them (`choose`, no JAX), their loads and scenes,
+and the steady problems (`steady`).
 
 May import: `physics`, `discretisation`, `integration` (Newton, linear algebra), `errors`. Imported by
 `simulation`, `studies`, `post`."""
@@ -11,9 +12,12 @@ __all__ = [
     "Elimination",
     "FilmSystem",
     "Loads",
+    "MODELS",
     "Prescribed",
+    "ReducedSystem",
     "RigidSystem",
     "SCENES",
+    "choose",
     "sliding_coefficients",
     "steady_state",
 ]
@@ -24,9 +28,12 @@ __getattr__, __dir__ = exports(
         "Elimination": ".base",
         "FilmSystem": ".systems",
         "Loads": ".loads",
+        "MODELS": ".scenes",
         "Prescribed": ".loads",
+        "ReducedSystem": ".reduced",
         "RigidSystem": ".rigid",
         "SCENES": ".scenes",
+        "choose": ".choice",
         "sliding_coefficients": ".steady",
         "steady_state": ".steady",
     },

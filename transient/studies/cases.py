@@ -50,6 +50,7 @@ angle_deg = {angle}
 [initial]
 gap_over_steady = 2.0
 [solver]
+model = "full"  # the benchmark and the stability map measure the DAE's integration
 discretisation = "{discretisation}"
 grid_n = {n}
 map_scale = {map_scale}
