@@ -15,7 +15,7 @@ from .errors import SettingError, TrajectoryFileError, check_range
 from .integration.options import SolverOptions, StopRules
 from .io import storage
 from .io.scenario import Scenario
-from .models.choice import Choice, choose
+from .models.choice import Choice, choose, local_compliance_max
 from .physics.reference import Reference
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
@@ -53,6 +53,7 @@ class Plan:
     y_restart: np.ndarray | None
     out_path: str
     choice: Choice  # the model (rigid, reduced, full) and why
+    grid_reason: str  # how the grid size was chosen (and checked, after a refinement)
 
     @property
     def model(self) -> str:
@@ -77,15 +78,21 @@ class Plan:
         return self.scenario.output.save_pressure
 
 
-def default_grid_n(discretisation: str, Lambda_star: float | None, law: str = "winkler") -> int | None:
-    """The grid size when the scenario names none (None: the grid's own default)."""
-    if discretisation == "spectral" and law == "incompressible":
+def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "winkler") -> tuple[int | None, str]:
+    """The a priori grid size for solver.grid_n = "auto" (None: the grid's own default) and why. `Lambda_max` is the
+    largest local compliance expected along the run (`models.choice.local_compliance_max`): a start below the steady
+    gap sharpens the pressure beyond what Lambda* says. `simulation.run` then checks the run's spatial error
+    estimate against solver.accuracy and refines once if it is above."""
+    if discretisation != "spectral":
+        return None, "auto: the finite-volume default"
+    if law == "incompressible":
         # the nonlocal layer steepens the inlet side of the gap (a kink in H near X = -1): at Lambda* = 0.043 the
         # steady state agrees with the direct solve at n = 384 to 5e-6 at n = 128, 8e-5 at n = 64 (docs/model.md)
-        return 128
-    if discretisation == "spectral" and Lambda_star is not None and Lambda_star > SOFT_LAMBDA_STAR:
-        return 128  # the deformation sharpens the pressure: see SOFT_LAMBDA_STAR
-    return None
+        return 128, "auto: n = 128 for the incompressible law"
+    if Lambda_max is not None and Lambda_max > SOFT_LAMBDA_STAR:
+        return 128, f"auto: n = 128, the local compliance reaching {Lambda_max:.3g} > {SOFT_LAMBDA_STAR:g}"
+    lam = "a rigid wall" if Lambda_max is None else f"the local compliance at most {Lambda_max:.3g}"
+    return 64, f"auto: n = 64, {lam}"
 
 
 def plan(scenario: Scenario, out_path: str | None = None) -> Plan:
@@ -136,11 +143,15 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         else None
     )
 
-    grid_n = (
-        sv.grid_n
-        if sv.grid_n is not None
-        else default_grid_n(sv.discretisation, ref.Lambda if compliant else None, p.wall_law)
-    )
+    prescribed = None
+    if scene.kind == "prescribed":
+        times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
+        prescribed = (times / ref.t, gaps / ref.h, speeds / ref.u)
+    if sv.grid_n == "auto":
+        lam = local_compliance_max(ref.Lambda, tuple(full), eta0, scene.kind, prescribed) if compliant else None
+        grid_n, grid_reason = auto_grid_n(sv.discretisation, lam, p.wall_law)
+    else:
+        grid_n, grid_reason = sv.grid_n, f"solver.grid_n = {sv.grid_n}"
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
     if p.wall_law in ("incompressible", "elastic_layer") and sv.discretisation != "spectral":
         raise SettingError(
@@ -157,11 +168,6 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         max_steps=sv.max_steps,
         linear_solver=sv.linear_solver_used,
     )
-    prescribed = None
-    if scene.kind == "prescribed":
-        times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
-        prescribed = (times / ref.t, gaps / ref.h, speeds / ref.u)
-
     start = full.copy()
     if ini.kind == "rest":
         start = np.zeros(3)
@@ -243,6 +249,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         y_restart=y_restart,
         out_path=output_path(scenario, out_path),
         choice=choice,
+        grid_reason=grid_reason,
     )
 
 

@@ -30,7 +30,7 @@ from .physics import closed_forms as cf
 from .physics import validity
 from .physics.laws import LAWS
 from .physics.params import FLAT_FIELDS
-from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, default_grid_n, output_path  # noqa: F401
+from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, output_path  # noqa: F401
 
 
 @dataclasses.dataclass
@@ -232,19 +232,25 @@ def run(
     quiet: bool = True,
     setup: Setup | None = None,
     replace: bool = False,
+    refined_from: str | None = None,
 ) -> RunResult:
     """Integrate a scenario, writing its trajectory to HDF5 as it goes; see README for the layout.
 
     The output path is checked before any work and locked for the run (`transient.io.output`); the run writes
     beside it and moves its file into place at the end, never replacing a successful trajectory by an
     unsuccessful one unless `replace`. SIGINT ends the run as interrupted with what it computed
-    (`transient.integration.interrupts`); any other failure is recorded in the file as internal_error."""
+    (`transient.integration.interrupts`); any other failure is recorded in the file as internal_error.
+
+    With solver.grid_n = "auto", a full-model run whose spatial error estimate exceeds solver.accuracy is run once
+    more on twice the grid (`refined_from` says why, in the file's /solver grid_reason)."""
     from . import __version__
 
     chosen = out_path if out_path is not None else (setup.out_path if setup else output_path(scenario))
     target = output.check_output_path(chosen, [scenario.path])
     with interrupts.deferred_sigint(), output.OutputLock(target):
         setup = setup or build(scenario, target)
+        if refined_from:
+            setup.plan.grid_reason = refined_from
         interrupts.stage("startup")
         p, ref = scenario.parameters, setup.ref
         groups = {
@@ -267,6 +273,7 @@ def run(
                 "grid_n": setup.grid.n,
                 "domain_half_width": setup.grid.X_L,
                 "map_scale": setup.grid.c,
+                "grid_reason": setup.plan.grid_reason,
                 "model": setup.plan.model,
                 "accuracy": scenario.solver.accuracy,
             },
@@ -335,8 +342,36 @@ def run(
             raise
         writer.close()
         path, note = output.place(target, str(status), replace)
+    refine = _refinement(setup, series, status)
+    if refine is not None:
+        n, why = refine
+        finer = dataclasses.replace(scenario, solver=dataclasses.replace(scenario.solver, grid_n=n))
+        return run(finer, out_path=target, quiet=quiet, replace=replace, refined_from=why)
     return RunResult(
         status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings
+    )
+
+
+def _grid_error_limit(setup: Setup) -> float:
+    """The spatial error estimate above which a grid is too coarse: solver.accuracy on the spectral grid (its
+    largest value over a run is within a factor ~4 of the spin's largest error, docs/model.md section 6); finite
+    volumes keep their own, 1e-5 (their spin's error is ~100x their estimate)."""
+    return setup.scenario.solver.accuracy if setup.grid.kind == "spectral" else setup.grid.error_warning
+
+
+def _refinement(setup: Setup, series: dict, status) -> tuple[int, str] | None:
+    """(n, why) for the one refinement of solver.grid_n = "auto", or None."""
+    sv = setup.scenario.solver
+    if sv.grid_n != "auto" or setup.plan.model != "full" or setup.grid.kind != "spectral":
+        return None
+    if str(status) not in ("steady", "t_end", "contact") or not len(series["spatial_error"]):
+        return None
+    worst, limit, n = float(np.max(series["spatial_error"])), _grid_error_limit(setup), setup.grid.n
+    if worst <= limit or 2 * n > setup.grid.n_max:
+        return None
+    return 2 * n, (
+        f"{setup.plan.grid_reason}; its spatial error estimate reached {worst:.2g} > solver.accuracy = {limit:g}, "
+        f"so the run was repeated at n = {2 * n}"
     )
 
 
@@ -354,10 +389,10 @@ def _model_warnings(setup: Setup, series: dict) -> list[str]:
             f"({choice.reason})"
         )
     if choice.model == "reduced" and len(series["h_f"]):
-        p = setup.scenario.parameters
+        r = setup.ref  # Winkler: Lambda = Lambda_r (u_c/u_r) (h_f/h_r)^(-5/2)
         ok = series["h_f"] > 0
-        lam = LAWS[p.wall_law].Lambda(p, np.abs(series["u_c"][ok]), series["h_f"][ok]) if ok.any() else np.inf
-        worst = float(np.max(lam))
+        lam = r.Lambda * np.abs(series["u_c"][ok]) / r.u * (series["h_f"][ok] / r.h) ** -2.5
+        worst = float(np.max(lam)) if ok.all() else np.inf
         if worst > REDUCED_LAMBDA_MAX:
             out.append(
                 f"the local compliance reached {worst:.2g} > {REDUCED_LAMBDA_MAX:g}, outside the reduced model's "
@@ -368,10 +403,10 @@ def _model_warnings(setup: Setup, series: dict) -> list[str]:
 
 def _grid_warnings(setup: Setup, series: dict) -> list[str]:
     worst = float(np.max(series["spatial_error"])) if len(series["spatial_error"]) else 0.0
-    if worst <= setup.grid.error_warning:
+    if worst <= _grid_error_limit(setup):
         return []
     return [
-        f"spatial error estimate {worst:.2g} exceeds {setup.grid.error_warning:g} on the {setup.grid.kind} grid "
+        f"spatial error estimate {worst:.2g} exceeds {_grid_error_limit(setup):g} on the {setup.grid.kind} grid "
         f"(solver.grid_n = {setup.grid.n}): it may not resolve this scene; refine it"
     ]
 

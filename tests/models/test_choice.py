@@ -70,3 +70,16 @@ def test_the_file_and_the_cli_record_the_model(tmp_path, capsys):
         assert f.attrs["model"] == "reduced"
         assert "reduced 0.00058" in f.attrs["model_reason"]
         assert f["solver"].attrs["model"] == "reduced"
+
+
+def test_run_steady_only_is_the_direct_solve(capsys):
+    """`transient run --steady-only` integrates nothing: it prints the direct steady solve, as `transient steady`."""
+    from transient.cli import main
+
+    assert main(["run", "--steady-only", f"{SCENARIOS}/moderate_compliance.toml"]) == 0
+    run_out = capsys.readouterr().out
+    assert main(["steady", f"{SCENARIOS}/moderate_compliance.toml"]) == 0
+    steady_out = capsys.readouterr().out
+    strip = lambda text: [line for line in text.splitlines() if "solved in" not in line and " s)" not in line]
+    assert "buoyancy-driven steady state" in run_out and "steps" not in run_out
+    assert strip(run_out)[1:] == strip(steady_out)[1:]

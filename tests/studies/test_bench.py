@@ -7,8 +7,9 @@ from transient.cli import main
 
 
 def test_bench_quick_json(tmp_path, capsys):
-    """The benchmark runs and reports every method (structure and errors; no timing is asserted)."""
-    assert main(["bench", "--quick", "--json", "--repeats", "2", "-o", str(tmp_path)]) == 0
+    """The benchmark runs and reports every method (structure and errors; no timing is asserted). One repeat: the
+    spreads' structure is the same with one (min = median = max), and a second repeat cost CI ~100 s."""
+    assert main(["bench", "--quick", "--json", "--repeats", "1", "-o", str(tmp_path)]) == 0
     d = json.loads(capsys.readouterr().out)
     assert {"scipy_best_over_default", "sundials_over_default", "diffrax_plain_over_default"} <= set(d["ratios"])
     for k, (lo, hi) in d["ratio_spread"].items():  # the median's ratio lies inside its spread

@@ -129,7 +129,15 @@ def _merge(base: dict, over: dict) -> dict:
 
 
 def _check_type(value, typ, what: str):
-    """value converted to typ (int -> float allowed), or a ScenarioError naming the key."""
+    """value converted to typ (int -> float allowed; a tuple of types: the first that fits), or a ScenarioError naming
+    the key."""
+    if isinstance(typ, tuple):
+        for t in typ:
+            try:
+                return _check_type(value, t, what)
+            except ScenarioError:
+                pass
+        raise ScenarioError(f"{what} = {value!r} must be " + " or ".join(f"a {t.__name__}" for t in typ))
     if typ is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ScenarioError(f"{what} = {value!r} must be a number")

@@ -150,7 +150,7 @@ class SolverSettings(_Section):
     root_finder: str = "state"
     linear_solver: str | None = None  # default: woodbury on finite volumes with a Rosenbrock method, else dense
     discretisation: str = "spectral"
-    grid_n: int | None = None  # default: the grid's (`transient.simulation.default_grid_n`)
+    grid_n: int | str = "auto"  # "auto": from the scene, then checked (`transient.planning.auto_grid_n`)
     domain_half_width: float = 30.0
     map_scale: float = 1.0
     max_steps: int = 200_000
@@ -166,7 +166,7 @@ class SolverSettings(_Section):
         "root_finder": Key(str, choices=ROOT_FINDERS),
         "linear_solver": Key(str, choices=LINEAR_SOLVERS),
         "discretisation": Key(str, choices=tuple(GRIDS)),
-        "grid_n": Key(int),
+        "grid_n": Key((int, str)),
         "domain_half_width": Key(float, *DOMAIN_HALF_WIDTH, closed_lo=True, units="contact lengths"),
         "map_scale": Key(float, *MAP_SCALE, closed_lo=True),
         "max_steps": Key(int, 10, 10**8, closed_lo=True),
@@ -176,7 +176,11 @@ class SolverSettings(_Section):
     }
 
     def __post_init__(self):
-        if self.grid_n is not None:
+        if isinstance(self.grid_n, str) and self.grid_n != "auto":
+            raise SettingError(
+                "solver.grid_n", self.grid_n, f"'auto' or an integer in [8, {GRIDS[self.discretisation].n_max}]"
+            )
+        if isinstance(self.grid_n, int):
             check_range(
                 "solver.grid_n",
                 self.grid_n,

@@ -103,4 +103,82 @@ def figure_models(path: str, data: dict | None = None) -> dict:
     return data
 
 
-__all__ = ["LAMBDA_STARS", "MODELS_FIGURE", "error_and_cost", "figure_models"]
+TRUNCATION_FIGURE = "naive_truncation.png"
+
+
+def truncation(lam: float = 0.02, elastic_times: float = 50.0) -> dict:
+    """The full, reduced and naively truncated models from 2 h* at Lambda* = lam, over `elastic_times` elastic times
+    and the full run: the naive truncation started on the reduced model's state (docs/oscillations.md)."""
+    import diffrax
+    import jax.numpy as jnp
+
+    from ..models import reduced
+    from ..simulation import run
+
+    with tempfile.TemporaryDirectory() as folder:
+        full, red = (run(_scenario(folder, lam, m)) for m in ("full", "reduced"))
+    system, ref = red.setup.system, red.setup.ref
+    eps = float(system.eps)
+    eta0 = float(red.setup.plan.eta0)
+    V0, deta0, _ = (float(x) for x in system.unknowns(0.0, eta0))
+    term = diffrax.ODETerm(lambda tau, z, args: reduced.naive_rates(system, tau, z))
+    taus = jnp.linspace(0.0, elastic_times * eps, 400)
+    sol = diffrax.diffeqsolve(
+        term,
+        diffrax.Tsit5(),
+        0.0,
+        float(taus[-1]),
+        eps / 100,
+        jnp.array([eta0, deta0, V0]),
+        saveat=diffrax.SaveAt(ts=taus),
+        stepsize_controller=diffrax.PIDController(rtol=1e-9, atol=1e-12),
+        max_steps=10**6,
+    )
+    z = np.asarray(sol.ys)
+    return {
+        "Lambda_star": lam,
+        "eps": eps,
+        "naive": {"tau": np.asarray(taus) / eps, "h_f": z[:, 0], "u_c": z[:, 2]},  # its V: u_c to O(eps^2)
+        "full": {
+            "tau": full.series["t"] / ref.t / eps,
+            "h_f": full.series["h_f"] / ref.h,
+            "u_c": full.series["u_c"] / ref.u,
+        },
+        "reduced": {
+            "tau": red.series["t"] / ref.t / eps,
+            "h_f": red.series["h_f"] / ref.h,
+            "u_c": red.series["u_c"] / ref.u,
+        },
+    }
+
+
+def figure_truncation(path: str, data: dict | None = None) -> dict:
+    """h_f and u_c against time in elastic times: the naive truncation leaves the motion within a few elastic times."""
+    data = data or truncation()
+    fig = Figure(figsize=(11, 4.0), constrained_layout=True)
+    axes = fig.subplots(1, 2)
+    for ax, q, label in ((axes[0], "h_f", "h_f / h*"), (axes[1], "u_c", "u_c / u*")):
+        for m, style in (("full", "k-"), ("reduced", "C1--"), ("naive", "C3-")):
+            d = data[m]
+            keep = (d["tau"] > 0) & (d["tau"] <= data["naive"]["tau"][-1])
+            ax.semilogx(d["tau"][keep], d[q][keep], style, label={"naive": "naive truncation"}.get(m, m))
+        ax.set_xlabel("t / elastic time")
+        ax.set_ylabel(label)
+        ax.axhline(0.0, color="0.7", lw=0.6)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(
+        f"Lambda* = {data['Lambda_star']:g}, start at 2 h*: the naive truncation's growing modes (rate 8/(15 eps))"
+    )
+    fig.savefig(path, dpi=120)
+    return data
+
+
+__all__ = [
+    "LAMBDA_STARS",
+    "MODELS_FIGURE",
+    "TRUNCATION_FIGURE",
+    "error_and_cost",
+    "figure_models",
+    "figure_truncation",
+    "truncation",
+]
