@@ -6,6 +6,7 @@ The public API (imported on first use, so `import transient` loads neither JAX n
 - `run(scenario_or_path, out_path=None, quiet=True)` -> `RunResult` (integrates, writes HDF5)
 - `load(path)` -> `Trajectory` (an HDF5 trajectory read back)
 - `steady_state(parameters)`, `sliding_coefficients(Lambda)`: the direct steady solves
+- `load_sweep(path)` -> `SweepResult` (a sweep's table: `columns`, `to_xarray()`)
 - `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`.
 """
 
@@ -72,6 +73,7 @@ __all__ = [
     "closed_forms",
     "load",
     "load_scenario",
+    "load_sweep",
     "run",
     "sliding_coefficients",
     "steady_state",
@@ -89,5 +91,6 @@ __getattr__, __dir__ = exports(
         "SteadyState": ".models.steady",
         "sliding_coefficients": ".models.steady",
         "steady_state": ".models.steady",
+        "load_sweep": ".sweeps.table",
     },
 )

@@ -71,6 +71,9 @@ def _run(args) -> int:
             "transient run: -o/--output takes one scenario; give one, or set output.path in each file", file=sys.stderr
         )
         return 2
+    if args.steady_only:  # the direct steady solve, not a transient: what `transient steady` does, per scenario
+        codes = [_steady(argparse.Namespace(scenario=path, json=False)) for path in args.scenarios]
+        return max(codes)
     scenarios = [load(path) for path in args.scenarios]  # all validated before any runs
     _check_outputs(scenarios, args.output)
     for sc in scenarios:
@@ -119,6 +122,8 @@ def _summary(path, r) -> str:
         f"  model: {r.setup.plan.model} ({r.setup.plan.choice.reason})",
         f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
     ]
+    if r.setup.plan.model == "full":
+        lines.insert(3, f"  grid: {r.setup.grid.kind} n = {r.setup.grid.n} ({r.setup.plan.grid_reason})")
     if "u_c_closed" in s:
         direct = "u_c_direct" in s
         head = (
@@ -149,10 +154,14 @@ def _summary(path, r) -> str:
 def _check(args) -> int:
     from .io.scenario import load, unused_settings
     from .planning import plan
+    from .sweeps import is_sweep
 
-    scenarios = [load(path) for path in args.scenarios]
+    sweeps = [path for path in args.scenarios if is_sweep(path)]
+    for path in sweeps:
+        _check_sweep(path)
+    scenarios = [load(path) for path in args.scenarios if path not in sweeps]
     _check_outputs(scenarios, None)
-    for path, sc in zip(args.scenarios, scenarios):
+    for path, sc in zip([p for p in args.scenarios if p not in sweeps], scenarios):
         setup = plan(sc)  # everything a run validates, without JAX
         for w in unused_settings(sc):
             print(f"{path}: warning: {w}")
@@ -166,6 +175,34 @@ def _check(args) -> int:
             print(f"{path}: wall law {p.wall_law}: {p.wall_law_reason}")
         print(f"{path}: model {setup.model}: {setup.choice.reason}")
     return 0
+
+
+def _check_sweep(path: str) -> None:
+    """A sweep file and each of its points' scenarios, planned (no JAX); the error names the point."""
+    import tempfile
+
+    from .errors import ScenarioError, TransientError
+    from .io.scenario import load
+    from .planning import plan
+    from .sweeps import load as load_sweep_file
+
+    sweep = load_sweep_file(path)
+    points = sweep.points
+    models = {}
+    with tempfile.TemporaryDirectory(prefix="transient-check-") as d:
+        for i, point in enumerate(points):
+            p = os.path.join(d, f"point_{i}.toml")
+            with open(p, "w") as f:
+                f.write(sweep.point_toml(point, os.path.join(d, f"point_{i}.h5")))
+            try:
+                m = plan(load(p)).model
+            except TransientError as e:
+                raise ScenarioError(f"{path}: point {i} {point}: {e}") from None
+            models[m] = models.get(m, 0) + 1
+    axes = ", ".join(f"{k} ({len(v)})" for k, v in sweep.axes.items())
+    print(
+        f"{path}: valid (sweep: {len(points)} points, {sweep.combine} of {axes}; models {models}; output {sweep.out_path})"
+    )
 
 
 def _inspect(args) -> int:
@@ -211,8 +248,13 @@ def _inspect(args) -> int:
         print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
     sv = a["solver"]
     rf = f" (root finder {sv.get('root_finder')})" if str(sv.get("method", "")).startswith("Kvaerno") else ""
+    grid = (
+        f"{sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}"
+        if sv.get("model", "full") in ("full", "film")
+        else f"no grid ({sv.get('model')} model)"
+    )
     print(
-        f"  solver: {sv.get('method')}{rf}, {sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
+        f"  solver: {sv.get('method')}{rf}, {grid}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
         f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s"
     )
     print(
@@ -236,6 +278,10 @@ def _plot(args) -> int:
     if bad:
         print(f"transient plot: --times {bad[0]!r} is invalid: allowed finite times >= 0 [s]", file=sys.stderr)
         return 2
+    from .sweeps.table import is_sweep_table
+
+    if is_sweep_table(args.file):
+        return _plot_sweep(args)
     tr = load(args.file)
     if len(tr.t) == 0:
         print(f"transient plot: {args.file} holds no saved time (status {tr.status!r})", file=sys.stderr)
@@ -262,19 +308,33 @@ def _plot(args) -> int:
     return 0
 
 
+def _plot_sweep(args) -> int:
+    from .sweeps import load_sweep
+    from .sweeps.plot import plot_sweep
+
+    out = args.output or os.path.splitext(args.file)[0] + ".png"
+    if os.path.isdir(out):
+        out = os.path.join(out, os.path.splitext(os.path.basename(args.file))[0] + ".png")
+    info = plot_sweep(load_sweep(args.file), out)
+    print(f"{out}: u_c, h_f, omega against {', '.join(info['axes'])} ({info['failed']} failed points left out)")
+    return 0
+
+
 def _figures(args) -> int:
     import os
 
     from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, seed_figures
 
     if args.models:
-        from .studies.hierarchy import MODELS_FIGURE, figure_models
+        from .studies.hierarchy import MODELS_FIGURE, TRUNCATION_FIGURE, figure_models, figure_truncation
 
         os.makedirs(args.output, exist_ok=True)
         data = figure_models(os.path.join(args.output, MODELS_FIGURE))
         with open(os.path.join(args.output, "models_error_cost.json"), "w") as f:
             json.dump(data, f, indent=1)
+        figure_truncation(os.path.join(args.output, TRUNCATION_FIGURE))
         print(os.path.join(args.output, MODELS_FIGURE))
+        print(os.path.join(args.output, TRUNCATION_FIGURE))
         return 0
     if args.wall_laws:
         os.makedirs(args.output, exist_ok=True)
@@ -420,6 +480,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="HDF5 output path (one scenario only)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
+        "--steady-only",
+        action="store_true",
+        help="only the steady state: the direct Newton solve of `transient steady`, no transient and no file",
+    )
+    p.add_argument(
         "--replace",
         action="store_true",
         help="let an unsuccessful run (interrupted, contact, a solver failure) replace a successful trajectory "
@@ -451,11 +516,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "plot",
-        help="plot a trajectory to PNG",
+        help="plot a trajectory (or a sweep's table) to PNG",
         description="Plot h_f, u_c and Omega against time (final, direct-steady and closed-form values "
-        "marked) and the deformation -kappa p at chosen times, as a PNG next to the file or at -o.",
+        "marked) and the deformation -kappa p at chosen times, as a PNG next to the file or at -o. For a sweep's "
+        "table: each steady output against each axis, with the closed forms.",
     )
-    p.add_argument("file", help="HDF5 trajectory")
+    p.add_argument("file", help="HDF5 trajectory or sweep table")
     p.add_argument("-o", "--output", help="PNG path (default: the trajectory's name with .png)")
     p.add_argument(
         "--times",
@@ -530,7 +596,56 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object (counts per class and method, the cases)")
     p.add_argument("-o", "--output", default="outputs/stability", help="output folder (default outputs/stability)")
     p.set_defaults(func=_stability)
+
+    p = sub.add_parser(
+        "sweep",
+        help="run a parameter sweep (a sweep TOML: a base scenario and its axes) into one HDF5 table",
+        description="Run every point of a sweep file (its base scenario with the axes' values), writing one row "
+        "per point (inputs, status, model, steady outputs, wall time) to the sweep's HDF5 table as points finish. "
+        "An interrupted sweep resumes: points already in the table are not run again. Exit 0 when every point "
+        "ended with a result, 1 when one failed (its reason is in the table), 2 on a bad sweep file.",
+    )
+    p.add_argument("sweep", help="sweep TOML file")
+    p.add_argument("-o", "--output", help="HDF5 table path (default: the sweep's output.path)")
+    p.add_argument(
+        "-j", "--workers", type=_workers, default=1, help="worker processes (spawned; default 1: in this process)"
+    )
+    p.add_argument("--dask", action="store_true", help="run on a dask.distributed LocalCluster of --workers processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at this scheduler address")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_sweep)
     return parser
+
+
+def _workers(text: str) -> int:
+    """-j/--workers: an integer in [1, 256]."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = None
+    if n is None or not 1 <= n <= 256:
+        raise argparse.ArgumentTypeError(f"--workers = {text!r} is invalid: allowed an integer in [1, 256]")
+    return n
+
+
+def _sweep(args) -> int:
+    from .sweeps import load, load_sweep, run_sweep
+
+    sweep = load(args.sweep)
+    t0 = time.perf_counter()
+    path = run_sweep(
+        sweep, workers=args.workers, quiet=args.quiet, out_path=args.output, scheduler=args.scheduler, dask=args.dask
+    )
+    res = load_sweep(path)
+    status = res.columns["status"]
+    failed = [i for i, s in enumerate(status) if s not in ("steady", "t_end", "contact")]
+    print(
+        f"{args.sweep} -> {path}: {len(status)} points, {len(status) - len(failed)} with a result, {len(failed)} failed "
+        f"({time.perf_counter() - t0:.1f} s)"
+    )
+    for i in failed[:10]:
+        print(f"  point {i}: {status[i]}: {res.columns['message'][i]}")
+    return 1 if failed else 0
 
 
 EXIT_CODES = """Exit codes: 0 success; 1 the computation failed or was interrupted (the reason is printed, and stored

@@ -1,0 +1,141 @@
+"""Sweeps: the same numbers as separate runs (in this process and on a Dask LocalCluster), resuming without
+recomputing, a failing point recorded while the rest go on, a second writer refused, sweep files checked."""
+
+import os
+
+import numpy as np
+import pytest
+
+import transient
+from tests.helpers import SCENARIOS, write_scenario
+from transient.cli import main
+from transient.errors import ScenarioError
+from transient.io.output import OutputBusy, OutputLock
+from transient.sweeps import load, load_sweep, run_sweep
+from transient.sweeps import runner as sweep_runner
+
+ANGLES = [4.0, 6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0]
+
+
+def _sweep_file(tmp_path, base, angles, name="sweep.toml", extra=""):
+    path = tmp_path / name
+    path.write_text(
+        f'base = "{base}"\n[axes]\n"incline.angle_deg" = {angles!r}\n{extra}[output]\npath = "{tmp_path / "table.h5"}"\n'
+    )
+    return str(path)
+
+
+@pytest.fixture
+def fast_base(tmp_path):
+    """The default scenario with 20 saved samples (the steady state is the same)."""
+    return write_scenario(tmp_path / "base.toml", extends="moderate_compliance.toml", output={"samples": 20})
+
+
+def _separate(tmp_path, base, angles):
+    out = []
+    for i, a in enumerate(angles):
+        path = write_scenario(
+            tmp_path / f"single_{i}.toml",
+            extends=base,
+            incline={"angle_deg": a},
+            output={"path": str(tmp_path / "s.h5")},
+        )
+        out.append(transient.run(path).steady)
+    return out
+
+
+def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fast_base):
+    """Point by point the sweep's steady outputs equal separate `transient.run` calls (same programs, same
+    arithmetic: to 1e-12), in this process and on a LocalCluster of 2 worker processes."""
+    sweep = load(_sweep_file(tmp_path, fast_base, ANGLES))
+    table = load_sweep(run_sweep(sweep))
+    assert list(table.columns["status"]) == ["steady"] * 8
+    assert list(table.columns["model"]) == ["full"] * 8
+    np.testing.assert_array_equal(table.columns["incline.angle_deg"], ANGLES)
+    single = _separate(tmp_path, fast_base, ANGLES)
+    for k in ("u_c", "h_f", "omega"):
+        np.testing.assert_allclose(table.columns[k], [s[k] for s in single], rtol=1e-12, atol=0)
+    dask_path = str(tmp_path / "dask.h5")
+    on_cluster = load_sweep(run_sweep(sweep, workers=2, dask=True, out_path=dask_path))
+    for k in ("u_c", "h_f", "omega"):
+        np.testing.assert_allclose(on_cluster.columns[k], table.columns[k], rtol=1e-12, atol=0)
+    ds = table.to_xarray()
+    assert ds["u_c"].dims == ("incline.angle_deg",) and ds["u_c"].attrs["units"] == "m/s"
+
+
+def test_interrupted_sweep_resumes_and_computes_each_point_once(tmp_path, monkeypatch):
+    """The third point's run is interrupted (KeyboardInterrupt); run again, the sweep computes only the points not
+    in its table: every point is run exactly once overall, and the table is complete."""
+    sweep = load(_sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [8.0, 10.0, 12.0, 14.0, 16.0]))
+    calls = []
+    real = sweep_runner.run_point
+
+    def counting(toml, folder, index, keep):
+        if len(calls) == 2 and not any(c == "interrupted" for c in calls):
+            calls.append("interrupted")
+            raise KeyboardInterrupt
+        calls.append(index)
+        return real(toml, folder, index, keep)
+
+    monkeypatch.setattr(sweep_runner, "run_point", counting)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(sweep)
+    partial = load_sweep(sweep.out_path)
+    assert [bool(s) for s in partial.columns["status"]] == [True, True, False, False, False]
+    run_sweep(sweep)  # the lock was released; resume
+    ran = [c for c in calls if c != "interrupted"]
+    assert sorted(ran) == [0, 1, 2, 3, 4]  # each once
+    table = load_sweep(sweep.out_path)
+    assert list(table.columns["status"]) == ["steady"] * 5
+    assert list(table.columns["model"]) == ["reduced"] * 5
+
+
+def test_a_failing_point_is_recorded_and_the_rest_go_on(tmp_path, capsys):
+    path = _sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [10.0, 95.0, 12.0])
+    assert main(["sweep", path, "--quiet"]) == 1
+    out = capsys.readouterr().out
+    assert "3 points, 2 with a result, 1 failed" in out
+    table = load_sweep(str(tmp_path / "table.h5"))
+    assert list(table.columns["status"]) == ["steady", "failed", "steady"]
+    assert "angle_deg" in table.columns["message"][1] and "95" in table.columns["message"][1]
+    assert table.columns["attempts"][1] == 2  # retried once
+    assert np.isnan(table.columns["u_c"][1]) and np.isfinite(table.columns["u_c"][0])
+
+
+def test_a_second_writer_is_refused_and_another_sweeps_table_is_not_mixed(tmp_path):
+    sweep = load(_sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [10.0]))
+    with OutputLock(sweep.out_path), pytest.raises(OutputBusy):
+        run_sweep(sweep)
+    run_sweep(sweep)
+    other = load(_sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [11.0], name="other.toml"))
+    with pytest.raises(transient.TrajectoryFileError, match="holds another sweep"):
+        run_sweep(other)
+
+
+@pytest.mark.parametrize(
+    "axes, fragment",
+    [
+        ('"incline.slope" = [1.0]', "axis 'incline.slope' is not a scenario key"),
+        ('"incline.angle_deg" = { log = [0.0, 10.0, 3] }', "positive ends"),
+        ('"output.path" = ["a.h5"]', "the output section is the sweep's"),
+    ],
+)
+def test_check_names_the_bad_axis(tmp_path, axes, fragment, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text(f'base = "{os.path.join(SCENARIOS, "moderate_compliance.toml")}"\n[axes]\n{axes}\n')
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "bad.toml:3" in err
+
+
+def test_check_plans_every_point(tmp_path, capsys):
+    path = _sweep_file(tmp_path, os.path.join(SCENARIOS, "moderate_compliance.toml"), [10.0, 95.0])
+    assert main(["check", path]) == 2
+    assert "point 1 {'incline.angle_deg': 95.0}" in capsys.readouterr().err
+    with pytest.raises(ScenarioError, match="combine = 'zip' needs axes of one length"):
+        p = tmp_path / "zip.toml"
+        p.write_text(
+            f'base = "{os.path.join(SCENARIOS, "moderate_compliance.toml")}"\ncombine = "zip"\n[axes]\n'
+            '"incline.angle_deg" = [5.0, 10.0]\n"liquid.viscosity_Pa_s" = [1.0]\n'
+        )
+        load(str(p))

@@ -1,0 +1,190 @@
+"""Sweep files: a base scenario, its axes and what to keep, validated like scenarios (file, key, line, what is allowed).
+
+    description = "..."
+    base = "moderate_compliance.toml"        # relative to the sweep file
+    combine = "product"                       # or "zip": the axes' values taken together, one point per index
+    [axes]
+    "incline.angle_deg" = [5.0, 10.0, 20.0]                 # a list
+    "layer.shear_modulus_Pa" = { log = [1e4, 1e6, 5] }     # first, last, count (geometric)
+    "liquid.viscosity_Pa_s" = { linear = [0.5, 2.0, 4] }   # first, last, count
+    [keep]
+    trajectories = false                      # the steady outputs are always kept
+    [output]
+    path = "outputs/angle_sweep.h5"
+
+No JAX here: `transient check` validates a sweep by planning each of its points.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import os
+import re
+
+import numpy as np
+
+from ..errors import ScenarioError
+from ..io import scenario as sc
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
+    import tomli as tomllib
+
+COMBINE = ("product", "zip")
+TOP = {"description", "base", "combine", "axes", "keep", "output"}
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    """A validated sweep: its file, base scenario, axes (key -> values) and points (one dict key -> value each)."""
+
+    path: str
+    text: str
+    base: str  # absolute path of the base scenario
+    combine: str
+    axes: dict
+    keep_trajectories: bool
+    out_path: str
+    description: str = ""
+
+    @property
+    def points(self) -> list[dict]:
+        keys = list(self.axes)
+        if self.combine == "zip":
+            rows = zip(*self.axes.values())
+        else:
+            rows = itertools.product(*self.axes.values())
+        return [dict(zip(keys, row)) for row in rows]
+
+    def point_toml(self, point: dict, out_path: str) -> str:
+        """The scenario of one point: the base extended with the point's values and its output path."""
+        tables: dict = {}
+        for key, value in point.items():
+            section, name = key.split(".")
+            tables.setdefault(section, {})[name] = value
+        tables.setdefault("output", {})["path"] = out_path
+        lines = [f"extends = {_toml(self.base)}"]
+        for section, keys in tables.items():
+            lines.append(f"[{section}]")
+            lines += [f"{k} = {_toml(v)}" for k, v in keys.items()]
+        return "\n".join(lines) + "\n"
+
+
+def _toml(v) -> str:
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(float(v)) if isinstance(v, float) else str(v)
+
+
+def _where(path: str, text: str, key: str) -> str:
+    """file:line of a key (bare, or quoted like the axes' "section.key"), else the file."""
+    for i, line in enumerate(text.splitlines(), 1):
+        if re.match(rf"""\s*(["']?){re.escape(key)}\1\s*=""", line):
+            return f"{path}:{i}"
+    return path
+
+
+def is_sweep(path: str) -> bool:
+    """Whether a TOML file is a sweep (it has an [axes] table) rather than a scenario."""
+    try:
+        with open(path, "rb") as f:
+            return "axes" in tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError):
+        return False
+
+
+def _values(where: str, key: str, spec) -> list:
+    """An axis's values from a list or {linear|log = [first, last, count]}."""
+    if isinstance(spec, list):
+        if not spec or not all(isinstance(v, (int, float, str)) and not isinstance(v, bool) for v in spec):
+            raise ScenarioError(f"{where}: axis '{key}' = {spec!r}: allowed a non-empty list of numbers or strings")
+        return list(spec)
+    if isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in ("linear", "log"):
+        kind, r = next(iter(spec.items()))
+        ok = (
+            isinstance(r, list)
+            and len(r) == 3
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in r)
+            and isinstance(r[2], int)
+            and r[2] >= 1
+        )
+        if not ok or (kind == "log" and min(r[0], r[1]) <= 0):
+            raise ScenarioError(
+                f"{where}: axis '{key}' = {{{kind} = {r!r}}}: allowed [first, last, count] with an integer count >= 1"
+                + (" and positive ends" if kind == "log" else "")
+            )
+        a, b, n = float(r[0]), float(r[1]), r[2]
+        return [float(v) for v in (np.geomspace(a, b, n) if kind == "log" else np.linspace(a, b, n))]
+    raise ScenarioError(
+        f"{where}: axis '{key}' = {spec!r}: allowed a list, {{linear = [a, b, n]}} or {{log = [a, b, n]}}"
+    )
+
+
+def load(path: str) -> Sweep:
+    """Read and validate a sweep file (the base scenario is read; each point is checked by `check`)."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
+    text = raw.decode("utf-8", errors="replace")
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    where = lambda key: _where(path, text, key)  # noqa: E731
+    for key in table:
+        if key not in TOP:
+            raise ScenarioError(f"{where(key)}: unknown key '{key}' in a sweep; allowed: {sorted(TOP)}")
+    if not isinstance(table.get("base"), str):
+        raise ScenarioError(f"{path}: 'base' (the base scenario file, relative to the sweep) is required")
+    base = os.path.join(os.path.dirname(os.path.abspath(path)), table["base"])
+    sc.load(base)  # the base must be a valid scenario on its own
+    combine = table.get("combine", "product")
+    if combine not in COMBINE:
+        raise ScenarioError(f"{where('combine')}: 'combine' = {combine!r}; allowed: {list(COMBINE)}")
+    axes_table = table.get("axes")
+    if not isinstance(axes_table, dict) or not axes_table:
+        raise ScenarioError(f"{where('axes')}: [axes] must name at least one 'section.key'")
+    axes = {}
+    for key, spec in axes_table.items():
+        section, _, name = key.partition(".")
+        if section not in sc.SCHEMA or name not in sc.SCHEMA[section]:
+            allowed = sorted(f"{s}.{k}" for s, ks in sc.SCHEMA.items() for k in ks if s != "output")
+            raise ScenarioError(f"{where(key)}: axis '{key}' is not a scenario key; allowed: {allowed}")
+        if section == "output":
+            raise ScenarioError(f"{where(key)}: axis '{key}': the output section is the sweep's, not an axis")
+        axes[key] = _values(where(key), key, spec)
+    if combine == "zip" and len({len(v) for v in axes.values()}) > 1:
+        sizes = {k: len(v) for k, v in axes.items()}
+        raise ScenarioError(f"{where('combine')}: combine = 'zip' needs axes of one length, not {sizes}")
+    keep = table.get("keep", {})
+    if (
+        not isinstance(keep, dict)
+        or set(keep) - {"trajectories"}
+        or not isinstance(keep.get("trajectories", False), bool)
+    ):
+        raise ScenarioError(f"{where('keep')}: [keep] allows only trajectories = true or false")
+    out = table.get("output", {})
+    if not isinstance(out, dict) or set(out) - {"path"} or not isinstance(out.get("path", ""), str):
+        raise ScenarioError(f'{where("output")}: [output] allows only path = "FILE.h5"')
+    out_path = out.get("path") or os.path.join("outputs", os.path.splitext(os.path.basename(path))[0] + ".h5")
+    n = math.prod(len(v) for v in axes.values()) if combine == "product" else len(next(iter(axes.values())))
+    if n > 10**6:
+        raise ScenarioError(f"{where('axes')}: {n} points: allowed at most 1e6")
+    return Sweep(
+        path=path,
+        text=text,
+        base=base,
+        combine=combine,
+        axes=axes,
+        keep_trajectories=keep.get("trajectories", False),
+        out_path=out_path,
+        description=str(table.get("description", "")),
+    )
+
+
+__all__ = ["COMBINE", "Sweep", "is_sweep", "load"]
