@@ -21,9 +21,9 @@ from .physics.reference import Reference
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
 MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
 
-# Above this closed-form Lambda* the default spectral grid is n = 128, not 64. Measured relaxed-state error of
-# n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at Lambda* = 0.495, 7e-8 at 0.7,
-# 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
+# Above this local compliance along the run (`auto_grid_n`) the spectral grid is n = 128, not 64. Measured
+# relaxed-state error of n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at
+# Lambda* = 0.495, 7e-8 at 0.7, 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
 SOFT_LAMBDA_STAR = 0.6
 DEFAULT_GAP_OVER_STEADY = 2.0
 DEFAULT_T_END_GAP_TIMES = 100.0
