@@ -16,7 +16,7 @@ ALLOWED = {
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
     "planning": {"physics", "discretisation.grids", "integration.options", "io", "models.choice", "errors"},
     "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
-    "sweeps": {"io", "simulation", "errors"},
+    "sweeps": {"io", "planning", "simulation", "errors"},
     "studies": {"physics", "discretisation", "integration", "models", "io", "post", "planning", "simulation", "errors"},
     "cli": {
         "physics",

@@ -45,16 +45,24 @@ def _separate(tmp_path, base, angles):
 
 
 def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fast_base):
-    """Point by point the sweep's steady outputs equal separate `transient.run` calls (same programs, same
-    arithmetic: to 1e-12), in this process and on a LocalCluster of 2 worker processes."""
+    """Point by point the sweep's steady outputs equal separate `transient.run` calls, in this process and on a
+    LocalCluster of 2 worker processes.
+
+    Batched (the default), the points step together in one vmapped program whose arithmetic differs from a lone
+    run's in round-off; the adaptive steps then differ slightly, and each final state is one on which the steady
+    test (relative gap rate below 1e-8 per gap time) passed. Two such states agree to about that tolerance, so
+    rtol = 1e-8 (measured: at most 3e-9). Point by point (--batch 1) the programs and the arithmetic are those of
+    the separate runs: 1e-12. The cluster runs the same chunks with the same programs: 1e-12."""
     sweep = load(_sweep_file(tmp_path, fast_base, ANGLES))
     table = load_sweep(run_sweep(sweep))
     assert list(table.columns["status"]) == ["steady"] * 8
     assert list(table.columns["model"]) == ["full"] * 8
     np.testing.assert_array_equal(table.columns["incline.angle_deg"], ANGLES)
     single = _separate(tmp_path, fast_base, ANGLES)
+    alone = load_sweep(run_sweep(sweep, batch=1, out_path=str(tmp_path / "alone.h5")))
     for k in ("u_c", "h_f", "omega"):
-        np.testing.assert_allclose(table.columns[k], [s[k] for s in single], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(table.columns[k], [s[k] for s in single], rtol=1e-8, atol=0)
+        np.testing.assert_allclose(alone.columns[k], [s[k] for s in single], rtol=1e-12, atol=0)
     dask_path = str(tmp_path / "dask.h5")
     on_cluster = load_sweep(run_sweep(sweep, workers=2, dask=True, out_path=dask_path))
     for k in ("u_c", "h_f", "omega"):
@@ -63,26 +71,52 @@ def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fa
     assert ds["u_c"].dims == ("incline.angle_deg",) and ds["u_c"].attrs["units"] == "m/s"
 
 
+def test_batch_members_stop_each_by_their_own_rule(tmp_path, fast_base):
+    """In one batch, two points reach the steady state while the middle one is stopped at its end time (1 s, before
+    it settles); the steady ones hand their slots to it. Each ends as its separate run does, with the same saved
+    trajectory (rtol 1e-8, as above)."""
+    path = tmp_path / "zip.toml"
+    path.write_text(
+        f'base = "{fast_base}"\ncombine = "zip"\n[axes]\n"incline.angle_deg" = [10.0, 12.0, 14.0]\n'
+        f'"stop.t_end_s" = [1000.0, 1.0, 1000.0]\n[keep]\ntrajectories = true\n[output]\npath = "{tmp_path / "z.h5"}"\n'
+    )
+    table = load_sweep(run_sweep(load(str(path))))
+    assert list(table.columns["status"]) == ["steady", "t_end", "steady"]
+    for i, (angle, t_end) in enumerate([(10.0, 1000.0), (12.0, 1.0), (14.0, 1000.0)]):
+        single = write_scenario(
+            tmp_path / f"z{i}.toml",
+            extends=fast_base,
+            incline={"angle_deg": angle},
+            stop={"t_end_s": t_end},
+            output={"path": str(tmp_path / "zs.h5")},
+        )
+        r = transient.run(single)
+        trajectory = table.trajectories[i]
+        for k in ("h_f", "u_c", "omega"):
+            assert len(trajectory[k]) == len(r.series[k])
+            np.testing.assert_allclose(trajectory[k], r.series[k], rtol=1e-8, atol=0)
+
+
 def test_interrupted_sweep_resumes_and_computes_each_point_once(tmp_path, monkeypatch):
-    """The third point's run is interrupted (KeyboardInterrupt); run again, the sweep computes only the points not
+    """The second chunk's run is interrupted (KeyboardInterrupt); run again, the sweep computes only the points not
     in its table: every point is run exactly once overall, and the table is complete."""
     sweep = load(_sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [8.0, 10.0, 12.0, 14.0, 16.0]))
     calls = []
-    real = sweep_runner.run_point
+    real = sweep_runner.run_chunk
 
-    def counting(toml, folder, index, keep):
-        if len(calls) == 2 and not any(c == "interrupted" for c in calls):
+    def counting(jobs, batch):
+        if len(calls) == 2 and "interrupted" not in calls:
             calls.append("interrupted")
             raise KeyboardInterrupt
-        calls.append(index)
-        return real(toml, folder, index, keep)
+        calls.extend(job[2] for job in jobs)
+        return real(jobs, batch)
 
-    monkeypatch.setattr(sweep_runner, "run_point", counting)
+    monkeypatch.setattr(sweep_runner, "run_chunk", counting)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(sweep)
+        run_sweep(sweep, batch=2)  # chunks [0, 1], [2, 3], [4]
     partial = load_sweep(sweep.out_path)
     assert [bool(s) for s in partial.columns["status"]] == [True, True, False, False, False]
-    run_sweep(sweep)  # the lock was released; resume
+    run_sweep(sweep, batch=2)  # the lock was released; resume
     ran = [c for c in calls if c != "interrupted"]
     assert sorted(ran) == [0, 1, 2, 3, 4]  # each once
     table = load_sweep(sweep.out_path)

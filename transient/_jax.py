@@ -53,6 +53,16 @@ def _source_digest() -> str:
 _AOT: dict = {}
 
 
+def structure_key(args) -> tuple:
+    """What a compiled program depends on in `args` (equinox's split): the arrays' tree, shapes and dtypes and the
+    static rest. Arguments with equal keys differ only in values: one program serves them all."""
+    import equinox as eqx
+
+    dynamic, static = eqx.partition(args, eqx.is_array)
+    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
+    return str(treedef), repr(static), tuple((tuple(a.shape), str(a.dtype)) for a in leaves)
+
+
 def aot(name: str, fn, *args):
     """`fn(*args)` compiled ahead of time for the static structure of `args` (equinox's split: arrays are traced,
     everything else is static), as a callable taking the same arguments; `name` must name everything `fn`
@@ -67,8 +77,7 @@ def aot(name: str, fn, *args):
 
     dynamic, static = eqx.partition(args, eqx.is_array)
     leaves, treedef = jax.tree_util.tree_flatten(dynamic)
-    shapes = tuple((tuple(a.shape), str(a.dtype)) for a in leaves)
-    key = (name, str(treedef), repr(static), shapes)
+    key = (name, *structure_key(args))
     if key in _AOT:
         return _AOT[key], "process"
     path = None

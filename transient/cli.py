@@ -347,15 +347,19 @@ def _figures(args) -> int:
     return 0
 
 
-def _repeats(text: str) -> int:
-    """--repeats: an integer in [1, 100]."""
-    try:
-        n = int(text)
-    except ValueError:
-        n = None
-    if n is None or not 1 <= n <= 100:
-        raise argparse.ArgumentTypeError(f"--repeats = {text!r} is invalid: allowed an integer in [1, 100]")
-    return n
+def _bounded_int(flag: str, low: int, high: int):
+    """An argparse type: an integer in [low, high], else an error naming the flag, the value and the range."""
+
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = None
+        if n is None or not low <= n <= high:
+            raise argparse.ArgumentTypeError(f"{flag} = {text!r} is invalid: allowed an integer in [{low}, {high}]")
+        return n
+
+    return parse
 
 
 def _bench(args) -> int:
@@ -571,7 +575,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument(
         "--repeats",
-        type=_repeats,
+        type=_bounded_int("--repeats", 1, 100),
         default=3,
         help="timed runs of each point after its warm-up (default 3): the median is reported, with the spread",
     )
@@ -608,7 +612,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("sweep", help="sweep TOML file")
     p.add_argument("-o", "--output", help="HDF5 table path (default: the sweep's output.path)")
     p.add_argument(
-        "-j", "--workers", type=_workers, default=1, help="worker processes (spawned; default 1: in this process)"
+        "-j",
+        "--workers",
+        type=_bounded_int("--workers", 1, 256),
+        default=1,
+        help="worker processes (spawned; default 1: in this process)",
+    )
+    p.add_argument(
+        "--batch",
+        type=_bounded_int("--batch", 1, 256),
+        help="points of one structure integrated together as one vmapped program (default 16, "
+        "transient.sweeps.runner.BATCH; 1: each point a separate transient.run)",
     )
     p.add_argument("--dask", action="store_true", help="run on a dask.distributed LocalCluster of --workers processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at this scheduler address")
@@ -617,24 +631,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _workers(text: str) -> int:
-    """-j/--workers: an integer in [1, 256]."""
-    try:
-        n = int(text)
-    except ValueError:
-        n = None
-    if n is None or not 1 <= n <= 256:
-        raise argparse.ArgumentTypeError(f"--workers = {text!r} is invalid: allowed an integer in [1, 256]")
-    return n
-
-
 def _sweep(args) -> int:
     from .sweeps import load, load_sweep, run_sweep
+    from .sweeps.runner import BATCH
 
     sweep = load(args.sweep)
     t0 = time.perf_counter()
     path = run_sweep(
-        sweep, workers=args.workers, quiet=args.quiet, out_path=args.output, scheduler=args.scheduler, dask=args.dask
+        sweep,
+        workers=args.workers,
+        quiet=args.quiet,
+        out_path=args.output,
+        scheduler=args.scheduler,
+        dask=args.dask,
+        batch=args.batch or BATCH,
     )
     res = load_sweep(path)
     status = res.columns["status"]

@@ -5,6 +5,7 @@ holds no defaults of its own (they are in `transient.io.settings`)."""
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import jax
 import jax.numpy as jnp
@@ -342,7 +343,7 @@ def run(
             raise
         writer.close()
         path, note = output.place(target, str(status), replace)
-    refine = _refinement(setup, series, status)
+    refine = _refinement(setup, _worst_spatial_error(series), status)
     if refine is not None:
         n, why = refine
         finer = dataclasses.replace(scenario, solver=dataclasses.replace(scenario.solver, grid_n=n))
@@ -352,6 +353,85 @@ def run(
     )
 
 
+def run_batch(
+    scenarios: list[Scenario], keep_series: bool = False, batch: int = 16, refined_from: list | None = None
+) -> list:
+    """Integrate several scenarios in this process without writing files: per scenario a `RunResult` (path "",
+    no pressure, no validity warnings; its steady summary without the direct steady solve) or the exception its
+    set-up raised. Scenarios whose systems share one structure (model, grid, scene, wall law, method, number of
+    save times) run together, `batch` at a time, in one vmapped program (`integrate.integrate_batch`); each gets
+    the outcome and saved points that `run` gives it alone, to round-off. `keep_series`: the whole SI series,
+    else only its final point. solver.grid_n = "auto" refines as `run` does, in a second batch."""
+    from ._jax import structure_key
+    from .integration.integrate import integrate_batch
+
+    results: list = [None] * len(scenarios)
+    setups, groups = {}, {}
+    for i, scenario in enumerate(scenarios):
+        try:
+            setups[i] = build(scenario, os.devnull)
+        except Exception as e:  # noqa: BLE001 - the caller records it against its point
+            results[i] = e
+            continue
+        if refined_from and refined_from[i]:
+            setups[i].plan.grid_reason = refined_from[i]
+        st = setups[i]
+        key = (structure_key(st.system), st.options, len(st.t_save), st.block)
+        groups.setdefault(key, []).append(i)
+    finer, finer_at, whys = [], [], []
+    for members in groups.values():
+        for c in range(0, len(members), batch):
+            chunk = members[c : c + batch]
+            size = min(batch, 1 << (len(chunk) - 1).bit_length())
+            slots = chunk + [chunk[-1]] * (size - len(chunk))  # padded to a power of two: fewer programs
+            runs = integrate_batch(
+                [setups[i].system for i in slots],
+                [setups[i].y0 for i in slots],
+                [setups[i].t_save for i in slots],
+                [setups[i].stop for i in slots],
+                setups[chunk[0]].options,
+                setups[chunk[0]].block,
+            )
+            for i, m in zip(chunk, runs):
+                st, status = setups[i], m.outcome.status
+                full = st.plan.model == "full"
+                worst = float(np.max(st.grid.error_estimate(m.y[:, : st.system.n_nodes]))) if full else 0.0
+                refine = _refinement(st, worst, status)
+                if refine is not None:
+                    n, why = refine
+                    finer.append(
+                        dataclasses.replace(scenarios[i], solver=dataclasses.replace(scenarios[i].solver, grid_n=n))
+                    )
+                    finer_at.append(i)
+                    whys.append(why)
+                    continue
+                series = observer(st)(m.t, m.y) if keep_series else observer(st)(m.t[-1:], m.y[-1:])
+                steady = steady_summary(st, series, status, direct=False)
+                solver = {
+                    "status": str(status),
+                    "steps": m.outcome.steps,
+                    "rejected_steps": m.outcome.rejected,
+                    "run_s": m.outcome.wall_s,  # the batch's
+                    "compile_s": m.outcome.compile_s,
+                }
+                results[i] = RunResult(
+                    status,
+                    status.message,
+                    "",
+                    series,
+                    None,
+                    st.grid.X * st.ref.l,
+                    steady,
+                    solver,
+                    st,
+                    note="not written: a batch run keeps its results in memory",
+                )
+    if finer:
+        for i, r in zip(finer_at, run_batch(finer, keep_series, batch, whys)):
+            results[i] = r
+    return results
+
+
 def _grid_error_limit(setup: Setup) -> float:
     """The spatial error estimate above which a grid is too coarse: solver.accuracy on the spectral grid (its
     largest value over a run is within a factor ~4 of the spin's largest error, docs/model.md section 6); finite
@@ -359,14 +439,20 @@ def _grid_error_limit(setup: Setup) -> float:
     return setup.scenario.solver.accuracy if setup.grid.kind == "spectral" else setup.grid.error_warning
 
 
-def _refinement(setup: Setup, series: dict, status) -> tuple[int, str] | None:
-    """(n, why) for the one refinement of solver.grid_n = "auto", or None."""
+def _worst_spatial_error(series: dict) -> float | None:
+    """The largest spatial error estimate over a run's saved points (None when none was saved)."""
+    return float(np.max(series["spatial_error"])) if len(series["spatial_error"]) else None
+
+
+def _refinement(setup: Setup, worst: float | None, status) -> tuple[int, str] | None:
+    """(n, why) for the one refinement of solver.grid_n = "auto" (`worst`: the run's largest spatial error
+    estimate), or None."""
     sv = setup.scenario.solver
     if sv.grid_n != "auto" or setup.plan.model != "full" or setup.grid.kind != "spectral":
         return None
-    if str(status) not in ("steady", "t_end", "contact") or not len(series["spatial_error"]):
+    if str(status) not in ("steady", "t_end", "contact") or worst is None:
         return None
-    worst, limit, n = float(np.max(series["spatial_error"])), _grid_error_limit(setup), setup.grid.n
+    limit, n = _grid_error_limit(setup), setup.grid.n
     if worst <= limit or 2 * n > setup.grid.n_max:
         return None
     return 2 * n, (
@@ -436,8 +522,8 @@ def observe(system: AbstractSystem, ts, ys) -> dict:
     return {key: v[:k] for key, v in out.items()}
 
 
-def steady_summary(setup: Setup, series: dict, status: str) -> dict:
-    """Final values beside the closed forms (and the direct Newton steady state where it applies)."""
+def steady_summary(setup: Setup, series: dict, status: str, direct: bool = True) -> dict:
+    """Final values beside the closed forms (and, when `direct`, the direct Newton steady state where it applies)."""
     p = setup.scenario.parameters
     out = {
         "u_c": series["u_c"][-1],
@@ -454,7 +540,7 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
             out["Lambda"] = LAWS[p.wall_law].Lambda(p, out["u_c"], out["h_f"])
-        if setup.system.scene == "torque_free":
+        if direct and setup.system.scene == "torque_free":
             from .models.steady import steady_state
 
             try:
@@ -467,4 +553,4 @@ def steady_summary(setup: Setup, series: dict, status: str) -> dict:
     return out
 
 
-__all__ = ["RunResult", "Setup", "build", "observe", "observer", "run", "to_si"]
+__all__ = ["RunResult", "Setup", "build", "observe", "observer", "run", "run_batch", "to_si"]

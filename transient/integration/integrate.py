@@ -65,6 +65,16 @@ def _compiled(*args):
         return _jax.aot("solve_block", _solve_block, *args)
 
 
+def _solve_batch(systems, solver, controller, y0, t0, ts, max_steps, stop_args):
+    """`_solve_block` over a batch: systems stacked leaf by leaf, with their states, start times, save times and
+    stop arguments (one row each); solver, controller and step limit shared."""
+
+    def one(system, y, t, tt, stop):
+        return _solve_block(system, solver, controller, y, t, tt, max_steps, stop)
+
+    return jax.vmap(one)(systems, y0, t0, ts, stop_args)
+
+
 def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
     steady_tol, steady_after, contact_gap = stop_args
 
@@ -152,29 +162,139 @@ def integrate(
             out_ts, out_ys, result, mask, nsteps, nrej = jax.block_until_ready(out)
             steps += int(nsteps)
             rejected += int(nrej)
-            out_ts, out_ys = np.asarray(out_ts), np.asarray(out_ys)
-            done = np.isfinite(out_ts[:-1]) & (out_ts[:-1] <= out_ts[-1])
-            t_last, y_last = float(out_ts[-1]), out_ys[-1]
-            status = _classify(result, mask, options)
-            if status is None and steps >= options.max_steps:
-                status = Status.step_limit if options.implicit else Status.stiff
-            if status is None:  # block completed normally: the last save time is t1
-                feed(out_ts[:-1], out_ys[:-1])
-                t0, y = float(ts[-1]), jnp.asarray(out_ys[-1])
+            status, saved_ts, saved_ys, t_end, y_end = _read_block(
+                np.asarray(out_ts), np.asarray(out_ys), result, mask, steps, options, t0, y
+            )
+            if len(saved_ts):
+                feed(saved_ts, saved_ys)
+            if status is None:  # block completed normally: its last save time is t1
+                t0, y = t_end, jnp.asarray(y_end)
                 interrupts.stage("block")
                 continue
-            if not np.isfinite(t_last):  # diffrax leaves the t1 slot empty after an event: the stop state is in ts
-                last = np.nonzero(done)[0]
-                t_last, y_last = (float(out_ts[last[-1]]), out_ys[last[-1]]) if len(last) else (t0, np.asarray(y))
-            keep = done & (out_ts[:-1] < t_last)
-            if np.all(np.isfinite(y_last)):
-                feed(np.concatenate([out_ts[:-1][keep], [t_last]]), np.concatenate([out_ys[:-1][keep], [y_last]]))
-            elif keep.any():
-                feed(out_ts[:-1][keep], out_ys[:-1][keep])
-            return ended(status, t_last, y_last)
+            return ended(status, t_end, y_end)
     except KeyboardInterrupt:
         return ended(Status.interrupted, t0, y)
     return ended(Status.t_end, t0, y)
+
+
+@dataclasses.dataclass
+class Member:
+    """One batch member's run: its outcome and its saved times and states (reference units, the start first)."""
+
+    outcome: Outcome
+    t: np.ndarray
+    y: np.ndarray
+
+
+def integrate_batch(
+    systems: list, y0s: list, t_saves: list, stops: list, options: SolverOptions, block: int = 10
+) -> list[Member]:
+    """`integrate` for several systems of one structure (same static parts and shapes, save times of one length)
+    at once: their leaves are stacked and each block is one vmapped solve, so they step in lockstep and a block
+    lasts as long as its slowest member. A member that has stopped hands its slot to a running one (computed twice,
+    read once), so a failed member costs nothing after its failure. Each member's outcome and saved
+    points are those `integrate(..., include_start=True)` gives it alone, to round-off: the same blocks, the same
+    events, the same classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
+    import equinox as eqx
+
+    solver, controller = options.build()
+    k = len(systems)
+    parts = [eqx.partition(s, eqx.is_array) for s in systems]
+    stacked = eqx.combine(jax.tree.map(lambda *a: jnp.stack(a), *(d for d, _ in parts)), parts[0][1])
+    stop_args = tuple(
+        jnp.asarray([getattr(s, f) for s in stops]) for f in ("steady_tol", "steady_after", "contact_gap")
+    )
+    t_saves = np.stack([np.asarray(t, dtype=float) for t in t_saves])
+    if t_saves.shape[1] % block:
+        raise ValueError("number of save times must be a multiple of the block size")
+    Y = jnp.stack([jnp.asarray(y) for y in y0s])
+    T0 = np.zeros(k)
+    steps, rejected = np.zeros(k, int), np.zeros(k, int)
+    saved = [([np.zeros(1)], [np.asarray(y)[None, :]]) for y in y0s]
+    ended: list = [None] * k
+    start = time.perf_counter()
+    compile_s = 0.0
+    with _errors_as_nan():
+        compiled, _ = _jax.aot(
+            "solve_batch",
+            _solve_batch,
+            stacked,
+            solver,
+            controller,
+            Y,
+            jnp.asarray(T0),
+            jnp.asarray(t_saves[:, :block]),
+            options.max_steps,
+            stop_args,
+        )
+    compile_s = time.perf_counter() - start
+    rows = np.arange(k)  # the member each slot now computes: a stopped member's slot repeats a running one
+    systems_now, stops_now = stacked, stop_args
+    for b in range(0, t_saves.shape[1], block):
+        if interrupts.requested():
+            raise KeyboardInterrupt
+        ts = t_saves[rows, b : b + block]
+        out = compiled(
+            systems_now, solver, controller, Y, jnp.asarray(T0[rows]), jnp.asarray(ts), options.max_steps, stops_now
+        )
+        out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in jax.block_until_ready(out))
+        mask = mask.T  # (events, members) -> one row of event flags per member
+        y_now = np.asarray(Y)
+        for i in range(k):
+            if ended[i] is not None:
+                continue
+            steps[i] += int(nsteps[i])
+            rejected[i] += int(nrej[i])
+            status, s_ts, s_ys, t_end, y_end = _read_block(
+                out_ts[i], out_ys[i], result[i], mask[i], int(steps[i]), options, float(T0[i]), y_now[i]
+            )
+            if len(s_ts):
+                saved[i][0].append(s_ts)
+                saved[i][1].append(s_ys)
+            T0[i] = t_end
+            if status is not None:
+                ended[i] = (status, t_end, y_end)
+        live = [i for i in range(k) if ended[i] is None]
+        if not live:
+            break
+        new_rows = np.array([i if ended[i] is None else live[0] for i in range(k)])
+        if not np.array_equal(new_rows, rows):
+            rows = new_rows
+            systems_now = jax.tree.map(lambda a, r=rows: a[r] if eqx.is_array(a) else a, stacked)
+            stops_now = tuple(a[rows] for a in stop_args)
+        Y = jnp.asarray(out_ys[rows, -1])
+    wall = time.perf_counter() - start - compile_s
+    members = []
+    for i in range(k):
+        status, t_end, y_end = ended[i] if ended[i] is not None else (Status.t_end, float(T0[i]), np.asarray(Y[i]))
+        outcome = Outcome(Status(status), t_end, np.asarray(y_end), int(steps[i]), int(rejected[i]), wall, compile_s)
+        members.append(Member(outcome, np.concatenate(saved[i][0]), np.concatenate(saved[i][1])))
+    return members
+
+
+def _read_block(out_ts, out_ys, result, mask, steps: int, options: SolverOptions, t0: float, y):
+    """One block's solve read: (status, or None when the block completed; the saved times and states to record,
+    the stop state included; t and y at the block's end). `steps` counts the run's steps so far."""
+    status = _classify(result, mask, options)
+    if status is None and steps >= options.max_steps:
+        status = Status.step_limit if options.implicit else Status.stiff
+    if status is None:
+        return None, out_ts[:-1], out_ys[:-1], float(out_ts[-1]), out_ys[-1]
+    done = np.isfinite(out_ts[:-1]) & (out_ts[:-1] <= out_ts[-1])
+    t_last, y_last = float(out_ts[-1]), out_ys[-1]
+    if not np.isfinite(t_last):  # diffrax leaves the t1 slot empty after an event: the stop state is in ts
+        last = np.nonzero(done)[0]
+        t_last, y_last = (float(out_ts[last[-1]]), out_ys[last[-1]]) if len(last) else (t0, np.asarray(y))
+    keep = done & (out_ts[:-1] < t_last)
+    if np.all(np.isfinite(y_last)):
+        return (
+            status,
+            np.concatenate([out_ts[:-1][keep], [t_last]]),
+            np.concatenate([out_ys[:-1][keep], [y_last]]),
+            t_last,
+            y_last,
+        )
+    return status, out_ts[:-1][keep], out_ys[:-1][keep], t_last, y_last
 
 
 def _classify(result, mask, options: SolverOptions) -> Status | None:
@@ -205,4 +325,4 @@ def _code(item) -> int:
     return int(item._value)
 
 
-__all__ = ["Outcome", "integrate"]
+__all__ = ["Member", "Outcome", "integrate", "integrate_batch"]

@@ -17,34 +17,104 @@ from .spec import Sweep
 RETRIES = 1  # a failed point is run once more before it is recorded as failed
 
 
-def run_point(toml: str, folder: str, index: int, keep_trajectory: bool) -> dict:
-    """Run one point (its scenario text) and return its row for the table (picklable: workers call it)."""
-    from ..errors import TransientError
-    from ..io.scenario import load
-    from ..simulation import run
+BATCH = 16  # points of one structure integrated together (vmapped); measured in README "Sweeps"
 
+
+def _row(index: int, r, attempt: int, keep_trajectory: bool) -> dict:
+    """A point's table row from its `RunResult`."""
+    row = {"index": index, "status": str(r.status), "message": r.message, "model": r.setup.plan.model}
+    row.update(attempts=attempt, wall_s=0.0, trajectory=None)
+    row.update({k: float(r.steady[k]) for k in table.STEADY if k in r.steady})
+    if keep_trajectory:
+        row["trajectory"] = {k: r.series[k] for k in table.TRAJECTORY}
+    return row
+
+
+def _failed(index: int, e: Exception) -> dict:
+    from ..errors import TransientError
+
+    why = f"{type(e).__name__}: {e}" if isinstance(e, TransientError) else f"internal error: {type(e).__name__}: {e}"
+    return {"index": index, "status": "failed", "message": why, "model": "", "wall_s": 0.0, "trajectory": None}
+
+
+def _write(toml: str, folder: str, index: int) -> str:
     path = os.path.join(folder, f"point_{index}.toml")
     with open(path, "w") as f:
         f.write(toml)
+    return path
+
+
+def run_point(toml: str, folder: str, index: int, keep_trajectory: bool, first_attempt: int = 1) -> dict:
+    """Run one point (its scenario text) alone with `transient.run`, retried until RETRIES + 1 attempts in all, and
+    return its row for the table (picklable: workers call it)."""
+    from ..io.scenario import load
+    from ..simulation import run
+
+    path = _write(toml, folder, index)
     t0 = time.perf_counter()
-    row = {"index": index, "status": "failed", "message": "", "model": "", "wall_s": 0.0, "trajectory": None}
-    for attempt in range(RETRIES + 1):
+    row = _failed(index, RuntimeError("not run"))
+    for attempt in range(first_attempt, RETRIES + 2):
         try:
-            r = run(load(path))
-        except TransientError as e:
-            row["message"] = f"{type(e).__name__}: {e}"
+            row = _row(index, run(load(path)), attempt, keep_trajectory)
+        except Exception as e:  # noqa: BLE001 - a point's error is recorded, the sweep goes on
+            row = _failed(index, e)
             continue
-        except Exception as e:  # noqa: BLE001 - a point's internal error is recorded, the sweep goes on
-            row["message"] = f"internal error: {type(e).__name__}: {e}"
-            continue
-        row.update(status=str(r.status), message=r.message, model=r.setup.plan.model, attempts=attempt + 1)
-        row.update({k: float(r.steady[k]) for k in table.STEADY if k in r.steady})
-        if keep_trajectory:
-            row["trajectory"] = {k: r.series[k] for k in table.TRAJECTORY}
-        if str(r.status) in table.DONE:
+        if row["status"] in table.DONE:
             break
     row["wall_s"] = time.perf_counter() - t0
     return row
+
+
+def run_chunk(jobs: list, batch: int = BATCH) -> list[dict]:
+    """Run a chunk of points together (`simulation.run_batch`: one vmapped program per structure) and return their
+    rows; a point that fails there is run once more alone (`run_point`). Each row's wall time is its share of the
+    chunk's. Picklable: workers call it."""
+    from ..io.scenario import load
+    from ..simulation import run_batch
+
+    t0 = time.perf_counter()
+    scenarios, rows = {}, {}
+    for toml, folder, index, _ in jobs:
+        try:
+            scenarios[index] = load(_write(toml, folder, index))
+        except Exception as e:  # noqa: BLE001
+            rows[index] = _failed(index, e)
+    keep = {index: k for _, _, index, k in jobs}
+    results = run_batch(list(scenarios.values()), keep_series=any(keep.values()), batch=batch)
+    for index, r in zip(scenarios, results):
+        rows[index] = _failed(index, r) if isinstance(r, Exception) else _row(index, r, 1, keep[index])
+    share = (time.perf_counter() - t0) / max(len(jobs), 1)
+    out = []
+    for toml, folder, index, k in jobs:
+        row = rows[index]
+        if row["status"] in table.DONE:
+            row["wall_s"] = share
+        else:
+            row = run_point(toml, folder, index, k, first_attempt=2)
+            row["wall_s"] += share
+        out.append(row)
+    return out
+
+
+def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int) -> list[list]:
+    """The points to run as jobs (scenario text, folder, index, keep), grouped by what fixes their compiled program
+    (model, grid, scene, wall law, solver settings, number of saved times; read from each point's plan, no JAX)
+    and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why)."""
+    from ..io.scenario import load
+    from ..planning import plan
+
+    groups: dict = {}
+    for i in todo:
+        toml = sweep.point_toml(sweep.points[i], os.path.join(folder, f"point_{i}.h5"))
+        job = (toml, folder, i, sweep.keep_trajectories)
+        try:
+            pl = plan(load(_write(toml, folder, i)))
+            key = (pl.model, pl.grid.kind, pl.grid.n, pl.scenario.parameters.wall_law, pl.scenario.scene.kind)
+            key += (pl.options, len(pl.t_save), pl.block, pl.prescribed is not None, pl.y_restart is not None)
+        except Exception:  # noqa: BLE001 - recorded when the point runs
+            key = ("alone", i)
+        groups.setdefault(key, []).append(job)
+    return [g[c : c + batch] for g in groups.values() for c in range(0, len(g), max(batch, 1))]
 
 
 def run_sweep(
@@ -54,13 +124,15 @@ def run_sweep(
     out_path: str | None = None,
     scheduler: str | None = None,
     dask: bool = False,
+    batch: int = BATCH,
 ) -> str:
     """Run every point not already in the output table; returns the table's path.
 
-    workers = 1 runs the points here, one after another (they share compiled programs: points differ only in values);
-    workers > 1 spawns that many processes (spawned, not forked: JAX is not fork-safe). `scheduler` (an address) or
-    `dask` (a `dask.distributed.LocalCluster` of `workers` processes) runs them on a Dask cluster instead; the table
-    is written here either way."""
+    Points are grouped by what fixes their compiled program and run `batch` at a time as one vmapped integration
+    (`run_chunk`; batch = 1: one `transient.run` per point). workers = 1 runs the chunks here, one after another;
+    workers > 1 spawns that many processes (spawned, not forked: JAX is not fork-safe). `scheduler` (an address)
+    or `dask` (a `dask.distributed.LocalCluster` of `workers` processes) runs them on a Dask cluster instead; the
+    table is written here either way, a chunk's rows as it finishes."""
     target = output.check_output_path(out_path or sweep.out_path, [sweep.path, sweep.base])
     with output.OutputLock(target):
         points = sweep.points
@@ -68,34 +140,37 @@ def run_sweep(
         todo = [i for i in range(len(points)) if i not in done]
         progress = _progress(len(points), len(done), quiet)
         with tempfile.TemporaryDirectory(prefix="transient-sweep-") as folder:
-            jobs = [
-                (sweep.point_toml(points[i], os.path.join(folder, f"point_{i}.h5")), folder, i, sweep.keep_trajectories)
-                for i in todo
-            ]
+            work = chunks(sweep, todo, folder, batch)
+
+            def record(rows):
+                for row in rows:
+                    table.append(target, sweep, points[row["index"]], row)
+                    progress(row)
+
             if scheduler is not None or dask:
-                for row in _on_dask(jobs, scheduler, workers):
-                    table.append(target, sweep, points[row["index"]], row)
-                    progress(row)
+                for rows in _on_dask(work, scheduler, workers, batch):
+                    record(rows)
             elif workers <= 1:
-                for job in jobs:
-                    row = run_point(*job)
-                    table.append(target, sweep, points[row["index"]], row)
-                    progress(row)
+                for jobs in work:
+                    record(_run_jobs(jobs, batch))
             else:
                 ctx = multiprocessing.get_context("spawn")
                 with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                    futures = [pool.submit(run_point, *job) for job in jobs]
+                    futures = [pool.submit(_run_jobs, jobs, batch) for jobs in work]
                     for fut in concurrent.futures.as_completed(futures):
-                        row = fut.result()
-                        table.append(target, sweep, points[row["index"]], row)
-                        progress(row)
+                        record(fut.result())
         progress(None)
     return target
 
 
-def _on_dask(jobs: list, scheduler: str | None, workers: int):
-    """Rows of the jobs as a Dask cluster finishes them (a LocalCluster of `workers` single-threaded processes when
-    no scheduler address is given). The points' files go to each worker's own temporary folder."""
+def _run_jobs(jobs: list, batch: int) -> list[dict]:
+    """A chunk's rows: together when batching, else point by point."""
+    return run_chunk(jobs, batch) if batch > 1 else [run_point(*job) for job in jobs]
+
+
+def _on_dask(work: list, scheduler: str | None, workers: int, batch: int):
+    """Rows of each chunk as a Dask cluster finishes them (a LocalCluster of `workers` single-threaded processes
+    when no scheduler address is given). The points' files go to each worker's own temporary folder."""
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
@@ -103,7 +178,7 @@ def _on_dask(jobs: list, scheduler: str | None, workers: int):
         cluster = LocalCluster(n_workers=max(workers, 1), threads_per_worker=1, processes=True, dashboard_address=None)
     client = Client(scheduler if scheduler is not None else cluster)
     try:
-        futures = [client.submit(_run_point_anywhere, toml, i, keep, pure=False) for toml, _, i, keep in jobs]
+        futures = [client.submit(_run_anywhere, [(t, i, k) for t, _, i, k in jobs], batch, pure=False) for jobs in work]
         for fut in as_completed(futures):
             yield fut.result()
     finally:
@@ -112,15 +187,18 @@ def _on_dask(jobs: list, scheduler: str | None, workers: int):
             cluster.close()
 
 
-def _run_point_anywhere(toml: str, index: int, keep_trajectory: bool) -> dict:
-    """`run_point` in a temporary folder of the machine it runs on (a cluster worker's), its output path redirected
-    there too."""
+def _run_anywhere(jobs: list, batch: int) -> list[dict]:
+    """`_run_jobs` in a temporary folder of the machine it runs on (a cluster worker's), the points' output paths
+    redirected there too."""
     with tempfile.TemporaryDirectory(prefix="transient-point-") as folder:
-        lines = [
-            f'path = "{os.path.join(folder, f"point_{index}.h5")}"' if line.startswith("path = ") else line
-            for line in toml.splitlines()
-        ]
-        return run_point("\n".join(lines) + "\n", folder, index, keep_trajectory)
+        local = []
+        for toml, index, keep in jobs:
+            lines = [
+                f'path = "{os.path.join(folder, f"point_{index}.h5")}"' if line.startswith("path = ") else line
+                for line in toml.splitlines()
+            ]
+            local.append(("\n".join(lines) + "\n", folder, index, keep))
+        return _run_jobs(local, batch)
 
 
 def _progress(total: int, already: int, quiet: bool):
@@ -143,4 +221,4 @@ def _progress(total: int, already: int, quiet: bool):
     return update
 
 
-__all__ = ["RETRIES", "run_point", "run_sweep"]
+__all__ = ["BATCH", "RETRIES", "chunks", "run_chunk", "run_point", "run_sweep"]
