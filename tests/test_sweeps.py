@@ -113,10 +113,10 @@ def test_interrupted_sweep_resumes_and_computes_each_point_once(tmp_path, monkey
 
     monkeypatch.setattr(sweep_runner, "run_chunk", counting)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(sweep, batch=2)  # chunks [0, 1], [2, 3], [4]
+        run_sweep(sweep, workers=1, batch=2)  # chunks [0, 1], [2, 3], [4], here (the patch is in this process)
     partial = load_sweep(sweep.out_path)
     assert [bool(s) for s in partial.columns["status"]] == [True, True, False, False, False]
-    run_sweep(sweep, batch=2)  # the lock was released; resume
+    run_sweep(sweep, workers=1, batch=2)  # the lock was released; resume
     ran = [c for c in calls if c != "interrupted"]
     assert sorted(ran) == [0, 1, 2, 3, 4]  # each once
     table = load_sweep(sweep.out_path)

@@ -615,8 +615,8 @@ def build_parser() -> argparse.ArgumentParser:
         "-j",
         "--workers",
         type=_bounded_int("--workers", 1, 256),
-        default=1,
-        help="worker processes (spawned; default 1: in this process)",
+        help="worker processes (spawned; 1: in this process; default: one per core, at most one per chunk of "
+        "--batch points; with --dask: the LocalCluster's workers, default one per core)",
     )
     p.add_argument(
         "--batch",

@@ -31,13 +31,13 @@ def test_sigint_leaves_valid_file(tmp_path):
         env=env,
         text=True,
     )
-    seen = 0
+    shown = ""
     deadline = time.time() + 300
-    while seen < 3 and time.time() < deadline:  # wait for three progress lines: integration under way
-        line = proc.stderr.readline()
-        if not line:
+    while shown.count("h_f =") < 3 and time.time() < deadline:  # three redraws of the progress bar: integrating
+        ch = proc.stderr.read(1)
+        if not ch:
             break
-        seen += line.startswith("[")
+        shown += ch
     proc.send_signal(signal.SIGINT)
     stdout, _ = proc.communicate(timeout=120)
     assert proc.returncode == 1

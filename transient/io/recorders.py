@@ -10,7 +10,6 @@ import abc
 import functools
 import math
 import sys
-import time
 
 import numpy as np
 
@@ -90,15 +89,22 @@ class HDF5Recorder(AbstractRecorder):
 
 
 class ProgressMeter(AbstractRecorder):
-    """One status line on stderr after each block: progress through the saved times, simulated time and gap.
-    On a terminal the line is rewritten in place; otherwise one line per block."""
+    """A tqdm bar on stderr, advanced after each block: progress through the saved times (in log time, as they are
+    spaced by default), with the simulated time and gap of the block's last point. On a terminal the bar is
+    redrawn in place; elsewhere (a log file, a pipe) tqdm rewrites it with carriage returns, not a line a block."""
 
     def __init__(self, t_first: float, t_last: float, describe, stream=None):
-        """`describe(t, y)` -> the line's text for the block's last point; t_first, t_last: the save-time range."""
+        """`describe(t, y)` -> the bar's text for the block's last point; t_first, t_last: the save-time range."""
+        from tqdm import tqdm
+
         self.t_first, self.t_last, self.describe = t_first, t_last, describe
-        self.stream = stream or sys.stderr
-        self.tty = self.stream.isatty()
-        self.start = time.perf_counter()
+        self.bar = tqdm(
+            total=1000,
+            file=stream or sys.stderr,
+            bar_format="{percentage:3.0f}%|{bar}| {elapsed} elapsed, {remaining} left  {desc}",
+            dynamic_ncols=True,
+            mininterval=0.5,
+        )
 
     def __call__(self, block: Block) -> None:
         t = float(block.t[-1])
@@ -106,13 +112,11 @@ class ProgressMeter(AbstractRecorder):
             frac = math.log(max(t, self.t_first) / self.t_first) / math.log(self.t_last / self.t_first)
         else:
             frac = 1.0
-        bar = "#" * int(30 * min(max(frac, 0.0), 1.0))
-        line = f"[{bar:<30s}] {self.describe(t, block.y[-1])}  ({time.perf_counter() - self.start:.1f} s)"
-        print(("\r" if self.tty else "") + line, end="" if self.tty else "\n", file=self.stream, flush=True)
+        self.bar.set_description_str(self.describe(t, block.y[-1]), refresh=False)
+        self.bar.update(int(1000 * min(max(frac, 0.0), 1.0)) - self.bar.n)
 
     def close(self) -> None:
-        if self.tty:
-            print(file=self.stream)
+        self.bar.close()
 
 
 __all__ = ["AbstractRecorder", "Block", "HDF5Recorder", "ProgressMeter", "SeriesRecorder", "StateRecorder"]

@@ -119,7 +119,7 @@ def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int) -> list[list]
 
 def run_sweep(
     sweep: Sweep,
-    workers: int = 1,
+    workers: int | None = None,
     quiet: bool = True,
     out_path: str | None = None,
     scheduler: str | None = None,
@@ -130,7 +130,8 @@ def run_sweep(
 
     Points are grouped by what fixes their compiled program and run `batch` at a time as one vmapped integration
     (`run_chunk`; batch = 1: one `transient.run` per point). workers = 1 runs the chunks here, one after another;
-    workers > 1 spawns that many processes (spawned, not forked: JAX is not fork-safe). `scheduler` (an address)
+    workers > 1 spawns that many processes (spawned, not forked: JAX is not fork-safe); None (the default) spawns
+    one per core this process may use, at most one per chunk, and runs a single chunk here. `scheduler` (an address)
     or `dask` (a `dask.distributed.LocalCluster` of `workers` processes) runs them on a Dask cluster instead; the
     table is written here either way, a chunk's rows as it finishes."""
     target = output.check_output_path(out_path or sweep.out_path, [sweep.path, sweep.base])
@@ -141,6 +142,8 @@ def run_sweep(
         progress = _progress(len(points), len(done), quiet)
         with tempfile.TemporaryDirectory(prefix="transient-sweep-") as folder:
             work = chunks(sweep, todo, folder, batch)
+            if workers is None:
+                workers = min(cores(), len(work)) if scheduler is None and not dask else cores()
 
             def record(rows):
                 for row in rows:
@@ -161,6 +164,14 @@ def run_sweep(
                         record(fut.result())
         progress(None)
     return target
+
+
+def cores() -> int:
+    """The cores this process may run on (its affinity where the system reports it)."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:  # not on Linux
+        return max(os.cpu_count() or 1, 1)
 
 
 def _run_jobs(jobs: list, batch: int) -> list[dict]:
@@ -221,4 +232,4 @@ def _progress(total: int, already: int, quiet: bool):
     return update
 
 
-__all__ = ["BATCH", "RETRIES", "chunks", "run_chunk", "run_point", "run_sweep"]
+__all__ = ["BATCH", "RETRIES", "chunks", "cores", "run_chunk", "run_point", "run_sweep"]
