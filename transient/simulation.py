@@ -215,8 +215,10 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
 def observer(setup: Setup):
     """(ts, ys) -> the SI series of a block (and the pressure [Pa] when the run saves it): the recorders' view."""
 
+    program: list = []  # the run's observation program, looked up once (its key costs a repr of the system)
+
     def observe_si(ts, ys):
-        obs = observe(setup.system, ts, ys)
+        obs = observe(setup.system, ts, ys, program)
         block = to_si(setup, np.asarray(ts), obs)
         full = setup.plan.model == "full"
         block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if full else np.zeros(len(ts))
@@ -506,15 +508,21 @@ def _observe_block(system, ts, ys):
     return jax.vmap(system.observe)(ts, ys)
 
 
-def observe(system: AbstractSystem, ts, ys) -> dict:
-    """system.observe at each (t, y), evaluated in padded blocks of BLOCK so one compilation serves all."""
+def observe(system: AbstractSystem, ts, ys, program: list | None = None) -> dict:
+    """system.observe at each (t, y), evaluated in padded blocks of BLOCK so one compilation serves all.
+    `program`: a list the caller keeps across calls on one system, holding the compiled program once looked up."""
     ts, ys = np.asarray(ts, float), np.asarray(ys, float)
     k = len(ts)
     pad = (-k) % BLOCK
     tp = np.concatenate([ts, np.repeat(ts[-1:], pad)])
     yp = np.concatenate([ys, np.repeat(ys[-1:], pad, axis=0)])
     out = None
-    f = _jax.aot("observe_block", _observe_block, system, jnp.asarray(tp[:BLOCK]), jnp.asarray(yp[:BLOCK]))[0]
+    if program:
+        f = program[0]
+    else:
+        f = _jax.aot("observe_block", _observe_block, system, jnp.asarray(tp[:BLOCK]), jnp.asarray(yp[:BLOCK]))[0]
+        if program is not None:
+            program.append(f)
     for b in range(0, len(tp), BLOCK):  # every block has the same shapes: one lookup serves them all
         o = f(system, jnp.asarray(tp[b : b + BLOCK]), jnp.asarray(yp[b : b + BLOCK]))
         o = {key: np.asarray(v) for key, v in o.items()}

@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from transient.integration import interrupts
-from transient.integration.integrate import integrate
+from transient.integration.integrate import integrate, integrate_batch
 from transient.integration.options import SolverOptions, StopRules
 from transient.integration.outcomes import Status
 from transient.io.recorders import StateRecorder
@@ -87,3 +87,55 @@ def test_a_requested_interrupt_ends_before_the_next_block():
 def test_every_status_has_a_message():
     assert len({s.message for s in Status}) == len(Status)
     assert {s for s in Status if s.succeeded} == {Status.steady, Status.t_end}
+
+
+def test_a_batch_gives_each_member_its_lone_outcome():
+    """`integrate_batch` on three copies of the relaxation with their own starts and stop rules (one settles, one runs
+    to its end time, one is in contact at once): each member's status, stop time and saved points are those of
+    `integrate` alone with `include_start` (to 1e-12: the same blocks and steps; the batched arithmetic of this
+    linear field differs from the lone one's in round-off at most)."""
+    t_save = np.linspace(0.5, 20.0, 40)
+    stops = [
+        StopRules(t_end=20.0, steady_tol=1e-6),
+        StopRules(t_end=20.0, steady_tol=0.0),
+        StopRules(t_end=20.0, steady_tol=0.0, contact_gap=5.0),
+    ]
+    starts = [jnp.array([2.0, 0.0, 0.0]), jnp.array([3.0, 0.0, 0.0]), jnp.array([2.5, 0.0, 0.0])]
+    options = SolverOptions(method="Tsit5", rtol=1e-9, atol=1e-12)
+    members = integrate_batch([Relaxation()] * 3, starts, [t_save] * 3, stops, options, block=10)
+    assert [str(m.outcome.status) for m in members] == ["steady", "t_end", "contact"]
+    for m, y0, stop in zip(members, starts, stops):
+        states = StateRecorder()
+        alone = integrate(Relaxation(), y0, t_save, options, stop, [states], block=10, include_start=True)
+        assert m.outcome.status == alone.status and m.outcome.steps == alone.steps
+        np.testing.assert_allclose(m.outcome.t, alone.t, rtol=1e-12)
+        np.testing.assert_allclose(m.t, states.t, rtol=1e-12)
+        np.testing.assert_allclose(m.y, states.y, rtol=1e-12, atol=1e-14)
+
+
+def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
+    """The default method interpolates the saved times (its dense output) instead of stepping onto them: on the
+    default scene over 40 gap times, 1000 samples cost at most 1.15x the steps of 10 (measured 337 against 318: a
+    block restart per 100 samples). The interpolated samples are as accurate as the stepped ones: their largest
+    relative error in h_f, u_c and Omega, against the same runs at rtol = 1e-11 (an independent, tighter
+    computation), is at most twice that of the 10-sample run or rtol (measured 1.5e-10, 4.0e-8, 4.3e-6 against
+    9.6e-12, 3.2e-8, 3.4e-6; Omega's is ~100x rtol in both, the spin being a small difference)."""
+    import transient
+    from tests.helpers import write_scenario
+
+    runs = {}
+    for samples in (10, 1000):
+        for rtol in (1e-8, 1e-11):
+            path = write_scenario(
+                tmp_path / f"s{samples}_{rtol}.toml",
+                "moderate_compliance.toml",
+                output={"samples": samples, "path": str(tmp_path / "o.h5")},
+                solver={"rtol": rtol, "atol": rtol * 1e-3, "model": "full"},
+                stop={"steady_tol": 1e-30, "t_end_gap_times": 40.0},
+            )
+            runs[samples, rtol] = transient.run(path)
+    assert all(str(r.status) == "t_end" for r in runs.values())
+    assert runs[1000, 1e-8].solver["steps"] <= 1.15 * runs[10, 1e-8].solver["steps"]
+    for k in ("h_f", "u_c", "omega"):
+        err = {s: np.max(np.abs(runs[s, 1e-8].series[k] / runs[s, 1e-11].series[k] - 1.0)) for s in (10, 1000)}
+        assert err[1000] <= max(2.0 * err[10], 1e-8), (k, err)

@@ -90,14 +90,15 @@ class Writer:
                 dtype="f8",
                 compression="gzip",
             ).attrs["units"] = "Pa"
+        self._datasets = list(traj.items())  # held: looking them up again per block costs ~5 ms
         self.f.flush()
 
     def append(self, block: dict):
-        traj = self.f["trajectory"]
         k = len(block["t"])
-        for name, ds in traj.items():
-            ds.resize(ds.shape[0] + k, axis=0)
-            ds[-k:] = block[name]
+        for name, ds in self._datasets:
+            n = ds.shape[0]
+            ds.resize(n + k, axis=0)
+            ds[n : n + k] = block[name]
         self.f.flush()
 
     def finish(self, status: str, message: str, groups: dict, attrs: dict | None = None):
