@@ -4,6 +4,7 @@ traced, in `transient.integration.integrate`)."""
 
 import contextlib
 import os
+import re
 
 import jax
 
@@ -54,13 +55,22 @@ _AOT: dict = {}
 
 
 def structure_key(args) -> tuple:
-    """What a compiled program depends on in `args` (equinox's split): the arrays' tree, shapes and dtypes and the
-    static rest. Arguments with equal keys differ only in values: one program serves them all."""
+    """What a compiled program depends on in `args` (equinox's split: arrays are traced, the rest static): the tree
+    (with the static fields its nodes carry), the non-array leaves, and the arrays' shapes and dtypes. Arguments
+    with equal keys differ only in values: one program serves them all. Cheap (tens of microseconds: no pretty
+    printing) and the same in every process (functions by name, no addresses), so it also keys the disk."""
     import equinox as eqx
 
-    dynamic, static = eqx.partition(args, eqx.is_array)
-    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
-    return str(treedef), repr(static), tuple((tuple(a.shape), str(a.dtype)) for a in leaves)
+    leaves, treedef = jax.tree_util.tree_flatten(args)
+    static = tuple(None if eqx.is_array(x) else _leaf_key(x) for x in leaves)
+    shapes = tuple((tuple(x.shape), str(x.dtype)) for x in leaves if eqx.is_array(x))
+    return str(treedef), static, shapes
+
+
+def _leaf_key(x) -> str:
+    if callable(x) and hasattr(x, "__qualname__"):
+        return f"{getattr(x, '__module__', '')}.{x.__qualname__}"
+    return re.sub(r" at 0x[0-9a-fA-F]+", "", repr(x))
 
 
 def aot(name: str, fn, *args):
@@ -75,11 +85,11 @@ def aot(name: str, fn, *args):
     arrays in tuples, lists and dicts (what `jax.export` serialises)."""
     import equinox as eqx
 
-    dynamic, static = eqx.partition(args, eqx.is_array)
-    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
     key = (name, *structure_key(args))
     if key in _AOT:
         return _AOT[key], "process"
+    dynamic, static = eqx.partition(args, eqx.is_array)
+    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
     path = None
     if _cache:
         import hashlib

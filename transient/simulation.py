@@ -119,16 +119,6 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     return Setup(pl, system, np.asarray(y0))
 
 
-def _lift_residual(system, y0, shape, alpha):
-    """Discrete lift minus the load at t = 0 with alpha x shape added to the pressure."""
-    y = y0.at[: system.n_nodes].add(alpha * shape)
-    return system.solve(0.0, y).film["lift"] - system.loads(0.0)[0]
-
-
-def _lift_and_slope(system, y0, shape, alpha):
-    return jax.value_and_grad(_lift_residual, argnums=3)(system, y0, shape, alpha)
-
-
 def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
@@ -137,23 +127,34 @@ def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | Fini
     return np.concatenate([np.asarray(P), [eta0, 0.0, 0.0]])
 
 
-def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 6) -> np.ndarray:
-    """Adjust the symmetric part of the pressure (by a multiple of 1/H^2, the squeeze shape) until the
-    discrete lift, tails included, equals the load at t = 0. Drag and torque hold by construction."""
+def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 12) -> np.ndarray:
+    """Adjust the symmetric part of the pressure (by a multiple alpha of 1/H^2, the squeeze shape) until the
+    discrete lift, tails included, equals the load at t = 0. Drag and torque hold by construction.
+
+    The lift residual is read from the run's own observation program (`observe`, needed for the run anyway, so
+    the start costs no program of its own) and solved for alpha by the secant method: the residual is nearly
+    affine in alpha, so it converges in two or three evaluations, to the round-off of the lift."""
     if system.scene == "prescribed":
         return y0
-    y0 = jnp.asarray(y0)
+    y0 = np.asarray(y0, dtype=float)
     n = system.n_nodes
-    shape = 1.0 / (y0[n] + system.film.X**2) ** 2
-    args = (system, y0, shape, jnp.asarray(0.0))
-    f = _jax.aot("consistent_lift", _lift_and_slope, *args)[0]
-    alpha = 0.0
+    shape = np.zeros_like(y0)
+    shape[:n] = 1.0 / (y0[n] + np.asarray(system.film.X) ** 2) ** 2
+    program: list = []
+
+    def residual(alpha):
+        obs = observe(system, np.zeros(1), (y0 + alpha * shape)[None, :], program)
+        return float(obs["lift"][0] - obs["load_lift"][0]), abs(float(obs["load_lift"][0]))
+
+    a0, (r0, load) = 0.0, residual(0.0)
+    a1 = 1e-3
+    r1, _ = residual(a1)
     for _ in range(iterations):
-        r, g = f(system, y0, shape, jnp.asarray(alpha))
-        if g == 0:
+        if abs(r1) <= 1e-15 * max(load, 1.0) or r1 == r0:
             break
-        alpha = alpha - float(r) / float(g)
-    return np.asarray(y0.at[:n].add(alpha * shape))
+        a0, r0, a1 = a1, r1, a1 - r1 * (a1 - a0) / (r1 - r0)
+        r1, _ = residual(a1)
+    return y0 + a1 * shape
 
 
 @dataclasses.dataclass
