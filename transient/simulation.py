@@ -256,6 +256,7 @@ def run(
         if refined_from:
             setup.plan.grid_reason = refined_from
         interrupts.stage("startup")
+        direct = direct_steady(setup)  # solved beside the integration, for the summary
         p, ref = scenario.parameters, setup.ref
         groups = {
             "parameters": {**p.flat(), **{f"{k}_units": u for k, u in FLAT_FIELDS.items()}},
@@ -320,7 +321,7 @@ def run(
             status = Status.interrupted if interrupts.requested() else outcome.status
             message = status.message if status is not outcome.status else outcome.message
             series, pressure = memory.series, memory.pressure
-            steady = steady_summary(setup, series, status)
+            steady = steady_summary(setup, series, status, direct)
             indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
             warnings = validity.warnings(indicators) + _grid_warnings(setup, series) + _model_warnings(setup, series)
             solver = {
@@ -531,8 +532,29 @@ def observe(system: AbstractSystem, ts, ys, program: list | None = None) -> dict
     return {key: v[:k] for key, v in out.items()}
 
 
-def steady_summary(setup: Setup, series: dict, status: str, direct: bool = True) -> dict:
-    """Final values beside the closed forms (and, when `direct`, the direct Newton steady state where it applies)."""
+def direct_steady(setup: Setup):
+    """The direct Newton steady state of the setup's parameters started in a background thread, where the summary
+    will use it (compliant layer, torque-free scene), else None: a future whose result is the steady state.
+
+    It needs programs of its own (its residual, Jacobian and observables on its grids; about 1 s to load in a new
+    process), which load and run while the main thread integrates: on two or more cores the comparison then
+    costs little of the run's wall time."""
+    p = setup.scenario.parameters
+    if not p.layer.compliant or setup.system.scene != "torque_free":
+        return None
+    import concurrent.futures
+
+    from .models.steady import steady_state
+
+    pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="transient-direct-steady")
+    future = pool.submit(steady_state, p)
+    pool.shutdown(wait=False)  # the thread ends with its solve
+    return future
+
+
+def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict:
+    """Final values beside the closed forms and the direct Newton steady state where it applies (`direct`: True
+    to solve it here, a future from `direct_steady`, or False/None for none)."""
     p = setup.scenario.parameters
     out = {
         "u_c": series["u_c"][-1],
@@ -553,7 +575,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct: bool = True)
             from .models.steady import steady_state
 
             try:
-                d = steady_state(p)
+                d = steady_state(p) if direct is True else direct.result()
             except NoSteadyState:
                 return out
             out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega)
@@ -562,4 +584,15 @@ def steady_summary(setup: Setup, series: dict, status: str, direct: bool = True)
     return out
 
 
-__all__ = ["RunResult", "Setup", "build", "observe", "observer", "run", "run_batch", "to_si"]
+__all__ = [
+    "RunResult",
+    "Setup",
+    "build",
+    "direct_steady",
+    "observe",
+    "observer",
+    "run",
+    "run_batch",
+    "steady_summary",
+    "to_si",
+]
