@@ -173,3 +173,31 @@ def test_check_plans_every_point(tmp_path, capsys):
             '"incline.angle_deg" = [5.0, 10.0]\n"liquid.viscosity_Pa_s" = [1.0]\n'
         )
         load(str(p))
+
+
+def test_points_that_differ_only_in_values_share_their_programs(tmp_path):
+    """A second batch of other angles (same model, grid and number of samples) compiles nothing: every program it
+    needs is found in the process's table of compiled programs (`transient._jax`), none is added."""
+    from transient import _jax
+    from transient.io.scenario import load as load_scenario
+    from transient.simulation import run_batch
+
+    def scenarios(angles):
+        return [
+            load_scenario(
+                write_scenario(
+                    tmp_path / f"p{a}.toml",
+                    extends=os.path.join(SCENARIOS, "stiff_film.toml"),
+                    incline={"angle_deg": a},
+                    output={"path": str(tmp_path / "p.h5")},
+                )
+            )
+            for a in angles
+        ]
+
+    first = run_batch(scenarios([8.0, 9.0]))
+    programs = set(_jax._AOT)
+    second = run_batch(scenarios([11.0, 13.0]))
+    assert set(_jax._AOT) == programs
+    assert [str(r.status) for r in first + second] == ["steady"] * 4
+    assert len({r.steady["u_c"] for r in first + second}) == 4  # four different points were run
