@@ -31,3 +31,14 @@ def params_with_lambda_star(target: float, **over) -> "transient.Parameters":
     L0 = transient.closed_forms.buoyancy_closed_form(p).Lambda_star
     k = (L0 / target) ** 5
     return p.replace(shear_modulus=p.layer.shear_modulus * k, lame_lambda=p.layer.lame_lambda * k)
+
+
+def winkler_layer_with_lambda_star(target: float) -> dict:
+    """A scenario's [layer] table (Winkler) whose closed-form Lambda* equals target (`params_with_lambda_star`)."""
+    p = params_with_lambda_star(target)
+    return dict(
+        model="winkler",
+        thickness_m=p.layer.thickness,
+        shear_modulus_Pa=p.layer.shear_modulus,
+        lame_lambda_Pa=p.layer.lame_lambda,
+    )

@@ -6,20 +6,14 @@ import numpy as np
 import pytest
 
 import transient
-from tests.conftest import params_with_lambda_star
+from tests.conftest import winkler_layer_with_lambda_star
 from tests.helpers import write_scenario
 from transient.planning import plan
 
 
 def _closing(tmp_path, n, lam=0.3):
     """Torque-free start at 0.5 h* (the gap first closes, then opens to h*), Lambda* = lam, ten gap times."""
-    p = params_with_lambda_star(lam)
-    layer = dict(
-        model="winkler",
-        thickness_m=p.layer.thickness,
-        shear_modulus_Pa=p.layer.shear_modulus,
-        lame_lambda_Pa=p.layer.lame_lambda,
-    )
+    layer = winkler_layer_with_lambda_star(lam)
     return write_scenario(
         tmp_path / f"closing_{n}.toml",
         extends="small_compliance.toml",

@@ -8,7 +8,7 @@ import pytest
 from numpy.polynomial import Chebyshev
 
 import transient
-from tests.conftest import params_with_lambda_star
+from tests.conftest import params_with_lambda_star, winkler_layer_with_lambda_star
 from tests.helpers import write_scenario
 from transient.models import reduced
 
@@ -118,12 +118,7 @@ def test_coefficients_reproduce_the_seed_small_compliance_laws():
 
 def _pair(tmp_path, lam, samples=60, t_end_gap_times=10.0):
     p = params_with_lambda_star(lam)
-    layer = dict(
-        model="winkler",
-        thickness_m=p.layer.thickness,
-        shear_modulus_Pa=p.layer.shear_modulus,
-        lame_lambda_Pa=p.layer.lame_lambda,
-    )
+    layer = winkler_layer_with_lambda_star(lam)
     out = {}
     for m in ("full", "reduced"):
         path = write_scenario(

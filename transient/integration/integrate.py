@@ -213,7 +213,6 @@ def integrate_batch(
     saved = [([np.zeros(1)], [np.asarray(y)[None, :]]) for y in y0s]
     ended: list = [None] * k
     start = time.perf_counter()
-    compile_s = 0.0
     with _errors_as_nan():
         compiled, _ = _jax.aot(
             "solve_batch",

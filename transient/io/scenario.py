@@ -86,22 +86,21 @@ def _toml(v) -> str:
     return repr(v)
 
 
-def _line_of(text: str, key: str) -> int | None:
+def where_in(path: str, text: str, key: str) -> str:
+    """file:line of the first line assigning `key` (bare, or quoted like a sweep's "section.key") in a TOML text,
+    else the file."""
     for i, line in enumerate(text.splitlines(), 1):
-        if re.match(rf"\s*{re.escape(key)}\s*=", line):
-            return i
-    return None
+        if re.match(rf"""\s*(["']?){re.escape(key)}\1\s*=""", line):
+            return f"{path}:{i}"
+    return path
 
 
 def _where(path: str, text: str, key: str) -> str:
-    line = _line_of(text, key.split(".")[-1])
-    return f"{path}:{line}" if line else path
+    return where_in(path, text, key.split(".")[-1])
 
 
-def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
-    path = os.path.abspath(path)
-    if path in seen:
-        raise ScenarioError(f"{path}: 'extends' forms a cycle through {list(seen)}")
+def read_toml(path: str) -> tuple[dict, str]:
+    """A TOML file's table and its text; an unreadable or invalid file is a ScenarioError naming it."""
     try:
         with open(path, "rb") as f:
             raw = f.read()
@@ -109,9 +108,16 @@ def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
         raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
     text = raw.decode("utf-8", errors="replace")
     try:
-        table = tomllib.loads(text)
+        return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+
+
+def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
+    path = os.path.abspath(path)
+    if path in seen:
+        raise ScenarioError(f"{path}: 'extends' forms a cycle through {list(seen)}")
+    table, text = read_toml(path)
     parent = table.pop("extends", None)
     if parent is None:
         return table, text

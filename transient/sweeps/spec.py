@@ -21,7 +21,6 @@ import dataclasses
 import itertools
 import math
 import os
-import re
 
 import numpy as np
 
@@ -79,14 +78,6 @@ def _toml(v) -> str:
     return repr(float(v)) if isinstance(v, float) else str(v)
 
 
-def _where(path: str, text: str, key: str) -> str:
-    """file:line of a key (bare, or quoted like the axes' "section.key"), else the file."""
-    for i, line in enumerate(text.splitlines(), 1):
-        if re.match(rf"""\s*(["']?){re.escape(key)}\1\s*=""", line):
-            return f"{path}:{i}"
-    return path
-
-
 def is_sweep(path: str) -> bool:
     """Whether a TOML file is a sweep (it has an [axes] table) rather than a scenario."""
     try:
@@ -125,17 +116,8 @@ def _values(where: str, key: str, spec) -> list:
 
 def load(path: str) -> Sweep:
     """Read and validate a sweep file (the base scenario is read; each point is checked by `check`)."""
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as e:
-        raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
-    text = raw.decode("utf-8", errors="replace")
-    try:
-        table = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
-    where = lambda key: _where(path, text, key)  # noqa: E731
+    table, text = sc.read_toml(path)
+    where = lambda key: sc.where_in(path, text, key)  # noqa: E731
     for key in table:
         if key not in TOP:
             raise ScenarioError(f"{where(key)}: unknown key '{key}' in a sweep; allowed: {sorted(TOP)}")
