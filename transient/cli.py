@@ -570,7 +570,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="fewer tolerances, methods and grids (CI-sized; about 5 minutes on 2 cores, mostly compilation)",
+        help="the lead only: the default against SciPy and SUNDIALS at every tolerance, one grid (about 2 minutes "
+        "on 2 cores in a fresh cache, mostly compilation)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument(
@@ -695,5 +696,24 @@ def _os_error(e: BaseException) -> str:
     return f"{type(e).__name__}: {e}"
 
 
+def entry() -> None:
+    """The console script: `main`, then the exit. Once JAX is loaded, the interpreter's teardown (freeing XLA's
+    executables and JAX's objects) costs ~0.7 s on a 2-core machine, after everything is written and closed; the
+    exit handlers still run (h5py, logging, multiprocessing, Dask), then the process ends without that teardown."""
+    code = main()
+    if "jax" not in sys.modules:
+        sys.exit(code)
+    import atexit
+    import logging
+
+    try:
+        logging.shutdown()
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+    finally:
+        os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -122,9 +122,14 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
 def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
-    V, deta, _ = rigid_unknowns(0.0, eta0, system.loads, system.prescribed, system.scene)
-    P = rigid_pressure(grid.X, eta0, V, deta)
+    args = (jnp.asarray(grid.X), jnp.asarray(eta0), system.loads, system.prescribed, system.scene)
+    P = _jax.aot("rigid_start", _rigid_start, *args)[0](*args)  # one program, not some twenty eager operations
     return np.concatenate([np.asarray(P), [eta0, 0.0, 0.0]])
+
+
+def _rigid_start(X, eta0, loads, prescribed, scene):
+    V, deta, _ = rigid_unknowns(0.0, eta0, loads, prescribed, scene)
+    return rigid_pressure(X, eta0, V, deta)
 
 
 def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 12) -> np.ndarray:

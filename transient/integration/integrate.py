@@ -11,7 +11,6 @@ import contextlib
 import dataclasses
 import time
 
-import diffrax as dfx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -65,17 +64,24 @@ def _compiled(*args):
         return _jax.aot("solve_block", _solve_block, *args)
 
 
-def _solve_batch(systems, solver, controller, y0, t0, ts, max_steps, stop_args):
+def _solve_batch(systems, method, tol, y0, t0, ts, max_steps, stop_args):
     """`_solve_block` over a batch: systems stacked leaf by leaf, with their states, start times, save times and
-    stop arguments (one row each); solver, controller and step limit shared."""
+    stop arguments (one row each); method, tolerances and step limit shared."""
 
     def one(system, y, t, tt, stop):
-        return _solve_block(system, solver, controller, y, t, tt, max_steps, stop)
+        return _solve_block(system, method, tol, y, t, tt, max_steps, stop)
 
     return jax.vmap(one)(systems, y0, t0, ts, stop_args)
 
 
-def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
+def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
+    """One block's solve from (t0, y0) through the save times ts; `method` (`MethodSettings`) is static and `tol`
+    (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags
+    and the step counts. diffrax is imported here, where the solve is traced: a program loaded from disk needs it
+    not, and the run's process then never imports it."""
+    import diffrax as dfx
+
+    solver, controller = method.build(*tol)
     steady_tol, steady_after, contact_gap = stop_args
 
     def steady(t, y, args, **kw):
@@ -102,8 +108,14 @@ def _solve_block(system, solver, controller, y0, t0, ts, max_steps, stop_args):
         args=system,  # structured linear solves ask the system (Rosenbrock with linear_solver = "woodbury")
         throw=False,
     )
-    code = sol.result._value  # the RESULTS item as its integer code (what jax.export can return)
+    code = jnp.asarray(len(_CODES) - 1)  # diffrax's RESULTS item as one of our codes (what jax.export returns)
+    for i, name in enumerate(_CODES[:-1]):
+        code = jnp.where(sol.result._value == int(getattr(dfx.RESULTS, name)._value), i, code)
     return sol.ts, sol.ys, code, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"]
+
+
+_CODES = ("successful", "event_occurred", "max_steps_reached", "dt_min_reached", "max_steps_rejected", "other")
+"""The outcome codes a solve returns: diffrax's `RESULTS` items by name, in this order, and any other last."""
 
 
 def integrate(
@@ -121,7 +133,7 @@ def integrate(
     feeding each recorder every block of saved points as a `Block` (the final point of an early stop
     included; `include_start`: the initial state first). `observe(ts, ys)` gives the blocks' `series`.
     A requested interrupt (`interrupts.deferred_sigint`) or KeyboardInterrupt ends the run as interrupted."""
-    solver, controller = options.build()
+    method, tol = options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
     t_save = np.asarray(t_save, dtype=float)
     if len(t_save) % block:
         raise ValueError("number of save times must be a multiple of the block size")
@@ -151,14 +163,12 @@ def integrate(
             ts = jnp.asarray(t_save[b : b + block])
             if b == 0:
                 tic = time.perf_counter()
-                compiled, _ = _compiled(
-                    system, solver, controller, y, jnp.asarray(t0), ts, options.max_steps, stop_args
-                )
+                compiled, _ = _compiled(system, method, tol, y, jnp.asarray(t0), ts, options.max_steps, stop_args)
                 compile_s = time.perf_counter() - tic
                 interrupts.stage("compile")
                 if interrupts.requested():
                     return ended(Status.interrupted, t0, y)
-            out = compiled(system, solver, controller, y, jnp.asarray(t0), ts, options.max_steps, stop_args)
+            out = compiled(system, method, tol, y, jnp.asarray(t0), ts, options.max_steps, stop_args)
             out_ts, out_ys, result, mask, nsteps, nrej = jax.block_until_ready(out)
             steps += int(nsteps)
             rejected += int(nrej)
@@ -197,7 +207,7 @@ def integrate_batch(
     events, the same classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
     import equinox as eqx
 
-    solver, controller = options.build()
+    method, tol = options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
     k = len(systems)
     parts = [eqx.partition(s, eqx.is_array) for s in systems]
     stacked = eqx.combine(jax.tree.map(lambda *a: jnp.stack(a), *(d for d, _ in parts)), parts[0][1])
@@ -218,8 +228,8 @@ def integrate_batch(
             "solve_batch",
             _solve_batch,
             stacked,
-            solver,
-            controller,
+            method,
+            tol,
             Y,
             jnp.asarray(T0),
             jnp.asarray(t_saves[:, :block]),
@@ -234,7 +244,7 @@ def integrate_batch(
             raise KeyboardInterrupt
         ts = t_saves[rows, b : b + block]
         out = compiled(
-            systems_now, solver, controller, Y, jnp.asarray(T0[rows]), jnp.asarray(ts), options.max_steps, stops_now
+            systems_now, method, tol, Y, jnp.asarray(T0[rows]), jnp.asarray(ts), options.max_steps, stops_now
         )
         out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in jax.block_until_ready(out))
         mask = mask.T  # (events, members) -> one row of event flags per member
@@ -297,11 +307,10 @@ def _read_block(out_ts, out_ys, result, mask, steps: int, options: SolverOptions
 
 
 def _classify(result, mask, options: SolverOptions) -> Status | None:
-    R = dfx.RESULTS
-    code = int(result)
-    if code == _code(R.successful):
+    outcome = _CODES[int(result)]
+    if outcome == "successful":
         return None
-    if code == _code(R.event_occurred):
+    if outcome == "event_occurred":
         steady, contact, nonfinite = (bool(m) for m in mask)
         if nonfinite:
             return Status.non_finite
@@ -310,18 +319,13 @@ def _classify(result, mask, options: SolverOptions) -> Status | None:
         if steady:
             return Status.steady
         return Status.internal_error
-    if code == _code(R.max_steps_reached):
+    if outcome == "max_steps_reached":
         return Status.step_limit if options.implicit else Status.stiff
-    if code == _code(R.dt_min_reached):
+    if outcome == "dt_min_reached":
         return Status.step_size_underflow
-    if code == _code(R.max_steps_rejected):
+    if outcome == "max_steps_rejected":
         return Status.nonconvergence
     return Status.internal_error
-
-
-def _code(item) -> int:
-    """A `diffrax.RESULTS` item's integer code (what `_solve_block` returns)."""
-    return int(item._value)
 
 
 __all__ = ["Member", "Outcome", "integrate", "integrate_batch"]

@@ -1,4 +1,4 @@
-"""Damped Newton iteration for small dense steady systems (residual and Jacobian jitted by the caller)."""
+"""Damped Newton iteration for small dense steady systems (residual and Jacobian from one program of the caller)."""
 
 from __future__ import annotations
 
@@ -14,32 +14,36 @@ class NewtonResult:
     z: np.ndarray
     iterations: int
     residual: float
+    aux: object = None  # what `evaluate` gave beside the residual and Jacobian at z
 
 
-def solve(fun, jac, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) -> NewtonResult:
-    """Solve fun(z) = 0 from z0; stop when the update is below tol relative to max(|z|, 1).
+def solve(evaluate, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) -> NewtonResult:
+    """Solve r(z) = 0 from z0, where evaluate(z) = (r, dr/dz, aux); stop when the update is below tol relative to
+    max(|z|, 1). One evaluation per iterate: the Jacobian comes with the residual that accepted the step.
 
     Steps are halved while the residual norm grows (at most 8 halvings), so a distant start
     walks in rather than jumping off; a non-finite residual counts as growth.
     """
     z = np.asarray(z0, dtype=np.float64)
-    r = np.asarray(fun(z))
+    r, J, aux = evaluate(z)
+    r = np.asarray(r)
     rn = np.linalg.norm(r)
     for it in range(1, max_iter + 1):
-        dz = np.linalg.solve(np.asarray(jac(z)), -r)
+        dz = np.linalg.solve(np.asarray(J), -r)
         if not np.all(np.isfinite(dz)):
             raise NonConvergence(what, it, float(rn))
         step = 1.0
         for _ in range(8):
             z_new = z + step * dz
-            r_new = np.asarray(fun(z_new))
+            r_new, J_new, aux_new = evaluate(z_new)
+            r_new = np.asarray(r_new)
             rn_new = np.linalg.norm(r_new)
             if np.isfinite(rn_new) and (rn_new <= rn or rn_new < 1e-12):
                 break
             step *= 0.5
-        z, r, rn = z_new, r_new, rn_new
+        z, r, rn, J, aux = z_new, r_new, rn_new, J_new, aux_new
         if step == 1.0 and np.max(np.abs(dz)) <= tol * max(1.0, np.max(np.abs(z))):
-            return NewtonResult(z, it, float(rn))
+            return NewtonResult(z, it, float(rn), aux)
     if np.isfinite(rn) and rn < 1e-10:
-        return NewtonResult(z, max_iter, float(rn))
+        return NewtonResult(z, max_iter, float(rn), aux)
     raise NonConvergence(what, max_iter, float(rn))

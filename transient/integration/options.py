@@ -1,8 +1,10 @@
-"""Integrator settings (reference units) and the diffrax solver and controller they build (JAX imported only then)."""
+"""Integrator settings (reference units) and the diffrax solver and controller they build (diffrax imported only
+then, where the solve is traced)."""
 
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT
 
@@ -26,16 +28,30 @@ class SolverOptions:
         """Whether the method handles stiffness (a step limit then is not a stiffness diagnosis)."""
         return self.method in IMPLICIT + LINEARLY_IMPLICIT
 
-    def build(self):
-        """(diffrax solver, step-size controller)."""
-        import diffrax as dfx  # here, not at the top: a plan (`transient.planning`) needs no JAX
-        import jax.numpy as jnp
+    @property
+    def method_settings(self) -> MethodSettings:
+        """What fixes the compiled solve besides the system: everything but the tolerances (traced values)."""
+        return MethodSettings(self.method, self.root_finder, self.pcoeff, self.icoeff, self.linear_solver)
+
+
+class MethodSettings(NamedTuple):
+    """The static part of `SolverOptions`: the method and its settings, without the tolerances, so one compiled
+    solve serves every tolerance. A tuple of plain values: the same key in every process."""
+
+    method: str
+    root_finder: str
+    pcoeff: float
+    icoeff: float
+    linear_solver: str
+
+    def build(self, rtol, atol):
+        """(diffrax solver, step-size controller) for these tolerances (arrays while traced). Imports diffrax:
+        called where the solve is traced, so a run that loads its compiled solve from disk never imports it."""
+        import diffrax as dfx
 
         from . import rosenbrock
         from .rootfind import StateChord
 
-        # tolerances as arrays: traced values, so a new tolerance reuses the compiled solve
-        rtol, atol = jnp.asarray(self.rtol), jnp.asarray(self.atol)
         if self.method in LINEARLY_IMPLICIT:
             solver = getattr(rosenbrock, self.method)(self.linear_solver)
         elif self.method in IMPLICIT:
@@ -62,4 +78,4 @@ class StopRules:
     contact_gap: float = 1e-2
 
 
-__all__ = ["SolverOptions", "StopRules"]
+__all__ = ["MethodSettings", "SolverOptions", "StopRules"]

@@ -85,7 +85,8 @@ def _check_law(law: str) -> str:
 
 @functools.cache
 def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
-    """Jitted residual, Jacobian and observables of (z, Lambda, c, target, Op); c and the opening operator Op
+    """One program giving the residual, its Jacobian and the observables at (z, Lambda, c, target, Op) (Newton's
+    `evaluate`: one program to load per grid and mode, not three); c and the opening operator Op
     (`_operator`) are traced, so neither the map scale nor the wall law recompiles. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'
     (Lambda lift^m/drag^k = target, (m, k) = powers)."""
     grid = WholeLine(n)
@@ -111,11 +112,11 @@ def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
             rows.append((z[n + 3] + m * jnp.log(o["lift"]) - k * jnp.log(o["drag"]) - jnp.log(target))[None])
         return jnp.concatenate(rows)
 
-    tag = f"{n}_{mode}_{powers[0]}_{powers[1]}"
-    res = _jax.aot_later(f"steady_residual_{tag}", residual)
-    jac = _jax.aot_later(f"steady_jacobian_{tag}", jax.jacfwd(residual))
-    obs = _jax.aot_later(f"steady_observables_{tag}", lambda z, Lam, c, Op: observables(z, Lam, c, Op)[1])
-    return res, jac, obs
+    def evaluate(z, Lam, c, target, Op):
+        J, r = jax.jacfwd(lambda v: (residual(v, Lam, c, target, Op),) * 2, has_aux=True)(z)
+        return r, J, observables(z, jnp.exp(z[n + 3]) if mode == "buoyancy" else Lam, c, Op)[1]
+
+    return _jax.aot_later(f"steady_{n}_{mode}_{powers[0]}_{powers[1]}", evaluate)
 
 
 def _operator(law: str, grid: WholeLine, shape: tuple | None = None) -> jnp.ndarray:
@@ -209,9 +210,8 @@ def sliding_coefficients(
     n = default_n(Lambda, law) if n is None else n
     mode = "free" if torque_free else "held"
     path = [x / scale for x in _continuation_path(Lambda * scale, law)]
-    *_, (_, z, grid, it) = _walk(n, mode, path, law, shape, scale)  # the last solve of the continuation
-    _, _, obs = _compiled(n, mode)
-    o = {k: float(v) for k, v in obs(z, Lambda, grid.c, _operator(law, grid, shape)).items()}
+    *_, (_, z, grid, it, obs) = _walk(n, mode, path, law, shape, scale)  # the last solve of the continuation
+    o = {k: float(v) for k, v in obs.items()}
     return SlidingSolution(
         Lambda=Lambda,
         torque_free=torque_free,
@@ -229,28 +229,23 @@ def sliding_coefficients(
     )
 
 
-def _at(fun, lam, c, Op, v):
-    return fun(v, lam, c, 1.0, Op)
+def _at(evaluate, lam, c, Op, v):
+    return evaluate(v, lam, c, 1.0, Op)
 
 
 def _walk(n: int, mode: str, path, law: str = "winkler", shape: tuple | None = None, scale: float = 1.0):
-    """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations).
-    `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer)."""
-    res, jac, _ = _compiled(n, mode)
+    """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations,
+    observables at z). `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer)."""
+    evaluate = _compiled(n, mode)
     z = grid = None
     for lam in path:
         new_grid = WholeLine(n, map_scale(lam * scale))
         z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid)
         grid, c = new_grid, new_grid.c
         Op = _operator(law, grid, shape)
-        r = solve(
-            functools.partial(_at, res, lam, c, Op),
-            functools.partial(_at, jac, lam, c, Op),
-            z,
-            what=f"sliding at Lambda = {lam:g}",
-        )
+        r = solve(functools.partial(_at, evaluate, lam, c, Op), z, what=f"sliding at Lambda = {lam:g}")
         z = r.z
-        yield lam, z, grid, r.iterations
+        yield lam, z, grid, r.iterations, {k: float(v) for k, v in r.aux.items()}
 
 
 def _continuation_path(Lambda: float, law: str = "winkler") -> list[float]:
@@ -278,12 +273,11 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
     if Lstar <= (0.3 if law == "winkler" else 0.005):  # where the leading order is a good start for Newton
         return Lstar
     n = default_n(MAX_STEADY_LAMBDA, law)
-    _, _, obs = _compiled(n, "free")
     prev = None
     walk = _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA, law), law)
     while True:
         try:
-            lam, z, grid, _ = next(walk)
+            lam, _, _, _, o = next(walk)
         except StopIteration:
             break
         except NonConvergence as e:
@@ -292,8 +286,7 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
                 f"{prev[1] if prev else 0.0:.4g} before steady sliding stopped converging ({e}); the {law} film has no "
                 f"steady sliding state beyond Lambda ~ {prev[0] if prev else 0.0:.3g} on this path"
             ) from None
-        o = obs(z, lam, grid.c, _operator(law, grid))
-        f = lam * float(o["lift"]) ** m / float(o["drag"]) ** k
+        f = lam * o["lift"] ** m / o["drag"] ** k
         if f >= target:
             if prev is None:
                 return lam
@@ -390,17 +383,15 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     m, k, target = cf.load_balance(params)
     Lam0 = _bracket_compliance(target, law, (m, k))
     n = default_n(Lam0, law) if n is None else n
-    *_, (lam, z, grid, _) = _walk(n, "free", _continuation_path(Lam0, law), law)
-    res, jac, obs = _compiled(n, "buoyancy", (m, k))
+    *_, (lam, z, grid, _, _) = _walk(n, "free", _continuation_path(Lam0, law), law)
+    evaluate = _compiled(n, "buoyancy", (m, k))
     c = grid.c
     z0 = np.concatenate([z, [math.log(lam)]])
     Op = _operator(law, grid)
-    r = solve(
-        lambda v: res(v, 0.0, c, target, Op), lambda v: jac(v, 0.0, c, target, Op), z0, what="buoyancy steady state"
-    )
+    r = solve(lambda v: evaluate(v, 0.0, c, target, Op), z0, what="buoyancy steady state")
     z = r.z
     Lam = math.exp(z[n + 3])
-    o = {k: float(v) for k, v in obs(z, Lam, c, Op).items()}
+    o = {k: float(v) for k, v in r.aux.items()}
     u_c, h_f = cf.state_from_coefficients(params, o["drag"], o["lift"])
     beta = float(z[n + 2])
     return SteadyState(
@@ -418,8 +409,8 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     )
 
 
-def _at_target(fun, c, target, Op, v):
-    return fun(v, 0.0, c, target, Op)
+def _at_target(evaluate, c, target, Op, v):
+    return evaluate(v, 0.0, c, target, Op)
 
 
 def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: float = 1e-12) -> SteadyState:
@@ -443,22 +434,17 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     n = DEFAULT_N if n is None else n
     scale = float(_layer_multiplier(np.array([1.0]), tau, nu)[0])
     path = [x / scale for x in _continuation_path(Lam0 * scale, "elastic_layer")]
-    *_, (lam, z, grid, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
-    res, jac, obs = _compiled(n, "buoyancy", (m, k))
+    *_, (lam, z, grid, _, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
+    evaluate = _compiled(n, "buoyancy", (m, k))
     c = grid.c
     z = np.concatenate([z, [math.log(lam)]])
     iterations = 0
     history = []  # (tau, residual of the fixed point): secant steps once two are known
     for _ in range(50):
         Op = _operator("elastic_layer", grid, (tau, nu))
-        r = solve(
-            functools.partial(_at_target, res, c, K0, Op),
-            functools.partial(_at_target, jac, c, K0, Op),
-            z,
-            what="exact-layer steady state",
-        )
+        r = solve(functools.partial(_at_target, evaluate, c, K0, Op), z, what="exact-layer steady state")
         z, iterations = r.z, iterations + r.iterations
-        o = {k: float(v) for k, v in obs(z, math.exp(z[n + 3]), c, Op).items()}
+        o = {k: float(v) for k, v in r.aux.items()}
         u_c, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
         new = layer.thickness / cf.contact_length(a, h_f)
         if abs(new / tau - 1.0) < tol:
