@@ -109,7 +109,7 @@ def _numpy_functions(setup):
 
 def _repeated(run, repeats, warm_up=True):
     """`run()` once to warm up (NumPy and the jitted callbacks; a method's first point is enough), then `repeats`
-    timed runs: (last result, walls)."""
+    timed runs: (last result, walls). A run that fails (None) is not repeated."""
     if warm_up:
         run()
     walls = []
@@ -117,21 +117,53 @@ def _repeated(run, repeats, warm_up=True):
         tic = time.perf_counter()
         sol = run()
         walls.append(time.perf_counter() - tic)
+        if sol is None:
+            break
     return sol, walls
 
 
+PEER_MAX_RHS = 30_000
+"""Right-hand sides a SciPy run may take (about 100 s of callbacks at most): at rtol = 1e-10, BDF's step collapses
+near t = 400 (steps of 5e-11 at order 1, Newton failing), and without a bound that one point runs for many minutes."""
+
+
+class _Budget(Exception):
+    pass
+
+
 def run_scipy(setup, method, rtol, fns, repeats=1, warm_up=True):
-    """SciPy's `solve_ivp` (BDF or Radau) with the exact Jacobian, atol = rtol/1000 (`Timed`)."""
+    """SciPy's `solve_ivp` (BDF or Radau) with the exact Jacobian, atol = rtol/1000, at most `PEER_MAX_RHS`
+    right-hand sides (`Timed`)."""
     from scipy.integrate import solve_ivp
 
     f, J, compile_s = fns
-    sol, walls = _repeated(
-        lambda: solve_ivp(
-            f, (0.0, setup.t_save[-1]), setup.y0, method=method, t_eval=setup.t_save, rtol=rtol, atol=rtol * 1e-3, jac=J
-        ),
-        repeats,
-        warm_up,
-    )
+
+    def run():
+        count = [0]
+
+        def bounded(t, y):
+            count[0] += 1
+            if count[0] > PEER_MAX_RHS:
+                raise _Budget
+            return f(t, y)
+
+        try:
+            return solve_ivp(
+                bounded,
+                (0.0, setup.t_save[-1]),
+                setup.y0,
+                method=method,
+                t_eval=setup.t_save,
+                rtol=rtol,
+                atol=rtol * 1e-3,
+                jac=J,
+            )
+        except _Budget:
+            return None
+
+    sol, walls = _repeated(run, repeats, warm_up)
+    if sol is None:
+        return Timed(None, f"step limit ({PEER_MAX_RHS} right-hand sides)", walls, compile_s, PEER_MAX_RHS)
     ok = sol.success and sol.y.shape[1] == len(setup.t_save)
     return Timed((sol.y.T if ok else None), ("t_end" if ok else sol.message), walls, compile_s, int(sol.nfev))
 
@@ -149,7 +181,7 @@ def run_sundials(setup, rtol, fns, repeats=1, warm_up=True):
     def jac(t, y, yp, JJ):
         JJ[:, :] = J(t, y)
 
-    solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=100_000)
+    solver = CVODE(rhs, method="BDF", rtol=rtol, atol=rtol * 1e-3, jacfn=jac, max_num_steps=PEER_MAX_RHS)
     sol, walls = _repeated(lambda: solver.solve(np.concatenate([[0.0], setup.t_save]), setup.y0), repeats, warm_up)
     ok = bool(sol.success) and sol.y.shape[0] == len(setup.t_save) + 1
     return Timed(
@@ -224,7 +256,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     finest = standard_setup(n=96)
     fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
     fine = _observables(finest, fine_ys)
-    rtols = [1e-5, 1e-6, 1e-7] if quick else [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]
+    rtols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]  # the lead is checked at every target error these reach
     tightest = round(math.log10(rtols[-1]))
     peer_rtols = rtols + [10.0 ** (tightest - 1), 10.0 ** (tightest - 2)]  # two decades more, as decimal values
     rows = []
@@ -251,13 +283,13 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
             }
         )
 
-    diffrax_methods = [
-        ("default", SolverOptions.method, "state"),
-        ("kvaerno5", "Kvaerno5", "state"),
-        ("plain", "Kvaerno5", "diffrax"),
-    ]
+    # quick: the lead (the default against SciPy and SUNDIALS); the other methods, finite volumes and the grid
+    # study compile a program each (about 30 s apiece in a fresh cache)
+    diffrax_methods = [("default", SolverOptions.method, "state")]
     if not quick:
         diffrax_methods += [
+            ("kvaerno5", "Kvaerno5", "state"),
+            ("plain", "Kvaerno5", "diffrax"),
             ("rodas4", "Rodas4", "state"),
             ("kvaerno4", "Kvaerno4", "state"),
             ("kvaerno3", "Kvaerno3", "state"),
@@ -271,7 +303,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
                 rt,
                 run_diffrax(setup, method, rf, rt, max_steps=20_000 if rf == "diffrax" else 100_000, repeats=repeats),
             )
-    for method in ("Tsit5",) if quick else ("Tsit5", "Dopri5"):
+    for method in () if quick else ("Tsit5", "Dopri5"):
         record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000, repeats=1))
     fns = _numpy_functions(setup)
     for method in ("BDF", "Radau"):
@@ -290,13 +322,14 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     # second-order finite volumes: total error (against the converged spectral solution) and cost; the
     # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
     fv_runs = [
-        ("fv_default", SolverOptions.method, "state", "woodbury", [128] if quick else [128, 512, 2048, 8192]),
+        ("fv_default", SolverOptions.method, "state", "woodbury", [128, 512, 2048, 8192]),
         ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128]),
     ]  # n = 256: 48 s run, 88 s compile
+    fv_runs = [] if quick else fv_runs
     for name, method, rf, lin, ns in fv_runs:
         for n in ns:
             s = standard_setup(n=n, discretisation="finite_volume")
-            for rt in [1e-6] if quick else [1e-6, 1e-8]:
+            for rt in [1e-6, 1e-8]:
                 record(
                     f"{name}_n{n}",
                     method,
@@ -324,7 +357,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
     # from their runs above (cost per step at rtol 1e-6)
     grid = []
-    for n in [32, 64] if quick else [16, 24, 32, 48, 64, 80]:
+    for n in [64] if quick else [16, 24, 32, 48, 64, 80]:
         s = standard_setup(n=n)
         ys, st, walls, comp, steps = run_diffrax(s, rtol=1e-10)
         wall = float(np.median(walls))
@@ -370,14 +403,14 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         "ratios": {
             "scipy_best_over_default": scipy_best / t_def,
             "sundials_over_default": t_at.get("sundials_cvode", math.inf) / t_def,
-            "diffrax_plain_over_default": t_at.get("plain", math.inf) / t_def,
-            "kvaerno5_statechord_over_default": t_at.get("kvaerno5", math.inf) / t_def,
+            **{k: t_at[name] / t_def for k, name in OTHER_RATIOS.items() if name in t_at},  # the full run's methods
         },
         "ratio_spread": {
             "scipy_best_over_default": spread("scipy_bdf", "scipy_radau"),
             "sundials_over_default": spread("sundials_cvode"),
-            "diffrax_plain_over_default": spread("plain"),
+            **({"diffrax_plain_over_default": spread("plain")} if "plain" in t_at else {}),
         },
+        "lead_by_target_error": _lead(rows, LEAD_TARGETS),
         "repeats": repeats,
         "peer_settings": PEER_SETTINGS,
     }
@@ -409,6 +442,42 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     if charts:
         _charts(result, outdir)
     return result
+
+
+OTHER_RATIOS = {"diffrax_plain_over_default": "plain", "kvaerno5_statechord_over_default": "kvaerno5"}
+
+LEAD_TARGETS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
+"""Target errors at which the default's lead over SciPy and SUNDIALS is reported (`lead_by_target_error`)."""
+
+
+def _lead(rows, targets):
+    """At each target error: the wall time to reach it of the default, SciPy's best and CVODE (log-log
+    interpolated along each method's points; inf where a method's points do not reach it), with the ratios at the
+    median walls and their spread (the peer at its fastest over the default at its slowest, and the reverse)."""
+    walls = {w: _points(rows, "error", w) for w in ("wall_s", "wall_s_min", "wall_s_max")}
+
+    def t(name, target, w="wall_s"):
+        return _time_at(walls[w].get(name, []), target)
+
+    out = {}
+    for target in targets:
+        row = {"default_s": t("default", target)}
+        for key, peers in (("scipy_best", ("scipy_bdf", "scipy_radau")), ("sundials", ("sundials_cvode",))):
+            row[f"{key}_s"] = min(t(p, target) for p in peers)
+            row[f"{key}_over_default"] = _ratio(row[f"{key}_s"], row["default_s"])
+            row[f"{key}_over_default_spread"] = [
+                _ratio(min(t(p, target, "wall_s_min") for p in peers), t("default", target, "wall_s_max")),
+                _ratio(min(t(p, target, "wall_s_max") for p in peers), t("default", target, "wall_s_min")),
+            ]
+        out[f"{target:g}"] = row
+    return out
+
+
+def _ratio(peer_s: float, default_s: float) -> float | None:
+    """peer/default; None where neither reaches the target (both inf), inf or 0 where only one does."""
+    if math.isinf(peer_s) and math.isinf(default_s):
+        return None
+    return peer_s / default_s
 
 
 def _dominated(rows, name, key):
@@ -481,7 +550,12 @@ def _charts(result, outdir):
     axes = fig.subplots(1, 2)
     for ax, key, title in (
         (axes[0], "error", "time-integration error (same grid, n = 64)"),
-        (axes[1], "total_error", "total error (against spectral n = 96), both discretisations"),
+        (
+            axes[1],
+            "total_error",
+            "total error (against spectral n = 96)"
+            + (", both discretisations" if any(r["name"].startswith("fv") for r in result["rows"]) else ""),
+        ),
     ):
         # one line per method; finite volumes: one line per solver and tolerance through the grid sizes
         def label(r):
@@ -493,19 +567,28 @@ def _charts(result, outdir):
             {label(r) for r in result["rows"] if r.get(key) is not None}, key=lambda x: (x.startswith("fv"), x)
         )
         for i, name in enumerate(names):
-            pts = sorted((r["wall_s"], r[key]) for r in result["rows"] if r.get(key) is not None and label(r) == name)
-            style = "s--" if name.startswith("fv") else "o-"
-            ax.loglog(
-                [p[0] for p in pts],
+            pts = sorted(
+                (r["wall_s"], r[key], r.get("wall_s_min", r["wall_s"]), r.get("wall_s_max", r["wall_s"]))
+                for r in result["rows"]
+                if r.get(key) is not None and label(r) == name
+            )
+            x = np.array([p[0] for p in pts])
+            ax.errorbar(  # the bars: the spread of the repeated runs (fastest to slowest)
+                x,
                 [p[1] for p in pts],
-                style,
+                xerr=[x - np.array([p[2] for p in pts]), np.array([p[3] for p in pts]) - x],
+                fmt="s--" if name.startswith("fv") else "o-",
                 color=f"C{i % 10}",
                 label=name,
                 ms=4,
                 lw=2.5 if name == "default" else 1,
+                capsize=2,
+                elinewidth=0.8,
             )
+        ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.axhline(1e-6, color="0.6", ls=":", lw=1)
-        ax.set_xlabel("wall time (compile excluded) [s]")
+        ax.set_xlabel(f"wall time (compile excluded; median of {result['repeats']}, bars: fastest to slowest) [s]")
         ax.set_ylabel("max relative error in $h_f$, $u_c$, $\\Omega$ at 20 times")
         ax.set_title(title, fontsize=10)
         if key == "error":
@@ -522,6 +605,8 @@ def _charts(result, outdir):
     fig.suptitle(f"work-precision, standard relaxation case (default: {result['default_method']})", fontsize=11)
     fig.savefig(os.path.join(outdir, "work_precision.png"), dpi=110)
 
+    if len({r["n"] for r in result["grid"]}) < 2:  # the quick run: one grid, no study to draw
+        return
     fig = Figure(figsize=(11, 4.2), constrained_layout=True)
     a1, a2 = fig.subplots(1, 2)
     series = (
