@@ -63,3 +63,29 @@ def test_a_second_process_loads_the_exported_program_and_a_damaged_file_is_trace
         f.write(b"not a program")
     assert _run(tmp_path) == ("traced", expected)
     assert _run(tmp_path) == ("disk", expected)
+
+
+_INTEGRATE = """
+import sys
+import numpy as np
+from tests.integration.test_integrate import Relaxation
+from transient.integration.integrate import integrate
+from transient.integration.options import SolverOptions, StopRules
+o = integrate(Relaxation(), np.array([2.0, 0.0, 0.0]), np.linspace(4.0, 40.0, 10), SolverOptions(), StopRules(40.0))
+print(o.status, o.steps, "diffrax" in sys.modules)
+"""
+
+
+def test_a_run_that_loads_its_integrator_from_disk_never_imports_diffrax(tmp_path):
+    """diffrax (~0.9 s to import) is needed only to trace the solve: a later process loads the exported program and
+    classifies its outcome without it, with the same steps."""
+    env = {**os.environ, "TRANSIENT_JAX_CACHE": str(tmp_path)}
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    outs = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c", _INTEGRATE], env=env, cwd=root, capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        outs.append(out.stdout.split())
+    (status, steps, traced), (status2, steps2, loaded) = outs
+    assert status == status2 == "steady" and steps == steps2
+    assert traced == "True" and loaded == "False"
