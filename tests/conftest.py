@@ -16,7 +16,7 @@ BASE = dict(
     lame_lambda=3e5,
     angle_deg=10.0,
     gravity=9.81,
-    wall_law="winkler",  # the seed's model: these families vary the moduli far outside the thin law's validity
+    wall_law="winkler",  # the thin Winkler law: these families vary the moduli far outside the thin law's validity
 )
 
 

@@ -218,7 +218,7 @@ def test_figures(tmp_path):
     assert np.all(a["beta"] < 0.1) and np.all(np.diff(a["beta"]) > 0)
     b = plots.figure_deformation(str(tmp_path / "b.png"))
     X = b["X"]
-    # the seed's perturbation solution (appendix A, beta_2 = 21/256), independent of this code:
+    # the perturbation solution of docs/model.md section 5 (beta_2 = 21/256), independent of this code:
     # the remainder after three terms is O(Lambda^3), so it falls 8-fold when Lambda halves
     P0 = 2 * X / (1 + X**2) ** 2
     P1 = -3 * (5 * X**2 - 3) / (5 * (1 + X**2) ** 5)

@@ -323,7 +323,7 @@ def _plot_sweep(args) -> int:
 def _figures(args) -> int:
     import os
 
-    from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, seed_figures
+    from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, steady_figures
 
     if args.models:
         from .studies.hierarchy import MODELS_FIGURE, TRUNCATION_FIGURE, figure_models, figure_truncation
@@ -341,7 +341,7 @@ def _figures(args) -> int:
         figure_wall_laws(os.path.join(args.output, WALL_LAW_FIGURE))
         print(os.path.join(args.output, WALL_LAW_FIGURE))
         return 0
-    data = seed_figures(args.output)
+    data = steady_figures(args.output)
     for name in data:
         print(os.path.join(args.output, name))
     return 0
@@ -464,7 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
         "steady",
         help="solve the buoyancy-driven steady state of a scenario directly (Newton)",
         description="Solve the torque-free buoyancy-driven steady state (u_c, h_f, Omega) at finite "
-        "compliance and compare it with the seed's closed forms. Exit 0 on success, 1 if no steady "
+        "compliance and compare it with the leading-order closed forms. Exit 0 on success, 1 if no steady "
         "state is found, 2 on a bad scenario.",
     )
     p.add_argument("scenario", help="scenario TOML file")
@@ -538,8 +538,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "figures",
-        help="reproduce the seed paper's figures",
-        description="Write the seed's four figures from this project's solvers: (a) a Omega/u_c against "
+        help="the steady figures: rotation, deformation, drag and lift, spin against modulus",
+        description="Write the four steady figures from this project's solvers: (a) a Omega/u_c against "
         "Lambda with 21/256 Lambda^2, (b) the deformation -P(X) for Lambda = 0.1, 0.4, 1, 3, (c) drag and lift "
         "against Lambda with their series, (d) the buoyancy-driven Omega against the layer modulus with the "
         "21/128 law.",

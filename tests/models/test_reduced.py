@@ -91,8 +91,8 @@ def test_coefficients_match_an_independent_quadrature(eta):
     assert inv1 != inv1_steady  # the transient parts of int P1/H0^2 are there (and O(eps^4) in the model)
 
 
-def test_coefficients_reproduce_the_seed_small_compliance_laws():
-    """Steady torque-free and held sliding from the expansions reproduce the seed's closed forms at O(Lambda^2):
+def test_coefficients_reproduce_the_small_compliance_closed_forms():
+    """Steady torque-free and held sliding from the expansions reproduce the closed forms of docs/model.md section 5 at O(Lambda^2):
     a Omega/u_c = 21/256 Lambda^2, drag factor 1 - 441/1280 Lambda^2, held torque 21/256 Lambda^2 (units
     2 pi mu u_c a l/h_f), and the first-order transient spin (docs/transient_rotation.md)."""
     eps, eta, V = 1e-4, 1.0, 1.0  # at eta = 1 the local compliance is eps V; terms O(eps^4) are below 1e-15

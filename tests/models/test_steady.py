@@ -1,4 +1,4 @@
-"""Steady sliding and the buoyancy steady state against the seed's asymptotics and our own convergence studies."""
+"""Steady sliding and the buoyancy steady state against the small-compliance closed forms (docs/model.md section 5) and our own convergence studies."""
 
 import math
 
@@ -59,7 +59,7 @@ def test_held_cylinder_torque_is_21_over_256_lambda2():
     assert t2 == pytest.approx(21 / 256, rel=TOL)
     held = sliding_coefficients(0.3, torque_free=False)
     assert held.beta == 0.0
-    # cubic lift coefficient with beta_2 = 0 (seed eq. FliftApp): 3 pi 761/2048
+    # cubic lift coefficient with beta_2 = 0 (docs/model.md section 5): 3 pi 761/2048
     h = np.asarray(LAMS) ** 2
     vals = [sliding_coefficients(l, torque_free=False).lift / l for l in LAMS]
     _, m3, _ = np.linalg.solve(np.vander(h, 3, increasing=True), vals)
@@ -83,10 +83,10 @@ def _golden_max(f, a, b, tol):
 
 
 def test_lift_maximum_near_2_2():
+    """An independent steady-sliding computation, read off its published figure, puts the lift maximum at about
+    Lambda = 2.2: the 0.15 band is the reading's precision (ours is 2.140)."""
     lam_max = _golden_max(lambda l: sliding_coefficients(l).lift, 1.0, 4.0, 1e-4)
-    print(
-        f"\nlift maximum at Lambda = {lam_max:.5f} (seed: about 2.2); lift there {sliding_coefficients(lam_max).lift:.6f}"
-    )
+    print(f"\nlift maximum at Lambda = {lam_max:.5f}; lift there {sliding_coefficients(lam_max).lift:.6f}")
     assert round(lam_max, 1) == pytest.approx(2.2, abs=0.15)
     # 3 significant digits: the bracket (1e-4) is far below the last digit
     assert sliding_coefficients(lam_max).lift > max(

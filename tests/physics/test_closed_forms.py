@@ -1,4 +1,5 @@
-"""The closed forms against each other: the seed's A, B and Lambda* must follow from its drag and lift."""
+"""The closed forms against each other: A, B and Lambda* (docs/model.md section 5) must follow from the
+small-compliance drag and lift."""
 
 import math
 

@@ -110,7 +110,7 @@ def test_incompressible_closed_form_balances_the_weight():
     assert lift == pytest.approx(p.weight * math.cos(alpha), rel=1e-12)
     m, k, target = cf.load_balance(p)
     assert c.Lambda_star * (LAWS["incompressible"].lift_1 * c.Lambda_star) ** m == pytest.approx(target, rel=1e-12)
-    # the general formula reproduces the seed's Winkler closed form
+    # the general formula reproduces the Winkler closed form (docs/model.md section 5)
     w = _p()
     general = cf.buoyancy_closed_form(w, "winkler")
     assert cf.load_balance(w)[2] == pytest.approx(cf.load_balance_target(w), rel=1e-12)
@@ -137,7 +137,7 @@ def test_series_coefficients_by_extrapolation(law):
 
 
 def test_incompressible_scaling_laws_in_the_modulus():
-    # The seed's scalings for a thin incompressible layer: h_f ~ G^(-2/7), u_c ~ G^(-1/7), Omega ~ G^(-3/7) (docs/wall_laws.md
+    # The scalings for a thin incompressible layer: h_f ~ G^(-2/7), u_c ~ G^(-1/7), Omega ~ G^(-3/7) (docs/wall_laws.md
     # section 3), measured by the direct steady solver over a decade of G at small compliance (Lambda* ~ 0.003, where
     # the next order of the lift is ~1 % and of the spin ~4 %): within 5 % of each exponent.
     from transient.models.steady import steady_state

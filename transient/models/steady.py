@@ -1,6 +1,6 @@
 """Steady problems solved directly by Newton: prescribed sliding and the buoyancy-driven steady state.
 
-Steady Reynolds equation in the seed's scaling (docs/model.md section 4), integrated once:
+Steady Reynolds equation in the scaling of docs/model.md section 4, integrated once:
     H^3 P' + 6 H (1 + beta) = C,    H = 1 + X^2 + Lambda P,    P(+-inf) = 0,
 with the flux constant C and, when torque-free, beta fixed by int tau dX = 0.
 On the `WholeLine` grid (X = c tan s) with Hg = H cos^2 s and Phi = (dP/ds)/cos^2 s,
@@ -137,7 +137,7 @@ def _influence(n: int, c: float, tau: float, nu: float) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class SlidingSolution:
-    """Steady sliding at fixed gap and speed, in the seed's normalisation.
+    """Steady sliding at fixed gap and speed, in the normalisation of docs/model.md section 4.
 
     beta = a Omega/u_c; drag, lift, torque normalised as in `closed_forms` (torque is the
     viscous torque int tau dX/(2 pi), zero when torque-free); `X`, `P` the

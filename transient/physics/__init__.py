@@ -1,4 +1,4 @@
-"""Physics: parameters (SI), the seed paper's closed forms, reference scales and the wall laws.
+"""Physics: parameters (SI), the leading-order closed forms, reference scales and the wall laws.
 
 May import: `transient.errors` (and JAX/equinox in `wall` only). Imported by every other stage."""
 

@@ -1,6 +1,6 @@
-"""Closed forms of the seed paper (Rallabandi et al. 2017) and the scales built from them.
+"""The leading-order closed forms (docs/model.md section 5) and the scales built from them.
 
-All dimensional quantities are SI. Normalisations follow the seed:
+All dimensional quantities are SI. Normalisations (docs/model.md section 4):
 drag by ``2 sqrt(2) pi mu u_c a^(1/2) / h_f^(1/2)``, lift by ``2 mu u_c a / h_f``,
 torque by ``2 pi mu u_c a sqrt(2 a h_f) / h_f``, pressure by ``mu u_c l / h_f^2``.
 Sign conventions and derivations: docs/model.md.

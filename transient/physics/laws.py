@@ -96,7 +96,7 @@ LAWS = {
     "incompressible": LawConstants("incompressible", lift_1=45 * math.pi / 16, beta_2=1521 / 128, length_power=-1),
     "elastic_layer": LawConstants("elastic_layer", lift_1=math.nan, beta_2=math.nan, length_power=2),
 }
-"""Each law's constants. Winkler's from the seed; the incompressible layer's from the same perturbation expansion
+"""Each law's constants. Winkler's and the incompressible layer's from the same perturbation expansion
 (docs/wall_laws.md section 3), both checked by extrapolating the steady solver (tests/physics/test_laws.py)."""
 
 # The rigid-wall pressure 2X/(1 + X^2)^2 has the Fourier transform ~ |kl| e^{-|kl|}: the deformation error is

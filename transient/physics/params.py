@@ -287,4 +287,4 @@ MODERATE = {
     "wall_law": "winkler",
 }
 """The default scenario's inputs (scenarios/moderate_compliance.toml) under their flat SI names: the family the
-figures and the standard cases vary (the seed's Winkler layer, asked for by name as the scenario does)."""
+figures and the standard cases vary (the Winkler layer, asked for by name as the scenario does)."""

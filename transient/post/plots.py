@@ -1,4 +1,4 @@
-"""Figures: a trajectory's plot, and the seed's four figures reproduced from this project's solvers.
+"""Figures: a trajectory's plot, and the four steady figures from this project's solvers.
 
 Each figure function returns the data it drew (so tests check numbers, not pixels) and writes a PNG.
 """
@@ -34,7 +34,7 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
         if f"{key}_direct" in s:
             ax.axhline(s[f"{key}_direct"], color="C2", ls="--", lw=1, label="direct steady (Newton)")
         if f"{key}_closed" in s:
-            ax.axhline(s[f"{key}_closed"], color="C3", ls="-.", lw=1, label="closed form (seed)")
+            ax.axhline(s[f"{key}_closed"], color="C3", ls="-.", lw=1, label="closed form")
         ax.set_xlabel("time $t$ [s]")
         ax.set_ylabel(f"{label} [{unit}]")
         ax.legend(fontsize=8)
@@ -264,10 +264,10 @@ FIGURES = {
     "buoyancy_spin_vs_modulus.png": figure_buoyancy_spin,
 }
 WALL_LAW_FIGURE = "wall_laws_vs_modulus.png"
-"""`transient figures --wall-laws` (`figure_wall_laws`): minutes of exact-layer solves, so not with the seed's four."""
+"""`transient figures --wall-laws` (`figure_wall_laws`): minutes of exact-layer solves, so not with the steady four."""
 
 
-def seed_figures(outdir: str) -> dict:
-    """Write the four seed figures into outdir; returns {file name: data}."""
+def steady_figures(outdir: str) -> dict:
+    """Write the four steady figures into outdir; returns {file name: data}."""
     os.makedirs(outdir, exist_ok=True)
     return {name: fn(os.path.join(outdir, name)) for name, fn in FIGURES.items()}

@@ -41,7 +41,7 @@ STANDARD = (
     + CYLINDER_AND_LIQUID
     + """
 [layer]
-model = "winkler"  # the seed's law: the benchmark and the stability map are defined on it
+model = "winkler"  # the thin Winkler law: the benchmark and the stability map are defined on it
 thickness_m = 3.0e-5
 shear_modulus_Pa = {modulus}
 lame_lambda_Pa = {modulus}
