@@ -77,8 +77,8 @@ def _solve_batch(systems, method, tol, y0, t0, ts, max_steps, stop_args):
 def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     """One block's solve from (t0, y0) through the save times ts; `method` (`MethodSettings`) is static and `tol`
     (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags
-    and the step counts. diffrax is imported here, where the solve is traced: a program loaded from disk needs it
-    not, and the run's process then never imports it."""
+    and the step counts. diffrax is imported here, where the solve is traced: a process that loads the program from
+    disk does not need it, and never imports it."""
     import diffrax as dfx
 
     solver, controller = method.build(*tol)
