@@ -343,16 +343,9 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     target = 1e-6
     t_at = {k: _time_at(v, target) for k, v in _points(rows, "error").items()}
     t_total = {k: _time_at(v, target) for k, v in _points(rows, "total_error").items()}
-    t_def = t_at.get("default", math.inf)
-    scipy_best = min(t_at.get("scipy_bdf", math.inf), t_at.get("scipy_radau", math.inf))
-    # the spread of each ratio: the peer at its fastest over the default at its slowest, and the reverse
-    t_lo = {k: _time_at(v, target) for k, v in _points(rows, "error", "wall_s_min").items()}
-    t_hi = {k: _time_at(v, target) for k, v in _points(rows, "error", "wall_s_max").items()}
-
-    def spread(*peers):
-        lo = min(t_lo.get(p, math.inf) for p in peers) / t_hi.get("default", math.inf)
-        hi = min(t_hi.get(p, math.inf) for p in peers) / t_lo.get("default", math.inf)
-        return [lo, hi]
+    peers = {**PEERS, **{k: names for k, names in OTHER_PEERS.items() if all(n in t_at for n in names)}}
+    lead = _lead(rows, LEAD_TARGETS, peers)
+    at_target = lead[f"{target:g}"]  # the headline ratios: the lead at 1e-6
 
     # discretisation error and cost per step against n (default solver, rtol 1e-10); finite volumes
     # from their runs above (cost per step at rtol 1e-6)
@@ -400,17 +393,9 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         "time_at_1e-6": t_at,
         "time_at_1e-6_total_error": t_total,
         "finite_volume_extrapolation": {k: _fv_extrapolation(grid, target, k) for k in ("fv_plain", "fv_default")},
-        "ratios": {
-            "scipy_best_over_default": scipy_best / t_def,
-            "sundials_over_default": t_at.get("sundials_cvode", math.inf) / t_def,
-            **{k: t_at[name] / t_def for k, name in OTHER_RATIOS.items() if name in t_at},  # the full run's methods
-        },
-        "ratio_spread": {
-            "scipy_best_over_default": spread("scipy_bdf", "scipy_radau"),
-            "sundials_over_default": spread("sundials_cvode"),
-            **({"diffrax_plain_over_default": spread("plain")} if "plain" in t_at else {}),
-        },
-        "lead_by_target_error": _lead(rows, LEAD_TARGETS),
+        "ratios": {f"{k}_over_default": at_target[f"{k}_over_default"] for k in peers},
+        "ratio_spread": {f"{k}_over_default": at_target[f"{k}_over_default_spread"] for k in peers},
+        "lead_by_target_error": lead,
         "repeats": repeats,
         "peer_settings": PEER_SETTINGS,
     }
@@ -444,16 +429,20 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     return result
 
 
-OTHER_RATIOS = {"diffrax_plain_over_default": "plain", "kvaerno5_statechord_over_default": "kvaerno5"}
+PEERS = {"scipy_best": ("scipy_bdf", "scipy_radau"), "sundials": ("sundials_cvode",)}
+"""The peers the lead is measured against (a peer's time is its fastest method's), named as in `ratios`."""
+OTHER_PEERS = {"diffrax_plain": ("plain",), "kvaerno5_statechord": ("kvaerno5",)}
+"""Ratios of the full run's other diffrax methods, reported where they ran."""
 
 LEAD_TARGETS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
 """Target errors at which the default's lead over SciPy and SUNDIALS is reported (`lead_by_target_error`)."""
 
 
-def _lead(rows, targets):
-    """At each target error: the wall time to reach it of the default, SciPy's best and CVODE (log-log
-    interpolated along each method's points; inf where a method's points do not reach it), with the ratios at the
-    median walls and their spread (the peer at its fastest over the default at its slowest, and the reverse)."""
+def _lead(rows, targets, peers):
+    """At each target error: the wall time to reach it of the default and of each peer (`peers`: name -> its
+    methods, the fastest counting; log-log interpolated along each method's points, inf where they do not reach
+    it), with the ratios at the median walls and their spread (the peer at its fastest over the default at its
+    slowest, and the reverse)."""
     walls = {w: _points(rows, "error", w) for w in ("wall_s", "wall_s_min", "wall_s_max")}
 
     def t(name, target, w="wall_s"):
@@ -462,12 +451,12 @@ def _lead(rows, targets):
     out = {}
     for target in targets:
         row = {"default_s": t("default", target)}
-        for key, peers in (("scipy_best", ("scipy_bdf", "scipy_radau")), ("sundials", ("sundials_cvode",))):
-            row[f"{key}_s"] = min(t(p, target) for p in peers)
+        for key, names in peers.items():
+            row[f"{key}_s"] = min(t(p, target) for p in names)
             row[f"{key}_over_default"] = _ratio(row[f"{key}_s"], row["default_s"])
             row[f"{key}_over_default_spread"] = [
-                _ratio(min(t(p, target, "wall_s_min") for p in peers), t("default", target, "wall_s_max")),
-                _ratio(min(t(p, target, "wall_s_max") for p in peers), t("default", target, "wall_s_min")),
+                _ratio(min(t(p, target, "wall_s_min") for p in names), t("default", target, "wall_s_max")),
+                _ratio(min(t(p, target, "wall_s_max") for p in names), t("default", target, "wall_s_min")),
             ]
         out[f"{target:g}"] = row
     return out
