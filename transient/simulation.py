@@ -541,9 +541,9 @@ def direct_steady(setup: Setup):
     """The direct Newton steady state of the setup's parameters started in a background thread, where the summary
     will use it (compliant layer, torque-free scene), else None: a future whose result is the steady state.
 
-    It needs programs of its own (its residual, Jacobian and observables on its grids; about 1 s to load in a new
-    process), which load and run while the main thread integrates: on two or more cores the comparison then
-    costs little of the run's wall time."""
+    It needs programs of its own (one per grid and mode, residual, Jacobian and observables together: three for
+    the default scene), which load and run while the main thread integrates: on two or more cores the comparison
+    then costs little of the run's wall time."""
     p = setup.scenario.parameters
     if not p.layer.compliant or setup.system.scene != "torque_free":
         return None

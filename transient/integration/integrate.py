@@ -74,6 +74,11 @@ def _solve_batch(systems, method, tol, y0, t0, ts, max_steps, stop_args):
     return jax.vmap(one)(systems, y0, t0, ts, stop_args)
 
 
+def _method_and_tolerances(options: SolverOptions):
+    """(`MethodSettings`, static; (rtol, atol) as arrays, traced: a new tolerance reuses the compiled solve)."""
+    return options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
+
+
 def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     """One block's solve from (t0, y0) through the save times ts; `method` (`MethodSettings`) is static and `tol`
     (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags
@@ -133,7 +138,7 @@ def integrate(
     feeding each recorder every block of saved points as a `Block` (the final point of an early stop
     included; `include_start`: the initial state first). `observe(ts, ys)` gives the blocks' `series`.
     A requested interrupt (`interrupts.deferred_sigint`) or KeyboardInterrupt ends the run as interrupted."""
-    method, tol = options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
+    method, tol = _method_and_tolerances(options)
     t_save = np.asarray(t_save, dtype=float)
     if len(t_save) % block:
         raise ValueError("number of save times must be a multiple of the block size")
@@ -207,7 +212,7 @@ def integrate_batch(
     events, the same classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
     import equinox as eqx
 
-    method, tol = options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
+    method, tol = _method_and_tolerances(options)
     k = len(systems)
     parts = [eqx.partition(s, eqx.is_array) for s in systems]
     stacked = eqx.combine(jax.tree.map(lambda *a: jnp.stack(a), *(d for d, _ in parts)), parts[0][1])
