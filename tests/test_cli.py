@@ -2,6 +2,8 @@
 
 import json
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -143,6 +145,21 @@ def test_inspect(trajectory, capsys):
         "deformation_over_thickness",
     }
     assert d["closed_forms"]["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
+
+
+@pytest.mark.parametrize("verb", ["check", "inspect"])
+def test_a_closed_standard_output_ends_quietly_with_141(trajectory, verb):
+    """`transient inspect FILE | head -1`: once the reader has closed the pipe, the command stops printing, without
+    a traceback or an error line, and ends with the status a shell gives SIGPIPE."""
+    r, w = os.pipe()
+    os.close(r)  # the reader is gone before anything is written, so the write fails every time
+    try:
+        target = MODERATE if verb == "check" else trajectory
+        cmd = [sys.executable, "-m", "transient.cli", verb, target]
+        p = subprocess.run(cmd, stdout=w, stderr=subprocess.PIPE, text=True, timeout=300)
+    finally:
+        os.close(w)
+    assert (p.returncode, p.stderr) == (141, "")
 
 
 def test_relaxation_time_matches_the_linearised_gap_mode(trajectory):

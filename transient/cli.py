@@ -661,7 +661,8 @@ def _sweep(args) -> int:
 
 EXIT_CODES = """Exit codes: 0 success; 1 the computation failed or was interrupted (the reason is printed, and stored
 in the output file); 2 bad input (a scenario, setting, parameter, path or trajectory file; the reason names it);
-3 an internal error (a bug: rerun with --debug for the traceback)."""
+3 an internal error (a bug: rerun with --debug for the traceback); 141 standard output was closed by its reader (as
+in `| head`): nothing more is printed, and a file the verb writes is complete."""
 
 
 def main(argv=None) -> int:
@@ -674,6 +675,8 @@ def main(argv=None) -> int:
         return args.func(args)
     except (NonConvergence, NoSteadyState, ArithmeticError) as e:  # the computation failed
         return _fail(args, e, 1)
+    except BrokenPipeError:  # an OSError, but not a file's: the reader of standard output has gone
+        return _reader_gone()
     except (TransientError, OSError) as e:  # bad input, or a file that cannot be read or written
         return _fail(args, e, 2)
     except KeyboardInterrupt:
@@ -690,6 +693,15 @@ def _fail(args, e: BaseException, code: int, text: str | None = None) -> int:
     return code
 
 
+def _reader_gone() -> int:
+    """Standard output's reader has closed it (`| head`): stop writing there, quietly, and report it as a shell
+    reports SIGPIPE (141). Later flushes, the interpreter's own at exit included, go to the null device."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
+    return 141
+
+
 def _os_error(e: BaseException) -> str:
     if isinstance(e, OSError) and e.filename:
         return f"{e.filename}: {e.strerror or e}"
@@ -700,7 +712,11 @@ def entry() -> None:
     """The console script: `main`, then the exit. Once JAX is loaded, the interpreter's teardown (freeing XLA's
     executables and JAX's objects) costs ~0.7 s on a 2-core machine, after everything is written and closed; the
     exit handlers still run (h5py, logging, multiprocessing, Dask), then the process ends without that teardown."""
-    code = main()
+    try:
+        code = main()
+        sys.stdout.flush()  # a pipe's buffered output is written here, so its reader's close shows here
+    except BrokenPipeError:  # from --help, or from the flush
+        code = _reader_gone()
     if "jax" not in sys.modules:
         sys.exit(code)
     import atexit
