@@ -32,6 +32,10 @@ def test_bench_quick_json(tmp_path, capsys):
     cvode = [r["error"] for r in table["rows"] if r["name"] == "sundials_cvode" and r["rtol"] == 1e-9]
     assert cvode and cvode[0] < 1e-6
     assert all(r["wall_s_min"] <= r["wall_s"] <= r["wall_s_max"] for r in table["rows"] if "wall_s_min" in r)
+    for name in ("scipy_bdf", "scipy_radau"):  # run down to its first failure at most, none tighter after it
+        statuses = [r["status"] for r in table["rows"] if r["name"] == name]
+        assert all(st == "t_end" for st in statuses[:-1]), (name, statuses)
+        assert len(statuses) + sum(k.startswith(name + " ") for k in table["skipped"]) == 8
     for f in ("work_precision.png", "bench.csv"):
         assert (tmp_path / f).stat().st_size > 0
     assert not (tmp_path / "grid.png").exists()  # one grid: the grid study is the full run's

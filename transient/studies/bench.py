@@ -122,9 +122,11 @@ def _repeated(run, repeats, warm_up=True):
     return sol, walls
 
 
-PEER_MAX_RHS = 30_000
-"""Right-hand sides a SciPy run may take (about 100 s of callbacks at most): at rtol = 1e-10, BDF's step collapses
-near t = 400 (steps of 5e-11 at order 1, Newton failing), and without a bound that one point runs for many minutes."""
+PEER_MAX_RHS = 20_000
+"""Right-hand sides a SciPy run may take, and steps a CVODE run may take (about 15 s of callbacks): at rtol = 1e-10,
+BDF's step collapses near t = 400 (steps of 5e-11 at order 1, Newton failing), and without a bound that one point runs
+for many minutes; the most a successful peer point has needed is 12411 (Radau at rtol = 1e-10). A SciPy method is not
+run at tolerances tighter than one it failed at."""
 
 
 class _Budget(Exception):
@@ -306,10 +308,14 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     for method in () if quick else ("Tsit5", "Dopri5"):
         record(method.lower(), method, 1e-6, run_diffrax(setup, method, "state", 1e-6, max_steps=20_000, repeats=1))
     fns = _numpy_functions(setup)
+    skipped = []
     for method in ("BDF", "Radau"):
+        name = f"scipy_{method.lower()}"
         for rt in peer_rtols:
-            warm = rt == peer_rtols[0]
-            record(f"scipy_{method.lower()}", method, rt, run_scipy(setup, method, rt, fns, repeats, warm))
+            if any(r["name"] == name and r["status"] != "t_end" for r in rows):
+                skipped.append(f"{name} at rtol {rt:g}: it failed at a looser rtol")  # as its step collapse will
+                continue
+            record(name, method, rt, run_scipy(setup, method, rt, fns, repeats, rt == peer_rtols[0]))
     try:
         import sksundae  # noqa: F401
 
@@ -398,6 +404,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         "lead_by_target_error": lead,
         "repeats": repeats,
         "peer_settings": PEER_SETTINGS,
+        "skipped": skipped,
     }
     for k in ("fv_plain", "fv_default"):
         fv_time = result["finite_volume_extrapolation"][k]["time_s_lower_bound"]
