@@ -8,6 +8,7 @@ May import: `physics`, `discretisation`, `integration` (Newton, linear algebra),
 from .._lazy import exports
 
 __all__ = [
+    "AbstractSlavedSystem",
     "AbstractSystem",
     "Elimination",
     "FilmSystem",
@@ -24,6 +25,7 @@ __all__ = [
 __getattr__, __dir__ = exports(
     __name__,
     {
+        "AbstractSlavedSystem": ".base",
         "AbstractSystem": ".base",
         "Elimination": ".base",
         "FilmSystem": ".systems",

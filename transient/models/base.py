@@ -7,6 +7,7 @@ from typing import NamedTuple
 
 import equinox as eqx
 import jax
+import jax.numpy as jnp
 
 from .loads import Loads, Prescribed
 from .scenes import SCENES
@@ -58,6 +59,63 @@ class AbstractSystem(eqx.Module):
         """The minimum film thickness (units h_r): the contact stop rule's value."""
 
 
+class AbstractSlavedSystem(AbstractSystem):
+    """A model whose film pressure is slaved to the motion (no pressure nodes): state y = (eta, X_c, theta). A model
+    gives the unknowns (V, eta', W) at (tau, eta), the loads on the cylinder (`solve`), the pressure profile it
+    records on its output grid `X`, and its steady measure."""
+
+    X: eqx.AbstractVar[jax.Array]  # output grid for the pressure
+
+    @abc.abstractmethod
+    def unknowns(self, tau, eta):
+        """(V, eta', W) at (tau, eta)."""
+
+    @abc.abstractmethod
+    def pressure(self, eta, V, deta):
+        """The recorded pressure profile on `X` (units p_r)."""
+
+    @abc.abstractmethod
+    def deformed_min_gap(self, eta, P):
+        """The smallest film thickness on `X` under the pressure profile P (units h_r), as recorded."""
+
+    @property
+    def n_nodes(self) -> int:
+        return 0
+
+    def split(self, y):
+        return None, y[0], y[1], y[2]
+
+    def rhs(self, tau, y, args=None):
+        V, deta, W = self.unknowns(tau, y[0])
+        return jnp.stack([deta, 0.5 * (V + W), self.theta_rate * (V - W)])
+
+    def observe(self, tau, y):
+        eta = y[0]
+        (V, deta, W), forces = self.solve(tau, y)
+        lz, lx, lt = self.loads(tau)
+        P = self.pressure(eta, V, deta)
+        return {
+            "eta": eta,
+            "Xc": y[1],
+            "theta": y[2],
+            "V": V,
+            "deta": deta,
+            "W": W,
+            **forces,
+            "load_lift": lz,
+            "load_drag": lx,
+            "load_torque": lt,
+            "min_gap": self.deformed_min_gap(eta, P),
+            "pressure": P,
+            "steady_measure": self.steady_measure(tau, y),
+        }
+
+    def min_gap(self, tau, y):
+        """The gap at the contact point, eta: the contact stop rule's value (the slaved models' deformation is
+        small against it)."""
+        return y[0]
+
+
 OBSERVED = (
     "eta",
     "Xc",
@@ -77,4 +135,4 @@ OBSERVED = (
 )
 """Keys of `AbstractSystem.observe`."""
 
-__all__ = ["OBSERVED", "SCENES", "AbstractSystem", "Elimination"]
+__all__ = ["OBSERVED", "SCENES", "AbstractSlavedSystem", "AbstractSystem", "Elimination"]

@@ -22,7 +22,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import _jax  # noqa: F401  (float64)
-from .base import AbstractSystem, Elimination
+from .base import AbstractSlavedSystem, Elimination
 from .loads import Loads, Prescribed
 
 PI = jnp.pi
@@ -68,7 +68,7 @@ def pressure(X, eps, eta, V, deta):
     return (2.0 * V * X - 3.0 * deta) / H0**2 + eps * P1
 
 
-class ReducedSystem(AbstractSystem):
+class ReducedSystem(AbstractSlavedSystem):
     """Small-compliance Winkler layer: state (eta, X_c, theta); the loads of the module docstring, balanced per scene.
 
     Torque-free or applied torque: int P = l_z, int X P = (l_x - l_t)/2, W int dX/H = (l_x + l_t)/2 (the drag
@@ -82,13 +82,6 @@ class ReducedSystem(AbstractSystem):
     theta_rate: jnp.ndarray
     prescribed: Prescribed | None
     scene: str = eqx.field(static=True)
-
-    @property
-    def n_nodes(self) -> int:
-        return 0
-
-    def split(self, y):
-        return None, y[0], y[1], y[2]
 
     def _leading(self, tau, eta):
         """Leading-order (V, eta') as functions of (tau, eta): the slow manifold the corrections are evaluated on."""
@@ -144,37 +137,15 @@ class ReducedSystem(AbstractSystem):
         forces = {"lift": lift(self.eps, eta, V, deta, d2eta0), "drag": M + W * S, "shear": shear}
         return Elimination(u, forces)
 
-    def rhs(self, tau, y, args=None):
-        V, deta, W = self.unknowns(tau, y[0])
-        return jnp.stack([deta, 0.5 * (V + W), self.theta_rate * (V - W)])
+    def pressure(self, eta, V, deta):
+        return pressure(self.X, self.eps, eta, V, deta)
 
-    def observe(self, tau, y):
-        eta = y[0]
-        (V, deta, W), forces = self.solve(tau, y)
-        lz, lx, lt = self.loads(tau)
-        P = pressure(self.X, self.eps, eta, V, deta)
-        return {
-            "eta": eta,
-            "Xc": y[1],
-            "theta": y[2],
-            "V": V,
-            "deta": deta,
-            "W": W,
-            **forces,
-            "load_lift": lz,
-            "load_drag": lx,
-            "load_torque": lt,
-            "min_gap": jnp.min(eta + self.X**2 + self.eps * P),
-            "pressure": P,
-            "steady_measure": self.steady_measure(tau, y),
-        }
+    def deformed_min_gap(self, eta, P):
+        return jnp.min(eta + self.X**2 + self.eps * P)
 
     def steady_measure(self, tau, y):
         """|eta'|/eta in units of the gap time 1/Lambda_r, as for the film."""
         return jnp.abs(self.unknowns(tau, y[0])[1]) / jnp.abs(y[0]) / self.eps
-
-    def min_gap(self, tau, y):
-        return y[0]
 
 
 def naive_rates(system: ReducedSystem, tau, z):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from .base import AbstractSystem, Elimination
+from .base import AbstractSlavedSystem, Elimination
 from .loads import Loads, Prescribed
 
 
@@ -29,7 +29,7 @@ def rigid_pressure(X, eta, V, deta):
     return (2.0 * V * X - 3.0 * deta) / (eta + X**2) ** 2
 
 
-class RigidSystem(AbstractSystem):
+class RigidSystem(AbstractSlavedSystem):
     """Rigid wall (kappa = 0): the pressure is slaved to the motion and known in closed form.
 
     With H = eta + X^2: P = (2 V X - 3 eta')/H^2, int P dX = -3 pi eta'/(2 eta^(3/2)),
@@ -44,53 +44,28 @@ class RigidSystem(AbstractSystem):
     prescribed: Prescribed | None
     scene: str = eqx.field(static=True)
 
-    @property
-    def n_nodes(self) -> int:
-        return 0
-
-    def split(self, y):
-        return None, y[0], y[1], y[2]
+    def unknowns(self, tau, eta):
+        return rigid_unknowns(tau, eta, self.loads, self.prescribed, self.scene)
 
     def solve(self, tau, y):
         eta = y[0]
-        u = rigid_unknowns(tau, eta, self.loads, self.prescribed, self.scene)
+        u = self.unknowns(tau, eta)
         V, deta, W = u
         r = jnp.sqrt(eta)
         shear = jnp.pi * (W - V) / r
         forces = {"lift": -3.0 * jnp.pi * deta / (2.0 * eta**1.5), "drag": 2.0 * jnp.pi * V / r + shear, "shear": shear}
         return Elimination(u, forces)
 
-    def rhs(self, tau, y, args=None):
-        V, deta, W = self.solve(tau, y).u
-        return jnp.stack([deta, 0.5 * (V + W), self.theta_rate * (V - W)])
+    def pressure(self, eta, V, deta):
+        return rigid_pressure(self.X, eta, V, deta)
 
-    def observe(self, tau, y):
-        eta = y[0]
-        (V, deta, W), forces = self.solve(tau, y)
-        lz, lx, lt = self.loads(tau)
-        return {
-            "eta": eta,
-            "Xc": y[1],
-            "theta": y[2],
-            "V": V,
-            "deta": deta,
-            "W": W,
-            **forces,
-            "load_lift": lz,
-            "load_drag": lx,
-            "load_torque": lt,
-            "min_gap": eta,
-            "pressure": rigid_pressure(self.X, eta, V, deta),
-            "steady_measure": self.steady_measure(tau, y),
-        }
+    def deformed_min_gap(self, eta, P):
+        return eta  # nothing deforms
 
     def steady_measure(self, tau, y):
         """|eta'|/eta x gap time; under buoyancy it is 2 eta^(1/2) and never falls to a steady tolerance
         before contact, and with a prescribed gap it is the prescribed rate."""
-        return jnp.abs(self.solve(tau, y).u[1]) / y[0] * self.gap_time
-
-    def min_gap(self, tau, y):
-        return y[0]
+        return jnp.abs(self.unknowns(tau, y[0])[1]) / y[0] * self.gap_time
 
 
 __all__ = ["RigidSystem", "rigid_pressure", "rigid_unknowns"]
