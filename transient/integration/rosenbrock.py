@@ -16,7 +16,9 @@ transformed variables U_i:
     (I/(h gamma) - J) U_i = f(t0 + c_i h, y0 + sum_j a_ij U_j) + sum_j (C_ij/h) U_j + h d_i f_t,
 
 where the stages after the last row of a are the solution itself (y_i = y_{i-1} + U_{i-1}),
-y1 = y_last + U_last, and the error estimate is U_last (the difference from the embedded solution).
+y1 = y_last + U_last, and the error estimate is U_last (the difference from the embedded solution). The stages after
+the first are one loop over the tableau as arrays (`_arrays`), so the right-hand side is compiled once, not once per
+stage: fewer kernels for XLA to compile and, in a later process, to load.
 """
 
 from __future__ import annotations
@@ -146,6 +148,25 @@ RODAS5 = Tableau(
 )
 
 
+def _arrays(tb: Tableau, dtype):
+    """The tableau as arrays: A (s + 1, s), each stage's point y0 + A[i] U and the solution's y0 + A[s] U (the
+    stages after the last row of `a` adding one U each); C (s, s), with C[i] U the stage's sum over C_ij U_j; the
+    nodes, the d_i, and the three dense rows over all stages (zero-padded: RODAS has two rows of five)."""
+    s = len(tb.nodes)
+    A = [[0.0] * s for _ in range(s + 1)]
+    for i in range(1, s + 1):
+        if i <= len(tb.a):
+            A[i][: len(tb.a[i - 1])] = tb.a[i - 1]
+        else:
+            A[i] = list(A[i - 1])
+            A[i][i - 1] += 1.0
+    C = [[0.0] * s for _ in range(s)]
+    for i in range(1, s):
+        C[i][: len(tb.c[i - 1])] = tb.c[i - 1]
+    dense = [list(r) + [0.0] * (s - len(r)) for r in tb.dense] + [[0.0] * s] * (3 - len(tb.dense))
+    return tuple(jnp.asarray(x, dtype) for x in (A, C, tb.nodes, tb.d, dense))
+
+
 class RodasInterpolation(dfx.AbstractLocalInterpolation):
     """Dense output of a step from the method's dense rows (combinations k_a, k_b, k_c of the stage vectors):
     y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta)(k_a + theta (k_b + theta k_c))); RODAS has two rows
@@ -198,27 +219,29 @@ class AbstractRosenbrock(dfx.AbstractAdaptiveSolver):
         def f(t, y):
             return terms.vf(t, y, args)
 
-        f0, f_t = jax.jvp(lambda t: f(t, y0), (t0,), (jnp.ones_like(t0),))
         if self.linear_solver == "woodbury":
+            f0, f_t = jax.jvp(lambda t: f(t, y0), (t0,), (jnp.ones_like(t0),))
             solve = args.shifted_solver(t0, y0, 1.0 / (h * tb.gamma))
         else:
-            J = jax.jacfwd(lambda y: f(t0, y))(y0)
+            # f, df/dt and df/dy in one forward pass over the n + 1 directions of (t, y)
+            basis = jnp.eye(y0.shape[0] + 1, dtype=y0.dtype)
+            f0, df = jax.vmap(lambda e: jax.jvp(f, (t0, y0), (e[0], e[1:])), out_axes=(None, 0))(basis)
+            f_t, J = df[0], df[1:].T
             lu = jsl.lu_factor(jnp.eye(y0.shape[0], dtype=y0.dtype) / (h * tb.gamma) - J)
             solve = lambda b: jsl.lu_solve(lu, b)  # noqa: E731
-        U, yi = [], y0
-        for i in range(len(tb.nodes)):
-            if i == 0:
-                fi = f0
-            else:
-                yi = y0 + sum(a * u for a, u in zip(tb.a[i - 1], U)) if i <= len(tb.a) else yi + U[-1]
-                fi = f(t0 + tb.nodes[i] * h, yi)
-            rhs = fi + (h * tb.d[i]) * f_t
-            if i:
-                rhs = rhs + sum((c / h) * u for c, u in zip(tb.c[i - 1], U))
-            U.append(solve(rhs))
-        y1 = yi + U[-1]
-        rows = [sum(c * u for c, u in zip(row, U)) for row in tb.dense]
-        k_a, k_b, k_c = (rows + [jnp.zeros_like(y0)] * 3)[:3]
+        # the stages after the first in one loop (the tableau as arrays): the right-hand side is compiled once,
+        # not once per stage, which halves the integrator's kernels and the time XLA takes to load them
+        A, C, nodes, d, dense = _arrays(tb, y0.dtype)
+        s = len(tb.nodes)
+        U0 = jnp.zeros((s,) + y0.shape, y0.dtype).at[0].set(solve(f0 + (h * d[0]) * f_t))
+
+        def stage(i, U):
+            fi = f(t0 + nodes[i] * h, y0 + A[i] @ U)
+            return U.at[i].set(solve(fi + (h * d[i]) * f_t + (C[i] @ U) / h))
+
+        U = jax.lax.fori_loop(1, s, stage, U0)
+        y1 = y0 + A[s] @ U
+        k_a, k_b, k_c = dense @ U
         dense_info = dict(y0=y0, y1=y1, k_a=k_a, k_b=k_b, k_c=k_c)
         return y1, U[-1], dense_info, None, dfx.RESULTS.successful
 
