@@ -229,8 +229,7 @@ class AbstractRosenbrock(dfx.AbstractAdaptiveSolver):
             f_t, J = df[0], df[1:].T
             lu = jsl.lu_factor(jnp.eye(y0.shape[0], dtype=y0.dtype) / (h * tb.gamma) - J)
             solve = lambda b: jsl.lu_solve(lu, b)  # noqa: E731
-        # the stages after the first in one loop (the tableau as arrays): the right-hand side is compiled once,
-        # not once per stage, which halves the integrator's kernels and the time XLA takes to load them
+        # the stages after the first in one loop (module docstring): the right-hand side is compiled once
         A, C, nodes, d, dense = _arrays(tb, y0.dtype)
         s = len(tb.nodes)
         U0 = jnp.zeros((s,) + y0.shape, y0.dtype).at[0].set(solve(f0 + (h * d[0]) * f_t))

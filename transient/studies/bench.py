@@ -240,7 +240,7 @@ PEER_SETTINGS = {
     "sundials_cvode": "scikit-sundae CVODE BDF, max order 5 (lower orders measured slower at every accuracy), dense "
     "direct solve with the exact JAX Jacobian, atol = rtol/1000, output by CVODE's interpolation",
 }
-"""How the peers are run (reported beside the chart). Their tolerances reach two decades below 1e-9, the default's one: the
+"""How the peers are run (reported beside the chart). Their tolerances reach 1e-11, two decades below 1e-9: the
 spin, a small difference of the two speeds, carries ~100x the step error of the BDF codes (CVODE: 9e-5 at
 rtol = 1e-6, 1e-7 at 1e-9), so a 1e-6 target needs rtol ~ 1e-9 from them."""
 
@@ -260,10 +260,11 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     fine = _observables(finest, fine_ys)
     rtols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]  # the lead is checked at every target error these reach
     tightest = round(math.log10(rtols[-1]))
-    peer_rtols = rtols + [10.0 ** (tightest - 1), 10.0 ** (tightest - 2)]  # two decades more, as decimal values
+    beyond = [10.0 ** (tightest - 1), 10.0 ** (tightest - 2)]  # as decimal values
+    peer_rtols = rtols + beyond  # two decades more
     # the default one decade more: its error is 10-130x its rtol at tight tolerances (measured 4.0e-8 at 1e-9,
     # 1.3e-8 at 1e-10), so the chart shows where it levels off; not 1e-11, the reference's own tolerance
-    default_rtols = rtols + peer_rtols[len(rtols) : len(rtols) + 1]
+    default_rtols = rtols + beyond[:1]
     rows = []
 
     def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
