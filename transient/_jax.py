@@ -1,6 +1,6 @@
-"""JAX set-up shared by every numerical module: float64 and the persistent compilation cache (JAX's own config,
-no environment variable is changed; equinox's runtime checks are made NaN-valued only while the integrator is
-traced, in `transient.integration.integrate`)."""
+"""JAX set-up shared by every numerical module: float64, one thread for the CPU client's programs (PJRT_NPROC, unless
+set), and the persistent compilation cache (JAX's own config; equinox's runtime checks are made NaN-valued only while
+the integrator is traced, in `transient.integration.integrate`)."""
 
 import contextlib
 import os
@@ -9,6 +9,14 @@ import re
 import jax
 
 jax.config.update("jax_enable_x64", True)
+
+
+# XLA hands each kernel of a program to the CPU client's thread pool, whose size it reads from PJRT_NPROC when the
+# client is made (default: one thread per CPU). The integrator's kernels are tiny (a 68-state Rodas5 step runs ~1200
+# of them), so on two cores the hand-offs cost more than a second thread gives: one thread takes ~0.8x the time per
+# step (README, Performance). XLA's compiler threads do not depend on it. Set before any computation makes the
+# client; a value the user set is kept, and subprocesses (sweep workers, the bench's start-up runs) inherit it.
+os.environ.setdefault("PJRT_NPROC", "1")
 
 _cache = os.environ.get(
     "TRANSIENT_JAX_CACHE",
