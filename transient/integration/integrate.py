@@ -18,6 +18,7 @@ import numpy as np
 from .. import _jax
 from ..io.recorders import Block
 from . import interrupts
+from .methods import MULTISTEP
 from .options import SolverOptions, StopRules
 from .outcomes import Status
 
@@ -84,10 +85,19 @@ def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags
     and the step counts. diffrax is imported here, where the solve is traced: a process that loads the program from
     disk does not need it, and never imports it."""
+    steady_tol, steady_after, contact_gap = stop_args
+    if method.method in MULTISTEP:
+        from . import bdf
+
+        events = (
+            lambda t, y: (t > steady_after) & (system.steady_measure(t, y) < steady_tol),
+            lambda t, y: system.min_gap(t, y) < contact_gap,
+            lambda t, y: ~jnp.all(jnp.isfinite(y)),
+        )
+        return bdf.solve_block(system, tol, y0, t0, ts, max_steps, events)
     import diffrax as dfx
 
     solver, controller = method.build(*tol)
-    steady_tol, steady_after, contact_gap = stop_args
 
     def steady(t, y, args, **kw):
         return (t > steady_after) & (system.steady_measure(t, y) < steady_tol)

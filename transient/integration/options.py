@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 from typing import NamedTuple
 
-from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT
+from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT, MULTISTEP
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,7 +26,7 @@ class SolverOptions:
     @property
     def implicit(self) -> bool:
         """Whether the method handles stiffness (a step limit then is not a stiffness diagnosis)."""
-        return self.method in IMPLICIT + LINEARLY_IMPLICIT
+        return self.method in IMPLICIT + LINEARLY_IMPLICIT + MULTISTEP
 
     @property
     def method_settings(self) -> MethodSettings:
