@@ -21,6 +21,7 @@ def test_sigint_leaves_valid_file(tmp_path):
         "moderate_compliance.toml",
         stop={"t_end_gap_times": 1e4, "steady_tol": 1e-30},
         output={"samples": 200000, "spacing": "linear"},
+        solver={"rtol": 1e-11},  # many more steps than at the default rtol: the run goes on well past the signal
     )
     out = tmp_path / "o.h5"
     env = {**os.environ, "HDF5_USE_FILE_LOCKING": "FALSE"}
@@ -33,7 +34,9 @@ def test_sigint_leaves_valid_file(tmp_path):
     )
     shown = ""
     deadline = time.time() + 300
-    while shown.count("h_f =") < 3 and time.time() < deadline:  # three redraws of the progress bar: integrating
+    # the first redraw of the progress bar with a state: a block is recorded and the integration goes on (after three,
+    # a run on one XLA thread had sometimes finished before the signal and exited 0)
+    while shown.count("h_f =") < 1 and time.time() < deadline:
         ch = proc.stderr.read(1)
         if not ch:
             break
