@@ -86,29 +86,20 @@ def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     and the step counts. diffrax is imported here, where the solve is traced: a process that loads the program from
     disk does not need it, and never imports it."""
     steady_tol, steady_after, contact_gap = stop_args
+    stops = (  # (t, y) -> bool, in the order of the event flags: steady, contact, non-finite
+        lambda t, y: (t > steady_after) & (system.steady_measure(t, y) < steady_tol),
+        lambda t, y: system.min_gap(t, y) < contact_gap,
+        lambda t, y: ~jnp.all(jnp.isfinite(y)),
+    )
     if method.method in MULTISTEP:
         from . import bdf
 
-        events = (
-            lambda t, y: (t > steady_after) & (system.steady_measure(t, y) < steady_tol),
-            lambda t, y: system.min_gap(t, y) < contact_gap,
-            lambda t, y: ~jnp.all(jnp.isfinite(y)),
-        )
-        return bdf.solve_block(system, tol, y0, t0, ts, max_steps, events)
+        return bdf.solve_block(system, tol, y0, t0, ts, max_steps, stops)
     import diffrax as dfx
 
     solver, controller = method.build(*tol)
 
-    def steady(t, y, args, **kw):
-        return (t > steady_after) & (system.steady_measure(t, y) < steady_tol)
-
-    def contact(t, y, args, **kw):
-        return system.min_gap(t, y) < contact_gap
-
-    def nonfinite(t, y, args, **kw):
-        return ~jnp.all(jnp.isfinite(y))
-
-    event = dfx.Event((steady, contact, nonfinite))
+    event = dfx.Event(tuple(lambda t, y, args, stop=stop, **kw: stop(t, y) for stop in stops))
     sol = dfx.diffeqsolve(
         dfx.ODETerm(system.rhs),
         solver,
