@@ -9,6 +9,7 @@ import pytest
 from transient.integration import bdf
 from transient.integration.integrate import integrate
 from transient.integration.options import SolverOptions, StopRules
+from transient.io.recorders import StateRecorder
 from transient.studies import bench
 from transient.studies.cases import standard_setup
 
@@ -28,8 +29,11 @@ class _ProtheroRobinson:
 
 def _pr_error(rtol):
     ts = jnp.linspace(0.5, 10.0, 20)
-    solve = jax.jit(lambda y0, r: bdf.solve_block(_ProtheroRobinson(), (r, r * 1e-3), y0, 0.0, ts, 100_000, ()))
-    out_ts, out_ys, code, _, _, _ = solve(_g(0.0), rtol)
+    history = bdf.empty_history(2)
+    solve = jax.jit(
+        lambda y0, r: bdf.solve_block(_ProtheroRobinson(), (r, r * 1e-3), y0, 0.0, ts, ts[-1], 100_000, (), history)
+    )
+    out_ts, out_ys, code, *_ = solve(_g(0.0), rtol)
     assert int(code) == 0 and float(out_ts[-1]) == pytest.approx(10.0)
     return float(np.max(np.abs(np.asarray(out_ys[:-1]) - np.asarray(jax.vmap(_g)(ts)))))
 
@@ -45,7 +49,7 @@ def test_the_error_follows_the_tolerance_on_a_stiff_problem_with_a_closed_form()
 @pytest.fixture(scope="module")
 def standard():
     s = standard_setup()
-    ref_ys, status, *_ = bench.run_diffrax(s, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    ref_ys, status, *_ = bench.run_diffrax(s, "Rodas5", rtol=1e-11, atol=1e-14, max_steps=400_000)
     assert status == "t_end"
     return s, bench._observables(s, ref_ys)
 
@@ -60,6 +64,17 @@ def test_the_film_agrees_with_the_rosenbrock_reference(standard):
     assert errors[0] < 5e-9 and errors[1] < 5e-9 and errors[2] < 5e-7, errors  # h_f, u_c (measured 3e-9, 2e-9)
 
 
+def test_a_tight_tolerance_is_reached_when_newton_stagnates_in_round_off(standard):
+    # at rtol 1e-10 the Newton tolerance asks for updates of ~10 eps |y|, below the right-hand side's round-off:
+    # without accepting a stagnated iteration the step collapsed (step limit after 34759 steps; SciPy's BDF, the
+    # same controller, collapses there too). Measured 611 steps and 2.9e-8 in Omega, 7.1e-10 in h_f (bounds 3.5x).
+    s, ref = standard
+    run = bench.run_diffrax(s, method="BDF", rtol=1e-10, max_steps=5_000)
+    assert run.status == "t_end", run.status
+    errors = np.max(np.abs(bench._observables(s, run.ys) / ref - 1.0), axis=1)
+    assert errors[0] < 2.5e-9 and errors[2] < 1e-7, errors
+
+
 def test_the_steady_rule_stops_it_where_it_stops_the_rosenbrock_method():
     s = standard_setup()
     stop = StopRules(t_end=float(s.t_save[-1]), steady_tol=1e-2, contact_gap=1e-2)
@@ -71,3 +86,45 @@ def test_the_steady_rule_stops_it_where_it_stops_the_rosenbrock_method():
         ends[method] = o.t
     # each stops at the end of its first step past the crossing: steps there are a few percent of t
     assert ends["BDF"] == pytest.approx(ends["Rodas5"], rel=0.2), ends
+
+
+def _run(s, t_save, block, **options):
+    states = StateRecorder()
+    stop = StopRules(t_end=float(t_save[-1]), steady_tol=0.0, contact_gap=1e-2)
+    o = integrate(s.system, s.y0, t_save, SolverOptions(rtol=1e-8, atol=1e-11, **options), stop, [states], block=block)
+    assert o.status.name == "t_end", o.status
+    return o, np.asarray(states.t), np.asarray(states.y)
+
+
+def test_blocks_and_saved_samples_change_neither_its_steps_nor_its_values():
+    # the history goes on from block to block and saved times are read off its polynomial, so a run of 10 samples
+    # in one block, 1000 samples in blocks of 10, and 10 samples in blocks of 1 take the same steps; their common
+    # samples differ only by where each is interpolated from (the step that covers it, or the next block's start)
+    s = standard_setup()
+    t_end = float(s.t_save[-1])
+    few = np.linspace(t_end / 10, t_end, 10)
+    many = np.linspace(t_end / 1000, t_end, 1000)
+    runs = {
+        "one block": _run(s, few, 10, method="BDF"),
+        "1000 samples": _run(s, many, 10, method="BDF"),
+        "blocks of 1": _run(s, few, 1, method="BDF"),
+    }
+    steps = {k: (o.steps, o.rejected) for k, (o, _, _) in runs.items()}
+    assert len(set(steps.values())) == 1, steps
+    _, t_few, y_few = runs["one block"]
+    for key in ("1000 samples", "blocks of 1"):
+        _, t, y = runs[key]
+        at = np.searchsorted(t, t_few)
+        np.testing.assert_allclose(t[at], t_few, rtol=1e-14)
+        # a decade below rtol: the interpolants of one step's history agree far inside the step error
+        np.testing.assert_allclose(y[at], y_few, rtol=1e-9, atol=1e-12)
+
+
+def test_the_structured_solve_gives_the_dense_solve_on_finite_volumes():
+    # the Woodbury solve (tridiagonal plus rank 4) against the dense LU of the same Jacobian: the same steps, and
+    # values equal to round-off amplified by the step control (measured 2e-11 relative in Omega; bound 50x)
+    s = standard_setup(n=128, discretisation="finite_volume")
+    (o_w, _, y_w), (o_d, _, y_d) = (_run(s, s.t_save, 20, method="BDF", linear_solver=k) for k in ("woodbury", "dense"))
+    assert (o_w.steps, o_w.rejected) == (o_d.steps, o_d.rejected)
+    obs_w, obs_d = bench._observables(s, y_w), bench._observables(s, y_d)
+    assert np.max(np.abs(obs_w / obs_d - 1.0)) < 1e-9

@@ -65,14 +65,24 @@ def _compiled(*args):
         return _jax.aot("solve_block", _solve_block, *args)
 
 
-def _solve_batch(systems, method, tol, y0, t0, ts, max_steps, stop_args):
-    """`_solve_block` over a batch: systems stacked leaf by leaf, with their states, start times, save times and
-    stop arguments (one row each); method, tolerances and step limit shared."""
+def _solve_batch(systems, method, tol, y0, t0, ts, t_bound, max_steps, stop_args, history):
+    """`_solve_block` over a batch: systems stacked leaf by leaf, with their states, start times, save times, last
+    times, stop arguments and histories (one row each); method, tolerances and step limit shared."""
 
-    def one(system, y, t, tt, stop):
-        return _solve_block(system, method, tol, y, t, tt, max_steps, stop)
+    def one(system, y, t, tt, tb, stop, hist):
+        return _solve_block(system, method, tol, y, t, tt, tb, max_steps, stop, hist)
 
-    return jax.vmap(one)(systems, y0, t0, ts, stop_args)
+    return jax.vmap(one)(systems, y0, t0, ts, t_bound, stop_args, history)
+
+
+def _empty_history(method, n: int):
+    """What a run's first block gets as the solver's history: the multistep method's (`bdf.empty_history`); the
+    one-step methods keep none (each block starts from its state alone)."""
+    if method.method in MULTISTEP:
+        from . import bdf
+
+        return bdf.empty_history(n, method.linear_solver)
+    return ()
 
 
 def _method_and_tolerances(options: SolverOptions):
@@ -80,10 +90,11 @@ def _method_and_tolerances(options: SolverOptions):
     return options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
 
 
-def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
-    """One block's solve from (t0, y0) through the save times ts; `method` (`MethodSettings`) is static and `tol`
-    (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags
-    and the step counts. diffrax is imported here, where the solve is traced: a process that loads the program from
+def _solve_block(system, method, tol, y0, t0, ts, t_bound, max_steps, stop_args, history):
+    """One block's solve from (t0, y0) through the save times ts, in a run that ends at t_bound, going on from the
+    previous block's `history` (`_empty_history` for the first); `method` (`MethodSettings`) is static and `tol`
+    (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags,
+    the step counts and the history for the next block. diffrax is imported here, where the solve is traced: a process that loads the program from
     disk does not need it, and never imports it."""
     steady_tol, steady_after, contact_gap = stop_args
     stops = (  # (t, y) -> bool, in the order of the event flags: steady, contact, non-finite
@@ -94,7 +105,7 @@ def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     if method.method in MULTISTEP:
         from . import bdf
 
-        return bdf.solve_block(system, tol, y0, t0, ts, max_steps, stops)
+        return bdf.solve_block(system, tol, y0, t0, ts, t_bound, max_steps, stops, history, method.linear_solver)
     import diffrax as dfx
 
     solver, controller = method.build(*tol)
@@ -117,7 +128,7 @@ def _solve_block(system, method, tol, y0, t0, ts, max_steps, stop_args):
     code = jnp.asarray(len(_CODES) - 1)  # diffrax's RESULTS item as one of our codes (what jax.export returns)
     for i, name in enumerate(_CODES[:-1]):
         code = jnp.where(sol.result._value == int(getattr(dfx.RESULTS, name)._value), i, code)
-    return sol.ts, sol.ys, code, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"]
+    return sol.ts, sol.ys, code, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"], history
 
 
 _CODES = ("successful", "event_occurred", "max_steps_reached", "dt_min_reached", "max_steps_rejected", "other")
@@ -146,6 +157,8 @@ def integrate(
     stop_args = (jnp.asarray(stop.steady_tol), jnp.asarray(stop.steady_after), jnp.asarray(stop.contact_gap))
     y = jnp.asarray(y0)
     t0 = 0.0
+    t_bound = jnp.asarray(t_save[-1])
+    history = _empty_history(method, y.shape[0])
     steps = rejected = 0
     start = time.perf_counter()
     compile_s = 0.0
@@ -169,13 +182,15 @@ def integrate(
             ts = jnp.asarray(t_save[b : b + block])
             if b == 0:
                 tic = time.perf_counter()
-                compiled, _ = _compiled(system, method, tol, y, jnp.asarray(t0), ts, options.max_steps, stop_args)
+                compiled, _ = _compiled(
+                    system, method, tol, y, jnp.asarray(t0), ts, t_bound, options.max_steps, stop_args, history
+                )
                 compile_s = time.perf_counter() - tic
                 interrupts.stage("compile")
                 if interrupts.requested():
                     return ended(Status.interrupted, t0, y)
-            out = compiled(system, method, tol, y, jnp.asarray(t0), ts, options.max_steps, stop_args)
-            out_ts, out_ys, result, mask, nsteps, nrej = jax.block_until_ready(out)
+            out = compiled(system, method, tol, y, jnp.asarray(t0), ts, t_bound, options.max_steps, stop_args, history)
+            out_ts, out_ys, result, mask, nsteps, nrej, history = jax.block_until_ready(out)
             steps += int(nsteps)
             rejected += int(nrej)
             status, saved_ts, saved_ys, t_end, y_end = _read_block(
@@ -225,6 +240,8 @@ def integrate_batch(
         raise ValueError("number of save times must be a multiple of the block size")
     Y = jnp.stack([jnp.asarray(y) for y in y0s])
     T0 = np.zeros(k)
+    t_bound = jnp.asarray(t_saves[:, -1])
+    history = jax.tree.map(lambda a: np.stack([a] * k), _empty_history(method, Y.shape[1]))
     steps, rejected = np.zeros(k, int), np.zeros(k, int)
     saved = [([np.zeros(1)], [np.asarray(y)[None, :]]) for y in y0s]
     ended: list = [None] * k
@@ -239,20 +256,32 @@ def integrate_batch(
             Y,
             jnp.asarray(T0),
             jnp.asarray(t_saves[:, :block]),
+            t_bound,
             options.max_steps,
             stop_args,
+            history,
         )
     compile_s = time.perf_counter() - start
     rows = np.arange(k)  # the member each slot now computes: a stopped member's slot repeats a running one
-    systems_now, stops_now = stacked, stop_args
+    systems_now, stops_now, bounds_now = stacked, stop_args, t_bound
     for b in range(0, t_saves.shape[1], block):
         if interrupts.requested():
             raise KeyboardInterrupt
         ts = t_saves[rows, b : b + block]
         out = compiled(
-            systems_now, method, tol, Y, jnp.asarray(T0[rows]), jnp.asarray(ts), options.max_steps, stops_now
+            systems_now,
+            method,
+            tol,
+            Y,
+            jnp.asarray(T0[rows]),
+            jnp.asarray(ts),
+            bounds_now,
+            options.max_steps,
+            stops_now,
+            history,
         )
-        out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in jax.block_until_ready(out))
+        *out, history = jax.block_until_ready(out)
+        out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in out)
         mask = mask.T  # (events, members) -> one row of event flags per member
         y_now = np.asarray(Y)
         for i in range(k):
@@ -277,6 +306,8 @@ def integrate_batch(
             rows = new_rows
             systems_now = jax.tree.map(lambda a, r=rows: a[r] if eqx.is_array(a) else a, stacked)
             stops_now = tuple(a[rows] for a in stop_args)
+            bounds_now = t_bound[rows]
+            history = jax.tree.map(lambda a, r=rows: a[r], history)
         Y = jnp.asarray(out_ys[rows, -1])
     wall = time.perf_counter() - start - compile_s
     members = []

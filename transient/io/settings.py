@@ -13,7 +13,7 @@ from typing import ClassVar
 
 from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
-from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, ROOT_FINDERS
+from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, MULTISTEP, ROOT_FINDERS
 from ..models.scenes import MODELS, SCENES
 
 INF = math.inf
@@ -140,6 +140,10 @@ class SceneSettings(_Section):
             raise SettingError("scene.gap_m", list(gaps), "values in (0, inf)")
 
 
+STRUCTURED = MULTISTEP + LINEARLY_IMPLICIT
+"""The methods that can use the structured (Woodbury) solve of a finite-volume film."""
+
+
 @dataclasses.dataclass(frozen=True)
 class SolverSettings(_Section):
     """[solver]: discretisation, grid and time stepping."""
@@ -148,7 +152,7 @@ class SolverSettings(_Section):
     rtol: float = 1e-8
     atol: float = 1e-11
     root_finder: str = "state"
-    linear_solver: str | None = None  # default: woodbury on finite volumes with a Rosenbrock method, else dense
+    linear_solver: str | None = None  # default: woodbury on finite volumes with BDF or a Rosenbrock method, else dense
     discretisation: str = "spectral"
     grid_n: int | str = "auto"  # "auto": from the scene, then checked (`transient.planning.auto_grid_n`)
     domain_half_width: float = 30.0
@@ -190,13 +194,12 @@ class SolverSettings(_Section):
                 units=f"for the {self.discretisation} grid",
             )
         if self.linear_solver == "woodbury":
-            if self.method not in LINEARLY_IMPLICIT:
+            if self.method not in STRUCTURED:
                 raise SettingError(
                     "solver.linear_solver",
                     "woodbury",
-                    f"a Rosenbrock solver.method {list(LINEARLY_IMPLICIT)}",
-                    f"solver.linear_solver = 'woodbury' needs a Rosenbrock method {list(LINEARLY_IMPLICIT)}, "
-                    f"not solver.method = {self.method!r}",
+                    f"a solver.method in {list(STRUCTURED)}",
+                    f"solver.linear_solver = 'woodbury' needs solver.method in {list(STRUCTURED)}, not {self.method!r}",
                 )
             if self.discretisation != "finite_volume":
                 raise SettingError(
@@ -212,7 +215,7 @@ class SolverSettings(_Section):
         """The linear solver the run uses (the default resolved)."""
         if self.linear_solver is not None:
             return self.linear_solver
-        structured = self.discretisation == "finite_volume" and self.method in LINEARLY_IMPLICIT
+        structured = self.discretisation == "finite_volume" and self.method in STRUCTURED
         return "woodbury" if structured else "dense"
 
 
