@@ -71,14 +71,15 @@ import numpy as np
 from tests.integration.test_integrate import Relaxation
 from transient.integration.integrate import integrate
 from transient.integration.options import SolverOptions, StopRules
-o = integrate(Relaxation(), np.array([2.0, 0.0, 0.0]), np.linspace(4.0, 40.0, 10), SolverOptions(), StopRules(40.0))
+o = integrate(Relaxation(), np.array([2.0, 0.0, 0.0]), np.linspace(4.0, 40.0, 10), SolverOptions(method="Rodas5"), StopRules(40.0))
 print(o.status, o.steps, "diffrax" in sys.modules)
 """
 
 
 def test_a_run_that_loads_its_integrator_from_disk_never_imports_diffrax(tmp_path):
-    """diffrax (~0.9 s to import) is needed only to trace the solve: a later process loads the exported program and
-    classifies its outcome without it, with the same steps."""
+    """diffrax (~0.9 s to import) is needed only to trace a diffrax method's solve (Rodas5 here; the default BDF is
+    this package's own loop and never needs it): a later process loads the exported program and classifies its
+    outcome without it, with the same steps."""
     env = {**os.environ, "TRANSIENT_JAX_CACHE": str(tmp_path)}
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     outs = []

@@ -56,7 +56,7 @@ def test_import_changes_no_environment_variable_and_loads_no_jax():
 def test_run_and_load_round_trip(tmp_path):
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 20})
     sc = transient.load_scenario(path)
-    assert sc.solver.method == "Rodas5" and sc.output.samples == 20 and sc.scene.kind == "torque_free"
+    assert sc.solver.method == "BDF" and sc.output.samples == 20 and sc.scene.kind == "torque_free"
     r = transient.run(path, out_path=str(tmp_path / "o.h5"))
     tr = transient.load(r.path)
     assert tr.status == r.status == "steady"

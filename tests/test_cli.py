@@ -133,7 +133,7 @@ def test_explicit_method_on_stiff_case_says_stiff(tmp_path, capsys):
 def test_inspect(trajectory, capsys):
     assert main(["inspect", trajectory]) == 0
     out = capsys.readouterr().out
-    assert "steady" in out and "closed form" in out and "validity" in out and "Rodas5" in out
+    assert "steady" in out and "closed form" in out and "validity" in out and "BDF" in out
     assert main(["inspect", trajectory, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["status"] == "steady"

@@ -561,7 +561,7 @@ def build_parser() -> argparse.ArgumentParser:
         "bench",
         help="speed against accuracy: this project's solvers against SciPy and SUNDIALS",
         description="On the standard relaxation case (Lambda* = 0.1 from 2 h*), time and measure the error "
-        "of the default path (Rodas5, a Rosenbrock method with the structured exact Jacobian), Kvaerno5 with the "
+        "of the default path (BDF, variable order, with a kept structured exact Jacobian), Rodas5, Kvaerno5 with the "
         "state-space chord root finder, diffrax's plain Kvaerno5, other diffrax solvers, explicit Tsit5/Dopri5, "
         "second-order finite volumes, SciPy BDF/Radau with the exact JAX Jacobian and "
         "SUNDIALS CVODE (scikit-sundae), side by side in one process; also the grid error and the cost per "
@@ -586,7 +586,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "stability",
         help="where methods fail: a stability map over compliance, grid and tolerance",
-        description="Run the standard relaxation case over Lambda*, grid n and rtol with the default method (Rodas5), "
+        description="Run the standard relaxation case over Lambda*, grid n and rtol with the default method (BDF), "
         "Kvaerno5 + StateChord, Kvaerno5 + VeryChord (plain), Kvaerno3 and explicit Tsit5, and classify each run: numerics "
         "(success, stiff, step_limit, step_size_underflow, divergence, non_finite, non_physical) apart from "
         "physics (contact reproduced at 2n and rtol/100, a state indented below the undeformed layer, the "

@@ -115,11 +115,12 @@ def test_a_batch_gives_each_member_its_lone_outcome():
 
 def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
     """The default method interpolates the saved times (its dense output) instead of stepping onto them: on the
-    default scene over 40 gap times, 1000 samples cost at most 1.15x the steps of 10 (measured 337 against 318: a
-    block restart per 100 samples). The interpolated samples are as accurate as the stepped ones: their largest
-    relative error in h_f, u_c and Omega, against the same runs at rtol = 1e-11 (an independent, tighter
-    computation), is at most twice that of the 10-sample run or rtol (measured 1.5e-10, 4.0e-8, 4.3e-6 against
-    9.6e-12, 3.2e-8, 3.4e-6; Omega's is ~100x rtol in both, the spin being a small difference)."""
+    default scene over 40 gap times, 1000 samples cost at most 1.15x the steps of 10 (measured: the same 339). The
+    interpolated samples are as accurate as the stepped ones: the largest error in h_f, u_c and Omega, against the
+    same runs at rtol = 1e-11 (a tighter computation) and relative to each quantity's largest magnitude in the run
+    (Omega changes sign, and an error relative to its value near a crossing measures nothing), is at most twice that
+    of the 10-sample run or rtol (measured for h_f, u_c, Omega: 1000 samples 1.0e-8, 6.4e-9, 2.6e-7 against 10
+    samples 5.5e-9, 3.4e-9, 2.2e-7: a maximum over 100 times the points)."""
     import transient
     from tests.helpers import write_scenario
 
@@ -137,5 +138,8 @@ def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
     assert all(str(r.status) == "t_end" for r in runs.values())
     assert runs[1000, 1e-8].solver["steps"] <= 1.15 * runs[10, 1e-8].solver["steps"]
     for k in ("h_f", "u_c", "omega"):
-        err = {s: np.max(np.abs(runs[s, 1e-8].series[k] / runs[s, 1e-11].series[k] - 1.0)) for s in (10, 1000)}
+        err = {}
+        for s in (10, 1000):
+            ref = runs[s, 1e-11].series[k]
+            err[s] = np.max(np.abs(runs[s, 1e-8].series[k] - ref)) / np.max(np.abs(ref))
         assert err[1000] <= max(2.0 * err[10], 1e-8), (k, err)

@@ -10,7 +10,7 @@ from ..helpers import write_scenario
 
 def test_typed_settings_and_their_defaults(tmp_path):
     sc = load(write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", solver={"rtol": 1e-6}))
-    assert sc.solver.rtol == 1e-6 and sc.solver.method == "Rodas5" and sc.scene.kind == "torque_free"
+    assert sc.solver.rtol == 1e-6 and sc.solver.method == "BDF" and sc.scene.kind == "torque_free"
     assert sc.initial.kind == "rigid_pressure" and sc.stop.steady_tol == 1e-9 and sc.output.spacing == "log"
     assert sc.parameters.layer.thickness == 3e-5  # from the extended moderate scenario
 

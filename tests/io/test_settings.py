@@ -55,7 +55,7 @@ def test_bad_setting_names_key_and_allowed(cls, values, key, allowed):
 def test_defaults_live_in_the_settings():
     sv = SolverSettings.from_table({})
     assert (sv.method, sv.rtol, sv.atol, sv.discretisation, sv.linear_solver_used) == (
-        "Rodas5",
+        "BDF",
         1e-8,
         1e-11,
         "spectral",

@@ -193,7 +193,7 @@ def _sediment(tmp_path, thickness, model):
         tmp_path / f"{model}_{thickness}.toml",
         extends="small_compliance.toml",
         layer={"model": "winkler", "thickness_m": thickness},
-        solver={"model": model},
+        solver={"model": model, "rtol": 1e-11, "atol": 1e-14},
         initial={"gap_m": 2e-5},
         stop={"t_end_s": 2.0},
         output={"samples": 30, "spacing": "linear", "path": str(tmp_path / f"{model}_{thickness}.h5")},
@@ -204,7 +204,8 @@ def _sediment(tmp_path, thickness, model):
 def test_rigid_equals_full_as_the_compliance_vanishes(tmp_path):
     """A cylinder sinking from 20 um for 2 s towards a 3 um coating, and towards coatings 10x and 100x thinner (the
     compliance kappa falls with them): the full DAE's gap departs from the rigid model's by an amount that falls like
-    kappa (order 0.9-1.1), to below 1e-6 relative at the thinnest."""
+    kappa (order 0.9-1.1), to below 1e-6 relative at the thinnest. At rtol 1e-11: the difference at the thinnest is
+    ~7e-9, and the default BDF's gap error is ~30x its rtol (3e-7 at the default 1e-8, README Numerics)."""
     diffs = []
     for h_e in (3e-6, 3e-7, 3e-8):
         rigid, full = _sediment(tmp_path, h_e, "rigid"), _sediment(tmp_path, h_e, "full")

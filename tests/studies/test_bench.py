@@ -21,8 +21,8 @@ def test_bench_quick_json(tmp_path, capsys):
     default = [r for r in table["rows"] if r["name"] == "default"]
     errs = [r["error"] for r in default]
     assert all(r["status"] == "t_end" for r in default)
-    assert [r["rtol"] for r in default][-1] == 1e-10  # one decade beyond 1e-9: where its error levels off
-    assert errs[-1] < errs[0] / 100 and errs[-1] < 1e-6  # rtol 1e-4 -> 1e-10
+    assert [r["rtol"] for r in default][-1] == 1e-11  # as the peers, two decades beyond 1e-9
+    assert errs[-1] < errs[0] / 100 and errs[-1] < 1e-6  # rtol 1e-4 -> 1e-11
     # the lead at each target error: the default's own time, and the ratio at 1e-6 the headline one
     lead = table["lead_by_target_error"]
     assert set(lead) == {"0.0001", "1e-05", "1e-06", "1e-07", "1e-08", "1e-09"}

@@ -14,7 +14,7 @@ class SolverOptions:
     """Integrator settings; tolerances apply to the state in reference units (P in p_r, eta in h_r).
     Values are validated where the user gives them (`transient.io.settings.SolverSettings`)."""
 
-    method: str = "Rodas5"
+    method: str = "BDF"
     rtol: float = 1e-8
     atol: float = 1e-11
     root_finder: str = "state"

@@ -148,7 +148,7 @@ STRUCTURED = MULTISTEP + LINEARLY_IMPLICIT
 class SolverSettings(_Section):
     """[solver]: discretisation, grid and time stepping."""
 
-    method: str = "Rodas5"
+    method: str = "BDF"
     rtol: float = 1e-8
     atol: float = 1e-11
     root_finder: str = "state"

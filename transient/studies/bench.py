@@ -4,9 +4,10 @@ Standard case (issue "Speed against accuracy"): Lambda* = 0.1, h_f(0) = 2 h* wit
 pressure carrying the loads, torque-free, integrated over 40 gap times; error = the largest relative
 error in h_f, u_c and Omega at 20 log-spaced sample times against a reference integrated at
 rtol = 1e-11 on the same grid (time-integration error), and against the spectral n = 96 solution at
-rtol = 1e-11 (total error: grid plus time). Methods on the spectral n = 64 grid: the default (Rodas5),
-Rodas4, Kvaerno3/4/5 with `StateChord`, plain Kvaerno5 (diffrax's VeryChord), Tsit5/Dopri5, SciPy
-BDF/Radau with the exact JAX Jacobian, SUNDIALS CVODE with the same; on second-order finite volumes
+rtol = 1e-11 (total error: grid plus time); both references by Rodas5 whatever the default. Methods on the
+spectral n = 64 grid: the default (this project's BDF, `integration.bdf`), Rodas5, Rodas4, Kvaerno3/4/5 with
+`StateChord`, plain Kvaerno5 (diffrax's VeryChord), Tsit5/Dopri5, SciPy BDF/Radau with the exact JAX
+Jacobian, SUNDIALS CVODE with the same; on second-order finite volumes
 (n = 64 to 8192): the default with the Woodbury solve and plain Kvaerno5 (dense). Wall times exclude
 compilation (each method is run once to warm up) and are reported beside the compile times. All
 methods integrate the same semi-discrete ODE (the algebraic unknowns eliminated inside the right-hand side).
@@ -36,6 +37,9 @@ from ..integration.options import SolverOptions, StopRules
 from ..io.recorders import StateRecorder
 from ..io.storage import json_default
 from .cases import MODERATE, standard_setup
+
+REFERENCE_METHOD = "Rodas5"
+"""The method of the references (rtol 1e-11): one-step and stiffly accurate, fixed whatever the default."""
 
 
 class Timed(NamedTuple):
@@ -250,21 +254,21 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     run `repeats` times after a warm-up: wall_s is the median, wall_s_min and wall_s_max the spread."""
     os.makedirs(outdir, exist_ok=True)
     setup = standard_setup()
-    ref_ys, status, *_ = run_diffrax(setup, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    ref_ys, status, *_ = run_diffrax(setup, REFERENCE_METHOD, rtol=1e-11, atol=1e-14, max_steps=400_000)
     if ref_ys is None:
         raise RuntimeError(f"reference solve failed: {status}")
     ref = _observables(setup, ref_ys)
     # the converged solution of the semi-discrete problem: the finest spectral grid, tightest tolerance
     finest = standard_setup(n=96)
-    fine_ys, *_ = run_diffrax(finest, rtol=1e-11, atol=1e-14, max_steps=400_000)
+    fine_ys, *_ = run_diffrax(finest, REFERENCE_METHOD, rtol=1e-11, atol=1e-14, max_steps=400_000)
     fine = _observables(finest, fine_ys)
     rtols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9]  # the lead is checked at every target error these reach
     tightest = round(math.log10(rtols[-1]))
     beyond = [10.0 ** (tightest - 1), 10.0 ** (tightest - 2)]  # as decimal values
     peer_rtols = rtols + beyond  # two decades more
-    # the default one decade more: its error is 10-130x its rtol at tight tolerances (measured 4.0e-8 at 1e-9,
-    # 1.3e-8 at 1e-10), so the chart shows where it levels off; not 1e-11, the reference's own tolerance
-    default_rtols = rtols + beyond[:1]
+    # the default as far as the peers: its spin error is 30-300x its rtol (measured 1.0e-7 at 1e-9, 2.9e-8 at
+    # 1e-10); the references are another method's (REFERENCE_METHOD), so at their rtol the error is still the default's
+    default_rtols = peer_rtols
     rows = []
 
     def record(name, method, rtol, result, s=setup, same_grid_ref=ref, discretisation="spectral"):
@@ -294,6 +298,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     diffrax_methods = [("default", SolverOptions.method, "state")]
     if not quick:
         diffrax_methods += [
+            ("rodas5", "Rodas5", "state"),
             ("kvaerno5", "Kvaerno5", "state"),
             ("plain", "Kvaerno5", "diffrax"),
             ("rodas4", "Rodas4", "state"),
@@ -330,7 +335,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         rows.append({"name": "sundials_cvode", "status": "scikit-sundae not installed"})
 
     # second-order finite volumes: total error (against the converged spectral solution) and cost; the
-    # default path (Rodas5 with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
+    # default path (the default method with the Woodbury solve) to large n, diffrax's plain Kvaerno5 (dense) to n = 128
     fv_runs = [
         ("fv_default", SolverOptions.method, "state", "woodbury", [128, 512, 2048, 8192]),
         ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128]),
@@ -611,7 +616,7 @@ def _charts(result, outdir):
     a1, a2 = fig.subplots(1, 2)
     series = (
         ("spectral", None, "ko-", "LGL spectral (default method)"),
-        ("finite_volume", "fv_default", "bs--", "finite volumes, Rodas5 + Woodbury"),
+        ("finite_volume", "fv_default", "bs--", "finite volumes, default + Woodbury"),
         ("finite_volume", "fv_plain", "r^--", "finite volumes, Kvaerno5 plain (dense)"),
     )
     for disc, solver, style, label in series:
