@@ -38,7 +38,7 @@ from .. import (
 )
 from ..errors import NonConvergence, NoSteadyState
 from ..integration.integrate import integrate
-from ..integration.methods import EXPLICIT
+from ..integration.methods import EXPLICIT, MULTISTEP
 from ..integration.options import SolverOptions, StopRules
 from ..integration.outcomes import Status
 from ..io.recorders import StateRecorder
@@ -500,6 +500,8 @@ def _chart(result, path):
             if solver in EXPLICIT
             else " (Rosenbrock)"
             if solver.startswith("Rodas")
+            else " (variable-order multistep)"
+            if solver in MULTISTEP
             else " + StateChord"
             if rf == "state"
             else " + diffrax VeryChord"
