@@ -223,14 +223,13 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
             dy_norm = _rms(dy / scale)
             started = k["i"] > 0
             rate = dy_norm / k["dy_norm"]
+            finite = jnp.all(jnp.isfinite(fy))
             diverging = (
                 started & ((rate >= 1.0) | (rate ** (NEWTON_MAXITER - k["i"]) / (1.0 - rate) * dy_norm > newton_tol))
-            ) | ~jnp.all(jnp.isfinite(fy))
+            ) | ~finite
             # stagnated in round-off: no longer contracting, with updates far below the error tolerance (at tight
             # rtol, newton_tol asks for updates of ~10 eps |y|, below the right-hand side's round-off)
-            stagnated = (
-                started & (rate >= 1.0) & (jnp.maximum(dy_norm, k["dy_norm"]) < STAGNATION) & jnp.all(jnp.isfinite(fy))
-            )
+            stagnated = started & (rate >= 1.0) & (jnp.maximum(dy_norm, k["dy_norm"]) < STAGNATION) & finite
             y = jnp.where(diverging, k["y"], k["y"] + dy)
             d = jnp.where(diverging, k["d"], k["d"] + dy)
             converged = stagnated | (
@@ -297,7 +296,7 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
                 jnp.where(
                     attempts >= max_steps,
                     2,
-                    jnp.where(~done & (h_next <= 10.0 * jnp.finfo(dtype).eps * jnp.abs(t_next)), 3, -1),
+                    jnp.where(h_next <= 10.0 * jnp.finfo(dtype).eps * jnp.abs(t_next), 3, -1),
                 ),
             ),
         )

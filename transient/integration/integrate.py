@@ -94,8 +94,8 @@ def _solve_block(system, method, tol, y0, t0, ts, t_bound, max_steps, stop_args,
     """One block's solve from (t0, y0) through the save times ts, in a run that ends at t_bound, going on from the
     previous block's `history` (`_empty_history` for the first); `method` (`MethodSettings`) is static and `tol`
     (rtol, atol) traced. Returns the saved times and states (t1 last), our outcome code (`_CODES`), the event flags,
-    the step counts and the history for the next block. diffrax is imported here, where the solve is traced: a process that loads the program from
-    disk does not need it, and never imports it."""
+    the step counts and the history for the next block. diffrax is imported here, where the solve is traced: a
+    process that loads the program from disk does not need it, and never imports it."""
     steady_tol, steady_after, contact_gap = stop_args
     stops = (  # (t, y) -> bool, in the order of the event flags: steady, contact, non-finite
         lambda t, y: (t > steady_after) & (system.steady_measure(t, y) < steady_tol),
