@@ -95,15 +95,15 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     Any law with lift = lift_1 Lambda, Lambda = C mu u_c l^s/h_f^3 (`laws.LawConstants`): the drag balance
     W sin(alpha) = 2 sqrt(2) pi mu u_c (a/h_f)^(1/2) and the lift balance W cos(alpha) = lift_1 Lambda 2 mu u_c a/h_f give
     h_f^(6 - s) = lift_1^2 C^2 W^2 sin^2(alpha) tan^2(alpha) (2a)^s/(16 pi^4) (docs/wall_laws.md section 3).
-    The exact elastic layer has no closed form: that of its nearest thin law (`laws.nearest_thin_law`), an estimate.
+    The exact elastic layer has no closed form: `thin_layer_estimate`, continuous in every input (nu -> 1/2 too).
     """
-    from .laws import LAWS, nearest_thin_law
+    from .laws import LAWS
 
     law = p.wall_law if law is None else law
     if not p.layer.compliant or law not in LAWS:
         raise ValueError("the buoyancy closed forms need a compliant layer (layer_thickness > 0)")
     if law == "elastic_layer":
-        c = buoyancy_closed_form(p, nearest_thin_law(p))
+        c = thin_layer_estimate(p)
         return dataclasses.replace(c, Lambda_star=LAWS["elastic_layer"].Lambda(p, c.u_c, c.h_f))
     a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
     tan = math.tan(alpha)
@@ -117,12 +117,62 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
         beta = 21 / 128 * A**2 / B**5 * eps**0.4 * tan**-1.2
         return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
     k = LAWS[law]
-    s, C, Ws = k.length_power, k.compliance_constant(p), p.weight * math.sin(alpha)
-    h_f = (k.lift_1**2 * C**2 * Ws**2 * tan**2 * (2 * a) ** s / (16 * math.pi**4)) ** (1.0 / (6 - s))
+    C, Ws = k.compliance_constant(p), p.weight * math.sin(alpha)
+    h_f = _single_gap(k, C, Ws, alpha, a, 1.0)
     u_c = Ws * math.sqrt(h_f) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
     Lambda_star = k.Lambda(p, u_c, h_f)
     beta = k.beta_2 * Lambda_star**2
     return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta, law=law)
+
+
+def thin_layer_estimate(p: Parameters) -> BuoyancyClosedForm:
+    """The steady state of the exact layer's thin-layer expansion m(k) = kappa + b(nu) h_e^3 k^2 (docs/wall_laws.md
+    section 1; b = nu (4 nu - 1)/(6 G (1 - nu)^2), taken as 0 below nu = 1/4 where it is negative): the two terms'
+    first-order lifts add, so the lift balance is sum_i lift_i C_i (2 a h)^(s_i/2) h^-3 = 4 pi^2/(W sin(alpha) tan(alpha)),
+    one decreasing function of h, solved by bisection in log h. It is Winkler's closed form for nu <= 1/4 and the
+    incompressible layer's at nu = 1/2, continuous between (as kappa -> 0 the bending term takes over). The spin is
+    each term's own beta_2 Lambda_i^2 summed (their cross term is not known): an estimate, as the whole is."""
+    from .laws import LAWS
+
+    layer, a, alpha = p.layer, p.cylinder.radius, p.incline.alpha
+    nu, G = layer.poisson_ratio, layer.shear_modulus
+    b = max(nu * (4 * nu - 1) / (6 * G * (1 - nu) ** 2), 0.0) * layer.thickness**3
+    terms = [(LAWS["winkler"], layer.kappa), (LAWS["incompressible"], b)]
+    terms = [(k, C) for k, C in terms if C > 0]
+    Ws = p.weight * math.sin(alpha)
+    target = 4 * math.pi**2 / (Ws * math.tan(alpha))
+
+    def excess(log_h):  # log of the left side over the right: decreasing in log h
+        h = math.exp(log_h)
+        return (
+            math.log(sum(k.lift_1 * C * (2 * a * h) ** (k.length_power / 2) for k, C in terms))
+            - 3 * log_h
+            - math.log(target)
+        )
+
+    # each term carrying the whole balance alone gives a gap below the root; each carrying a 1/(2n) share, one above
+    lo = min(math.log(_single_gap(k, C, Ws, alpha, a, 1.0)) for k, C in terms)
+    hi = max(math.log(_single_gap(k, C, Ws, alpha, a, 0.5 / len(terms))) for k, C in terms)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if excess(mid) > 0 else (lo, mid)
+        if hi - lo < 1e-15:
+            break
+    h_f = math.exp(0.5 * (lo + hi))
+    u_c = Ws * math.sqrt(h_f) / (2 * math.sqrt(2) * math.pi * p.liquid.viscosity * math.sqrt(a))
+    lams = [law_compliance(C, k.length_power, p.liquid.viscosity, u_c, a, h_f) for k, C in terms]
+    beta = sum(k.beta_2 * lam**2 for (k, _), lam in zip(terms, lams))
+    law = terms[0][0].name if len(terms) == 1 else "thin_layer"
+    return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=sum(lams), beta=beta, law=law)
+
+
+def _single_gap(k, C: float, Ws: float, alpha: float, a: float, share: float) -> float:
+    """The gap at which one term (law constants k, compliance C) carries `share` of the lift balance alone:
+    h^(6 - s) = lift_1^2 C^2 Ws^2 tan^2 (2a)^s/(16 pi^4 share^2)."""
+    s = k.length_power
+    return (k.lift_1**2 * C**2 * Ws**2 * math.tan(alpha) ** 2 * (2 * a) ** s / (16 * math.pi**4 * share**2)) ** (
+        1.0 / (6 - s)
+    )
 
 
 def law_compliance(C: float, s: int, viscosity: float, u_c: float, radius: float, h_f: float) -> float:

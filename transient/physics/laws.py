@@ -31,14 +31,33 @@ LAW_COST = (*THIN_LAWS, "elastic_layer")
 """The laws from cheapest to dearest (the exact layer: a dense operator, and the spectral film only)."""
 
 
+def _sinh_minus_x(x):
+    """sinh x - x for x >= 0 without the cancellation at small x: its series below x = 1 (terms to x^21, the next
+    x^23/23! < 4e-23 of it), the difference above."""
+    x = np.asarray(x, dtype=float)
+    small = np.minimum(x, 1.0)
+    term, total = small**3 / 6.0, np.zeros_like(small)
+    for k in range(5, 24, 2):
+        total = total + term
+        term = term * small**2 / ((k - 1) * k)
+    with np.errstate(over="ignore"):
+        return np.where(x < 1.0, total, np.sinh(np.minimum(x, 700.0)) - x)
+
+
 def kernel(t, nu):
-    """K(t) of the exact bonded layer (t = k h_e >= 0): K -> 1 (half-space) as t -> inf."""
+    """K(t) of the exact bonded layer (t = k h_e >= 0): K -> 1 (half-space) as t -> inf. The numerator is written
+    a (sinh 2t - 2t) + (a - 1) 2t (a = 3 - 4 nu), so that at small t, where sinh 2t and 2t cancel (nu near 1/2,
+    where a -> 1), it keeps full relative precision; above t = 1/2, where nothing cancels, through by cosh 2t
+    (no overflow at large t)."""
     t = np.asarray(t, dtype=float)
     a = 3.0 - 4.0 * nu
-    # divide through by cosh 2t so that large t does not overflow
-    with np.errstate(over="ignore"):
+    c = 5 - 12 * nu + 8 * nu**2
+    with np.errstate(over="ignore", invalid="ignore"):
         sech = np.where(t < 300, 1.0 / np.cosh(np.minimum(2 * t, 700)), 0.0)
-    return (a * np.tanh(2 * t) - 2 * t * sech) / (a + (2 * t**2 + 5 - 12 * nu + 8 * nu**2) * sech)
+        large = (a * np.tanh(2 * t) - 2 * t * sech) / (a + (2 * t**2 + c) * sech)
+        tt = np.minimum(t, 0.5)
+        small = (a * _sinh_minus_x(2 * tt) + (a - 1.0) * 2 * tt) / (a * np.cosh(2 * tt) + 2 * tt**2 + c)
+    return np.where(t < 0.5, small, large)
 
 
 def exact_multiplier(k, thickness, shear_modulus, nu):
@@ -133,14 +152,6 @@ def law_errors(p: Parameters) -> dict:
     return out
 
 
-def nearest_thin_law(p: Parameters) -> str:
-    """The thin law with the least deformation error for these parameters (the exact layer's stand-in where a closed
-    form is needed: reference scales, the closed-form columns)."""
-    with np.errstate(all="ignore"):
-        errors = law_errors(p)
-    return min(errors, key=lambda n: errors[n]["error"])
-
-
 def choose(p: Parameters) -> tuple[str, str]:
     """(wall law, reason with the deciding numbers) for these parameters: 'rigid' without a layer; the asked-for
     law; or, for 'auto', the cheapest thin law (`LAW_COST`) whose deformation error is within LAW_TOLERANCE, else the
@@ -181,5 +192,4 @@ __all__ = [
     "kernel",
     "law_error",
     "law_errors",
-    "nearest_thin_law",
 ]
