@@ -34,6 +34,10 @@ class TrajectoryFileError(TransientError, RuntimeError):
     """A trajectory file that cannot be read: missing, truncated, or of an unknown format version."""
 
 
+class SchedulerError(TransientError, ValueError):
+    """A Dask scheduler address (`transient sweep --scheduler`) where no scheduler answers, or not an address."""
+
+
 class NonConvergence(TransientError, RuntimeError):
     """A steady solve that did not converge; `iterations` and `residual` say how far it got."""
 
@@ -74,6 +78,7 @@ __all__ = [
     "NonConvergence",
     "ParameterError",
     "ScenarioError",
+    "SchedulerError",
     "SettingError",
     "TransientError",
     "TrajectoryFileError",

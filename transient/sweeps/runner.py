@@ -18,6 +18,7 @@ RETRIES = 1  # a failed point is run once more before it is recorded as failed
 
 
 BATCH = 16  # points of one structure integrated together (vmapped); measured in README "Sweeps"
+CONNECT_TIMEOUT_S = 5  # how long `--scheduler ADDRESS` waits for the scheduler to answer (Dask's default: 30 s)
 
 
 def _row(index: int, r, attempt: int, keep_trajectory: bool) -> dict:
@@ -96,16 +97,22 @@ def run_chunk(jobs: list, batch: int = BATCH) -> list[dict]:
     return out
 
 
-def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int) -> list[list]:
+def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int, quiet: bool = True) -> list[list]:
     """The points to run as jobs (scenario text, folder, index, keep), grouped by what fixes their compiled program
     (model, grid, scene, wall law, solver settings, number of saved times; read from each point's plan, no JAX)
-    and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why)."""
+    and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why). About 2 ms a
+    point: a progress bar on stderr unless quiet."""
     from ..io.scenario import load
     from ..planning import plan
 
     groups: dict = {}
+    points = sweep.points
+    if not quiet:
+        from tqdm import tqdm
+
+        todo = tqdm(todo, desc="planning", unit="point", file=sys.stderr, dynamic_ncols=True, leave=False)
     for i in todo:
-        toml = sweep.point_toml(sweep.points[i], os.path.join(folder, f"point_{i}.h5"))
+        toml = sweep.point_toml(points[i], os.path.join(folder, f"point_{i}.h5"))
         job = (toml, folder, i, sweep.keep_trajectories)
         try:
             pl = plan(load(_write(toml, folder, i)))
@@ -133,36 +140,60 @@ def run_sweep(
     workers > 1 spawns that many processes (spawned, not forked: JAX is not fork-safe); None (the default) spawns
     one per core this process may use, at most one per chunk, and runs a single chunk here. `scheduler` (an address)
     or `dask` (a `dask.distributed.LocalCluster` of `workers` processes) runs them on a Dask cluster instead; the
-    table is written here either way, a chunk's rows as it finishes."""
-    target = output.check_output_path(out_path or sweep.out_path, [sweep.path, sweep.base])
-    with output.OutputLock(target):
-        points = sweep.points
-        done = table.open_table(target, sweep)
-        todo = [i for i in range(len(points)) if i not in done]
-        progress = _progress(len(points), len(done), quiet)
-        with tempfile.TemporaryDirectory(prefix="transient-sweep-") as folder:
-            work = chunks(sweep, todo, folder, batch)
-            if workers is None:
-                workers = min(cores(), len(work)) if scheduler is None and not dask else cores()
+    table is written here either way, a chunk's rows as it finishes. A new table is created only once the cluster
+    answers (a scheduler within CONNECT_TIMEOUT_S) and the points are planned; a sweep that ends before its first
+    row removes the table it created, and the output's lock is released however the sweep ends."""
+    target = output.check_output_path(
+        out_path or sweep.out_path, [(sweep.path, "the sweep file"), (sweep.base, "its base scenario")]
+    )
+    on_dask = scheduler is not None or dask
+    if workers is None and on_dask:
+        workers = cores()
+    client, cluster = _connect(scheduler, workers) if on_dask else (None, None)  # before anything is written
+    try:
+        with output.OutputLock(target):
+            points = sweep.points
+            fresh = not os.path.exists(target)
+            done = set() if fresh else table.open_table(target, sweep)  # another sweep's table refused here
+            todo = [i for i in range(len(points)) if i not in done]
+            with tempfile.TemporaryDirectory(prefix="transient-sweep-") as folder:
+                work = chunks(sweep, todo, folder, batch, quiet)
+                if workers is None:
+                    workers = min(cores(), len(work))
+                progress = _progress(len(points), len(done), quiet)
+                written = []
 
-            def record(rows):
-                for row in rows:
-                    table.append(target, sweep, points[row["index"]], row)
-                    progress(row)
+                def record(rows):
+                    for row in rows:
+                        table.append(target, sweep, points[row["index"]], row)
+                        written.append(row["index"])
+                        progress(row)
 
-            if scheduler is not None or dask:
-                for rows in _on_dask(work, scheduler, workers, batch):
-                    record(rows)
-            elif workers <= 1:
-                for jobs in work:
-                    record(_run_jobs(jobs, batch))
-            else:
-                ctx = multiprocessing.get_context("spawn")
-                with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                    futures = [pool.submit(_run_jobs, jobs, batch) for jobs in work]
-                    for fut in concurrent.futures.as_completed(futures):
-                        record(fut.result())
-        progress(None)
+                try:
+                    if fresh:
+                        table.open_table(target, sweep)  # created now that the sweep can start
+                    if client is not None:
+                        for rows in _on_dask(work, client, batch):
+                            record(rows)
+                    elif workers <= 1:
+                        for jobs in work:
+                            record(_run_jobs(jobs, batch))
+                    else:
+                        ctx = multiprocessing.get_context("spawn")
+                        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                            futures = [pool.submit(_run_jobs, jobs, batch) for jobs in work]
+                            for fut in concurrent.futures.as_completed(futures):
+                                record(fut.result())
+                except BaseException:
+                    if fresh and not written and os.path.exists(target):
+                        os.remove(target)  # no row written: the sweep leaves no empty table
+                    raise
+            progress(None)
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
     return target
 
 
@@ -179,23 +210,40 @@ def _run_jobs(jobs: list, batch: int) -> list[dict]:
     return run_chunk(jobs, batch) if batch > 1 else [run_point(*job) for job in jobs]
 
 
-def _on_dask(work: list, scheduler: str | None, workers: int, batch: int):
-    """Rows of each chunk as a Dask cluster finishes them (a LocalCluster of `workers` single-threaded processes
-    when no scheduler address is given). The points' files go to each worker's own temporary folder."""
-    from dask.distributed import Client, LocalCluster, as_completed
+def _connect(scheduler: str | None, workers: int):
+    """A Dask client and the LocalCluster of `workers` single-threaded processes it runs on when no scheduler address
+    is given (else None). A scheduler that does not answer within CONNECT_TIMEOUT_S, or an address that is not one,
+    is a SchedulerError naming the address."""
+    from dask.distributed import Client, LocalCluster
 
-    cluster = None
+    from ..errors import SchedulerError
+
     if scheduler is None:
         cluster = LocalCluster(n_workers=max(workers, 1), threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(scheduler if scheduler is not None else cluster)
-    try:
-        futures = [client.submit(_run_anywhere, [(t, i, k) for t, _, i, k in jobs], batch, pure=False) for jobs in work]
-        for fut in as_completed(futures):
-            yield fut.result()
-    finally:
-        client.close()
-        if cluster is not None:
+        try:
+            return Client(cluster), cluster
+        except BaseException:
             cluster.close()
+            raise
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT_S), None
+    except ValueError as e:
+        raise SchedulerError(f"Dask scheduler {scheduler!r}: not a scheduler address ({e})") from None
+    except OSError as e:
+        raise SchedulerError(
+            f"Dask scheduler {scheduler!r} did not answer within {CONNECT_TIMEOUT_S} s ({e}); nothing was written: "
+            "start the scheduler (`dask scheduler`) or check the address"
+        ) from None
+
+
+def _on_dask(work: list, client, batch: int):
+    """Rows of each chunk as the Dask cluster of `client` finishes them. The points' files go to each worker's own
+    temporary folder."""
+    from dask.distributed import as_completed
+
+    futures = [client.submit(_run_anywhere, [(t, i, k) for t, _, i, k in jobs], batch, pure=False) for jobs in work]
+    for fut in as_completed(futures):
+        yield fut.result()
 
 
 def _run_anywhere(jobs: list, batch: int) -> list[dict]:

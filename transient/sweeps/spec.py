@@ -12,12 +12,14 @@
     [output]
     path = "outputs/angle_sweep.h5"
 
-No JAX here: `transient check` validates a sweep by planning each of its points.
+No JAX here: `transient check` validates a sweep by planning each of its points. A sweep has at most MAX_POINTS
+points, counted from its axes' lengths before any value or point is computed.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 import os
@@ -34,6 +36,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
 
 COMBINE = ("product", "zip")
 TOP = {"description", "base", "combine", "axes", "keep", "output"}
+MAX_POINTS = 100_000  # points a sweep may have (planning costs ~2 ms a point, the table ~200 bytes a point)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,7 +52,7 @@ class Sweep:
     out_path: str
     description: str = ""
 
-    @property
+    @functools.cached_property
     def points(self) -> list[dict]:
         keys = list(self.axes)
         if self.combine == "zip":
@@ -79,20 +82,22 @@ def _toml(v) -> str:
 
 
 def is_sweep(path: str) -> bool:
-    """Whether a TOML file is a sweep (it has an [axes] table) rather than a scenario."""
+    """Whether a TOML file is a sweep (it has 'base' or an [axes] table: `scenario.sweep_marks`) rather than a
+    scenario."""
     try:
         with open(path, "rb") as f:
-            return "axes" in tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError):
+            return bool(sc.sweep_marks(tomllib.load(f)))
+    except (OSError, ValueError):  # TOMLDecodeError, or UnicodeDecodeError: read_toml says what is wrong
         return False
 
 
-def _values(where: str, key: str, spec) -> list:
-    """An axis's values from a list or {linear|log = [first, last, count]}."""
+def _axis(where: str, key: str, spec) -> tuple[int, object]:
+    """An axis's number of values and a function computing them, from a list or {linear|log = [first, last, count]}:
+    validated, nothing computed (the count is checked against MAX_POINTS first)."""
     if isinstance(spec, list):
         if not spec or not all(isinstance(v, (int, float, str)) and not isinstance(v, bool) for v in spec):
             raise ScenarioError(f"{where}: axis '{key}' = {spec!r}: allowed a non-empty list of numbers or strings")
-        return list(spec)
+        return len(spec), lambda: list(spec)
     if isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in ("linear", "log"):
         kind, r = next(iter(spec.items()))
         ok = (
@@ -108,7 +113,7 @@ def _values(where: str, key: str, spec) -> list:
                 + (" and positive ends" if kind == "log" else "")
             )
         a, b, n = float(r[0]), float(r[1]), r[2]
-        return [float(v) for v in (np.geomspace(a, b, n) if kind == "log" else np.linspace(a, b, n))]
+        return n, lambda: [float(v) for v in (np.geomspace(a, b, n) if kind == "log" else np.linspace(a, b, n))]
     raise ScenarioError(
         f"{where}: axis '{key}' = {spec!r}: allowed a list, {{linear = [a, b, n]}} or {{log = [a, b, n]}}"
     )
@@ -118,12 +123,22 @@ def load(path: str) -> Sweep:
     """Read and validate a sweep file (the base scenario is read; each point is checked by `check`)."""
     table, text = sc.read_toml(path)
     where = lambda key: sc.where_in(path, text, key)  # noqa: E731
+    if not sc.sweep_marks(table):
+        raise ScenarioError(
+            f'{path}: expected a sweep file (base = "SCENARIO.toml" and an [axes] table), given a scenario file '
+            "(it has neither); `transient run` runs a scenario"
+        )
     for key in table:
         if key not in TOP:
             raise ScenarioError(f"{where(key)}: unknown key '{key}' in a sweep; allowed: {sorted(TOP)}")
     if not isinstance(table.get("base"), str):
         raise ScenarioError(f"{path}: 'base' (the base scenario file, relative to the sweep) is required")
     base = os.path.join(os.path.dirname(os.path.abspath(path)), table["base"])
+    if is_sweep(base):
+        raise ScenarioError(
+            f"{where('base')}: base = {table['base']!r}: expected a scenario file, given a sweep file (it has "
+            f"{sc.sweep_marks(sc.read_toml(base)[0])}); a sweep's base is one scenario, its axes are all in one file"
+        )
     sc.load(base)  # the base must be a valid scenario on its own
     combine = table.get("combine", "product")
     if combine not in COMBINE:
@@ -131,7 +146,7 @@ def load(path: str) -> Sweep:
     axes_table = table.get("axes")
     if not isinstance(axes_table, dict) or not axes_table:
         raise ScenarioError(f"{where('axes')}: [axes] must name at least one 'section.key'")
-    axes = {}
+    counts, values = {}, {}
     for key, spec in axes_table.items():
         section, _, name = key.partition(".")
         if section not in sc.SCHEMA or name not in sc.SCHEMA[section]:
@@ -139,10 +154,22 @@ def load(path: str) -> Sweep:
             raise ScenarioError(f"{where(key)}: axis '{key}' is not a scenario key; allowed: {allowed}")
         if section == "output":
             raise ScenarioError(f"{where(key)}: axis '{key}': the output section is the sweep's, not an axis")
-        axes[key] = _values(where(key), key, spec)
-    if combine == "zip" and len({len(v) for v in axes.values()}) > 1:
-        sizes = {k: len(v) for k, v in axes.items()}
-        raise ScenarioError(f"{where('combine')}: combine = 'zip' needs axes of one length, not {sizes}")
+        counts[key], values[key] = _axis(where(key), key, spec)
+    if combine == "zip" and len(set(counts.values())) > 1:
+        raise ScenarioError(f"{where('combine')}: combine = 'zip' needs axes of one length, not {counts}")
+    n = math.prod(counts.values()) if combine == "product" else next(iter(counts.values()))
+    if n > MAX_POINTS:
+        largest = max(counts, key=counts.get)
+        how = (
+            " x ".join(f"{k}: {c}" for k, c in counts.items())
+            if combine == "product"
+            else f"zip of {len(counts)} axes of {n} values"
+        )
+        raise ScenarioError(
+            f"{where(largest)}: {n} points ({how}): allowed at most {MAX_POINTS} points in a sweep "
+            "(transient.sweeps.spec.MAX_POINTS); split it into sweeps of fewer points"
+        )
+    axes = {key: make() for key, make in values.items()}
     keep = table.get("keep", {})
     if (
         not isinstance(keep, dict)
@@ -154,9 +181,6 @@ def load(path: str) -> Sweep:
     if not isinstance(out, dict) or set(out) - {"path"} or not isinstance(out.get("path", ""), str):
         raise ScenarioError(f'{where("output")}: [output] allows only path = "FILE.h5"')
     out_path = out.get("path") or os.path.join("outputs", os.path.splitext(os.path.basename(path))[0] + ".h5")
-    n = math.prod(len(v) for v in axes.values()) if combine == "product" else len(next(iter(axes.values())))
-    if n > 10**6:
-        raise ScenarioError(f"{where('axes')}: {n} points: allowed at most 1e6")
     return Sweep(
         path=path,
         text=text,
@@ -169,4 +193,4 @@ def load(path: str) -> Sweep:
     )
 
 
-__all__ = ["COMBINE", "Sweep", "is_sweep", "load"]
+__all__ = ["COMBINE", "MAX_POINTS", "Sweep", "is_sweep", "load"]
