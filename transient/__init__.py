@@ -31,27 +31,46 @@ except PackageNotFoundError:  # pragma: no cover - a source tree that was never 
     __version__ = "0+unknown"
 
 
+def _is_path(value) -> bool:
+    return isinstance(value, str) or hasattr(value, "__fspath__")
+
+
 def load_scenario(path: str):
     """Read and validate a scenario file: `Scenario` with `parameters`, `initial`, `scene`, `solver`, `stop`, `output`."""
     from .io.scenario import load as _load
 
-    return _load(path)
+    if not _is_path(path):
+        raise ScenarioError(
+            f"path = {path!r} ({type(path).__name__}): expected a scenario file's path (str or os.PathLike)"
+        )
+    return _load(str(path))
 
 
 def load(path: str):
     """Read an HDF5 trajectory written by `run`; raises `TrajectoryFileError` with the reason if it cannot."""
     from .io.storage import load as _load
 
-    return _load(path)
+    if not _is_path(path):
+        raise TrajectoryFileError(
+            f"path = {path!r} ({type(path).__name__}): expected a trajectory file's path (str or os.PathLike)"
+        )
+    return _load(str(path))
 
 
 def run(scenario, out_path: str | None = None, quiet: bool = True):
-    """Integrate a scenario (a `Scenario` or a path to its TOML file), writing its trajectory to HDF5."""
+    """Integrate a scenario (a `Scenario` or a path to its TOML file), writing its trajectory to HDF5. A `Scenario`
+    is checked first as its file was (`transient.io.scenario.validate`): one changed in code with
+    `dataclasses.replace` is held to the same keys and ranges; a bad one raises `ScenarioError`."""
+    from .io.scenario import validate
+
+    if out_path is not None and not _is_path(out_path):
+        raise SettingError("out_path", out_path, "None or a file path (str or os.PathLike)")
+    scenario = load_scenario(scenario) if _is_path(scenario) else validate(scenario)
     from .simulation import run as _run
 
-    if isinstance(scenario, str) or hasattr(scenario, "__fspath__"):
-        scenario = load_scenario(str(scenario))
-    return _run(scenario, out_path=out_path, quiet=quiet)
+    result = _run(scenario, out_path=None if out_path is None else str(out_path), quiet=quiet)
+    result.warnings[:0] = result.setup.plan.notices  # what the CLI says before a run (a restart file's state)
+    return result
 
 
 __all__ = [

@@ -63,8 +63,11 @@ def _steady(args) -> int:
 
 
 def _run(args) -> int:
+    from .integration import interrupts
     from .io.scenario import load, unused_settings
     from .simulation import run
+
+    interrupts.stage("jax")
 
     if args.output and len(args.scenarios) > 1:
         print(
@@ -79,14 +82,23 @@ def _run(args) -> int:
     for sc in scenarios:
         for w in unused_settings(sc):
             print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
+        if sc.initial.kind == "restart":  # what its file is (a killed run's, another scenario's), before the run
+            from .planning import plan
+
+            for w in plan(sc, args.output).notices:
+                print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
     code = 0
     for sc in scenarios:
+        if interrupts.requested():
+            raise KeyboardInterrupt
         result = run(sc, out_path=args.output, quiet=args.quiet, replace=args.replace)
         print(_summary(sc.path, result))
         for w in result.warnings:
             print(f"  warning: {w}")
         if result.note:
             print(f"  note: {result.note}")
+        if interrupts.requested():
+            return interrupts.exit_code()
         if not result.status.succeeded:
             code = 1
     return code
@@ -99,7 +111,7 @@ def _check_outputs(scenarios, out: str | None) -> dict:
 
     targets = {}
     for sc in scenarios:
-        target = os.path.abspath(check_output_path(output_path(sc, out), [s.path for s in scenarios]))
+        target = os.path.abspath(check_output_path(output_path(sc, out), [i for s in scenarios for i in s.inputs()]))
         if target in targets:
             raise OutputError(
                 f"{targets[target]} and {sc.path} would both write {target!r}: set output.path in one of them, "
@@ -153,7 +165,7 @@ def _summary(path, r) -> str:
 
 def _check(args) -> int:
     from .io.scenario import load, unused_settings
-    from .planning import plan
+    from .planning import expected_warnings, plan
     from .sweeps import is_sweep
 
     sweeps = [path for path in args.scenarios if is_sweep(path)]
@@ -163,7 +175,7 @@ def _check(args) -> int:
     _check_outputs(scenarios, None)
     for path, sc in zip([p for p in args.scenarios if p not in sweeps], scenarios):
         setup = plan(sc)  # everything a run validates, without JAX
-        for w in unused_settings(sc):
+        for w in unused_settings(sc) + setup.notices + expected_warnings(setup):
             print(f"{path}: warning: {w}")
         p, r = sc.parameters, setup.ref
         kind = "rigid wall" if not p.layer.compliant else f"{p.wall_law} layer, Lambda* = {r.Lambda:.4g}"
@@ -300,6 +312,12 @@ def _plot(args) -> int:
         )
         return 2
     info = plot_trajectory(tr, out, times=args.times)
+    if info["left_out"]:  # a file without what the deformation needs: the rest is plotted
+        print(
+            f"transient plot: warning: {args.file}: the deformation is not drawn: {info['left_out']}", file=sys.stderr
+        )
+        print(f"{out}: h_f, u_c, omega against time; no deformation ({info['left_out']})")
+        return 0
     print(
         f"{out}: h_f, u_c, omega against time; deformation at t = "
         + ", ".join(f"{t:.4g}" for t in info["profile_times"])
@@ -666,9 +684,23 @@ in `| head`): nothing more is printed, and a file the verb writes is complete.""
 
 
 def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.verb == "run":  # a signal from here on is a request the run honours, wherever it lands
+        from .integration import interrupts
+
+        with interrupts.deferred_sigint():
+            try:
+                return _verb(args)
+            except KeyboardInterrupt:
+                print(f"transient run: interrupted by {interrupts.signal_name()}", file=sys.stderr)
+                return interrupts.exit_code()
+    return _verb(args)
+
+
+def _verb(args) -> int:
+    """The verb's exit code, its errors as messages (`EXIT_CODES`)."""
     from .errors import NonConvergence, NoSteadyState, TransientError
 
-    args = build_parser().parse_args(argv)
     if args.debug:
         return args.func(args)
     try:
@@ -680,6 +712,8 @@ def main(argv=None) -> int:
     except (TransientError, OSError) as e:  # bad input, or a file that cannot be read or written
         return _fail(args, e, 2)
     except KeyboardInterrupt:
+        if args.verb == "run":
+            raise
         print(f"transient {args.verb}: interrupted", file=sys.stderr)
         return 1
     except Exception as e:  # a bug: one line, the traceback with --debug

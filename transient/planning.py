@@ -16,6 +16,7 @@ from .integration.options import SolverOptions, StopRules
 from .io import storage
 from .io.scenario import Scenario
 from .models.choice import Choice, choose, local_compliance_max
+from .physics import validity
 from .physics.reference import Reference
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
@@ -54,6 +55,7 @@ class Plan:
     out_path: str
     choice: Choice  # the model (rigid, reduced, full) and why
     grid_reason: str  # how the grid size was chosen (and checked, after a refinement)
+    notices: list = dataclasses.field(default_factory=list)  # what `check` and `run` warn of the start (a restart's)
 
     @property
     def model(self) -> str:
@@ -172,9 +174,9 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
     if ini.kind == "rest":
         start = np.zeros(3)
         ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
-    y_restart = None
+    y_restart, notices = None, []
     if ini.kind == "restart":
-        y_restart, start = _restart_state(scenario, ref, grid, compliant)
+        y_restart, start, notices = _restart_state(scenario, ref, grid, compliant)
         ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
     ramp = 0.0 if ramp is None else ramp
     if scene.kind == "prescribed":
@@ -250,6 +252,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         out_path=output_path(scenario, out_path),
         choice=choice,
         grid_reason=grid_reason,
+        notices=notices,
     )
 
 
@@ -287,10 +290,9 @@ def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, scene) 
 
 def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated | FiniteVolume, compliant: bool):
     """Start (c): the last state of an earlier trajectory, interpolated onto this grid; returns the
-    state and the earlier run's loads (reference units of this run), the start of the ramp."""
-    path = scenario.initial.restart_file
-    if not os.path.isabs(path):
-        path = os.path.join(os.path.dirname(os.path.abspath(scenario.path)), path)
+    state, the earlier run's loads (reference units of this run), the start of the ramp, and what to say of the file
+    (`_restart_notices`)."""
+    path = scenario.restart_path
     try:
         old = storage.load(path)
     except TrajectoryFileError as e:
@@ -315,8 +317,76 @@ def _restart_state(scenario: Scenario, ref: Reference, grid: Truncated | FiniteV
         [old.load_lift[-1] / ref.lift, old.load_drag[-1] / ref.shear_force, -old.load_torque[-1] / ref.torque]
     )
     state = [old.h_f[-1] / ref.h, old.x[-1] / ref.l, old.theta[-1]]
+    notices = _restart_notices(path, old, scenario)
     if not compliant:
-        return np.array(state), start
+        return np.array(state), start, notices
     x_new = grid.X * ref.l
     P = np.interp(x_new, old.grid_x, old.pressure[-1], left=0.0, right=0.0) / ref.p
-    return np.concatenate([P, state]), start
+    return np.concatenate([P, state]), start, notices
+
+
+def _restart_notices(path: str, old: storage.Trajectory, scenario: Scenario) -> list[str]:
+    """What a run says of its restart file: a partial one (status 'running': a killed run's), one whose run ended
+    without a result, and one another scenario wrote (with the parameters that differ)."""
+    out, key = [], f"initial.restart_file = {path!r}"
+    at = f"this run starts from its last saved state, t = {old.t[-1]:.6g} s"
+    if old.status == "running" or path.endswith(".partial.h5"):
+        out.append(
+            f"{key} is a partial file (status {old.status!r}): the run that wrote it was killed or cut off before "
+            f"its end; {at}"
+        )
+    elif old.status not in ("steady", "t_end"):
+        out.append(f"{key} holds a run that ended {old.status!r} ({old.attrs.get('message', '')}), not a result; {at}")
+    source = str(old.attrs.get("scenario_path", ""))
+    same = (
+        source and os.path.exists(source) and os.path.exists(scenario.path) and os.path.samefile(source, scenario.path)
+    )
+    if not same:
+        mine, theirs = scenario.parameters.flat(), old.parameters.flat()
+        changed = [f"{k} {theirs.get(k)!r} -> {v!r}" for k, v in mine.items() if theirs.get(k) != v]
+        what = f"other parameters ({', '.join(changed)})" if changed else "the same parameters"
+        out.append(f"{key} was written by another scenario ({source or 'unnamed'}), with {what}; {at}")
+    return out
+
+
+def model_warnings(plan: Plan, series: dict | None = None) -> list[str]:
+    """A forced model whose estimated error exceeds the accuracy target, and (given the run's SI `series`) a reduced
+    run whose local compliance left the range of its series: what `run` warns, and `check` before it."""
+    from .models.choice import REDUCED_LAMBDA_MAX
+
+    choice, accuracy = plan.choice, plan.scenario.solver.accuracy
+    out = []
+    estimate = choice.estimates.get(choice.model, 0.0)
+    if estimate > accuracy:
+        out.append(
+            f"the {choice.model} model's estimated error {estimate:.2g} exceeds solver.accuracy = {accuracy:g} "
+            f"({choice.reason})"
+        )
+    if choice.model == "reduced" and series is not None and len(series["h_f"]):
+        r = plan.ref  # Winkler: Lambda = Lambda_r (u_c/u_r) (h_f/h_r)^(-5/2)
+        ok = series["h_f"] > 0
+        lam = r.Lambda * np.abs(series["u_c"][ok]) / r.u * (series["h_f"][ok] / r.h) ** -2.5
+        worst = float(np.max(lam)) if ok.all() else np.inf
+        if worst > REDUCED_LAMBDA_MAX:
+            out.append(
+                f"the local compliance reached {worst:.2g} > {REDUCED_LAMBDA_MAX:g}, outside the reduced model's "
+                "series: run solver.model = 'full'"
+            )
+    return out
+
+
+def expected_warnings(plan: Plan) -> list[str]:
+    """The warnings of `run` that its plan already shows, for `transient check`: `model_warnings`, and the validity
+    warnings (`physics.validity`, the run's own) at the state the run heads for: the closed-form steady state of a
+    torque-free compliant scene, or a prescribed scene's gaps and speeds. `run` reports them over its trajectory."""
+    sc = plan.scenario
+    if plan.prescribed is not None:
+        h, u = np.asarray(sc.scene.gap_m, float), np.asarray(sc.scene.speed_m_s, float)
+        at = "at the prescribed gaps and speeds"
+    elif plan.compliant and sc.scene.kind == "torque_free":
+        h, u = np.array([plan.ref.h]), np.array([plan.ref.u])
+        at = f"at the closed-form steady state (h_f = {plan.ref.h:.4g} m)"
+    else:
+        return model_warnings(plan)
+    indicators = validity.validity(sc.parameters, h, h, u)
+    return model_warnings(plan) + [f"{at}: {w}" for w in validity.warnings(indicators)]

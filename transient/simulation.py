@@ -255,12 +255,12 @@ def run(
     from . import __version__
 
     chosen = out_path if out_path is not None else (setup.out_path if setup else output_path(scenario))
-    target = output.check_output_path(chosen, [scenario.path])
+    target = output.check_output_path(chosen, scenario.inputs())
     with interrupts.deferred_sigint(), output.OutputLock(target):
         setup = setup or build(scenario, target)
         if refined_from:
             setup.plan.grid_reason = refined_from
-        interrupts.stage("startup")
+        interrupts.stage("refined-startup" if refined_from else "startup")
         direct = direct_steady(setup)  # solved beside the integration, for the summary
         p, ref = scenario.parameters, setup.ref
         groups = {
@@ -324,7 +324,7 @@ def run(
                 r.close()
             interrupts.stage("finish")
             status = Status.interrupted if interrupts.requested() else outcome.status
-            message = status.message if status is not outcome.status else outcome.message
+            message = f"interrupted by {interrupts.signal_name()}" if status == "interrupted" else outcome.message
             series, pressure = memory.series, memory.pressure
             steady = steady_summary(setup, series, status, direct)
             indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
@@ -345,18 +345,33 @@ def run(
                 {"steady": steady, "solver": solver, "validity": flat},
                 attrs={"warnings": "\n".join(warnings)},
             )
+            writer.close()
+        except storage.WriteError:  # the file is gone; the target as it was
+            raise
         except Exception as e:  # keep what was computed, say why it stopped, then let the error through
             writer.finish(str(Status.internal_error), f"{Status.internal_error.message}: {type(e).__name__}: {e}", {})
             writer.close()
             output.place(target, str(Status.internal_error), replace)
             raise
-        writer.close()
         path, note = output.place(target, str(status), replace)
     refine = _refinement(setup, _worst_spatial_error(series), status)
-    if refine is not None:
+    if refine is not None and not interrupts.requested():
+        # the output path gets the repeat, this run's answer; the first pass waits beside it
         n, why = refine
+        first = output.kept_path(target, f"n{setup.grid.n}")
+        os.replace(path, first)
         finer = dataclasses.replace(scenario, solver=dataclasses.replace(scenario.solver, grid_n=n))
-        return run(finer, out_path=target, quiet=quiet, replace=replace, refined_from=why)
+        try:
+            r = run(finer, out_path=target, quiet=quiet, replace=replace, refined_from=why)
+        except BaseException:  # the repeat wrote nothing (interrupted before its start, or a bad refined grid)
+            if not os.path.exists(path):
+                os.replace(first, path)
+            raise
+        if r.status.succeeded:
+            os.remove(first)
+            return r
+        note = f"{r.path!r} is the repeat at n = {n} ({r.status}); the first pass at n = {setup.grid.n} ({status}, too coarse) is kept as {first!r}"
+        return dataclasses.replace(r, note=f"{note}; {r.note}" if r.note else note)
     return RunResult(
         status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings
     )
@@ -472,28 +487,8 @@ def _refinement(setup: Setup, worst: float | None, status) -> tuple[int, str] | 
 
 def _model_warnings(setup: Setup, series: dict) -> list[str]:
     """A forced model whose estimated error exceeds the accuracy target, and a reduced run whose local compliance
-    left the range of its series."""
-    from .models.choice import REDUCED_LAMBDA_MAX
-
-    choice, accuracy = setup.plan.choice, setup.scenario.solver.accuracy
-    out = []
-    estimate = choice.estimates.get(choice.model, 0.0)
-    if estimate > accuracy:
-        out.append(
-            f"the {choice.model} model's estimated error {estimate:.2g} exceeds solver.accuracy = {accuracy:g} "
-            f"({choice.reason})"
-        )
-    if choice.model == "reduced" and len(series["h_f"]):
-        r = setup.ref  # Winkler: Lambda = Lambda_r (u_c/u_r) (h_f/h_r)^(-5/2)
-        ok = series["h_f"] > 0
-        lam = r.Lambda * np.abs(series["u_c"][ok]) / r.u * (series["h_f"][ok] / r.h) ** -2.5
-        worst = float(np.max(lam)) if ok.all() else np.inf
-        if worst > REDUCED_LAMBDA_MAX:
-            out.append(
-                f"the local compliance reached {worst:.2g} > {REDUCED_LAMBDA_MAX:g}, outside the reduced model's "
-                "series: run solver.model = 'full'"
-            )
-    return out
+    left the range of its series (`planning.model_warnings`, which `check` gives before the run)."""
+    return planning.model_warnings(setup.plan, series)
 
 
 def _grid_warnings(setup: Setup, series: dict) -> list[str]:

@@ -50,10 +50,23 @@ def test_sigint_leaves_valid_file(tmp_path):
     assert len(tr.t) > 1 and np.all(np.isfinite(tr.h_f))
 
 
-@pytest.mark.parametrize("stage, samples", [("startup", 1), ("compile", 1), ("block", 11), ("finish", None)])
-def test_sigint_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, stage, samples):
+@pytest.mark.parametrize(
+    "stage, samples",
+    [
+        ("jax", 0),
+        ("startup", 1),
+        ("compile", 1),
+        ("block", 11),
+        ("finish", None),
+        ("jax:SIGTERM", 0),
+        ("block:SIGTERM", 11),
+    ],
+)
+def test_a_signal_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, stage, samples):
     """The process signals itself at a chosen stage (`transient.integration.interrupts.stage`), so the test does
-    not depend on timing: start-up done, integrator compiled, first block recorded, integration finished."""
+    not depend on timing: JAX just loaded (the signal lands inside a garbage-collector callback, where a
+    KeyboardInterrupt is lost: the run used to go on to the end and exit 0), start-up done, integrator compiled,
+    first block recorded, integration finished. SIGTERM as SIGINT, with exit 143; the lock released."""
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 40})
     out = tmp_path / "o.h5"
     env = {**os.environ, HOOK_VARIABLE: stage}
@@ -64,10 +77,17 @@ def test_sigint_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, stage
         text=True,
         timeout=600,
     )
-    assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "status: interrupted" in proc.stdout and "Traceback" not in proc.stderr
+    signal_name = stage.partition(":")[2] or "SIGINT"
+    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr
+    if samples == 0:  # before the run began: it ends there, and writes nothing
+        assert f"transient run: interrupted by {signal_name}" in proc.stderr
+        assert os.listdir(tmp_path) == ["s.toml"]
+        return
+    assert "status: interrupted" in proc.stdout
+    assert sorted(os.listdir(tmp_path)) == ["o.h5", "s.toml"]  # no lock, no partial file
     tr = storage.load(str(out))
-    assert tr.status == "interrupted"
+    assert tr.status == "interrupted" and tr.attrs["message"] == f"interrupted by {signal_name}"
     assert np.all(np.isfinite(tr.h_f)) and np.all(np.isfinite(tr.u_c))
     if samples is None:  # interrupted while writing the end: everything computed is kept
         assert len(tr.t) > 11

@@ -208,7 +208,10 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
 
     def attempt(s):
         order, h, D = s["order"], s["h"], s["D"]
-        t_new = s["t"] + h
+        # a step sized to end on t_bound ends on it exactly: t + (t_bound - t) may round off either side of it
+        t_new = jnp.where(
+            jnp.abs(t_bound - (s["t"] + h)) <= 4.0 * jnp.finfo(dtype).eps * jnp.abs(t_bound), t_bound, s["t"] + h
+        )
         c = h / alpha[order]
         lu = lax.cond(s["lu_ok"], lambda: s["lu"], lambda: linear.factor(system, s["J"], c))
         low = rows <= order
@@ -277,11 +280,15 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
         )
         factors = jnp.stack([e_lo, error, e_hi]) ** (-1.0 / (order + jnp.arange(3)))
         factors = jnp.where(jnp.isfinite(factors), factors, 0.0)
+        t_next = jnp.where(accept, t_new, s["t"])
+        # the step that reached t_bound keeps its order, step and differences: they are the polynomial the later
+        # blocks' saves are read off (a step rescaled to the zero left would divide them by zero)
+        finished = accept & (t_next >= t_bound)
+        change = change & ~finished
         order_next = jnp.where(change, order + jnp.argmax(factors) - 1, order)
         factor = jnp.where(accept, jnp.where(change, jnp.minimum(10.0, safety * jnp.max(factors)), 1.0), shrink)
-        t_next = jnp.where(accept, t_new, s["t"])
         left = t_bound - t_next
-        factor = jnp.where(accept & (h * factor > left), left / h, factor)  # the run's last step ends on t_bound
+        factor = jnp.where(~finished & accept & (h * factor > left), left / h, factor)  # the last step ends on t_bound
         D_next = jnp.where(accept, Da, D)
         D_next = lax.cond(factor != 1.0, lambda: _rescale(D_next, order_next, factor), lambda: D_next)
         h_next = h * factor

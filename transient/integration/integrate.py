@@ -163,10 +163,21 @@ def integrate(
     start = time.perf_counter()
     compile_s = 0.0
 
-    def feed(ts, ys):
+    def feed(ts, ys) -> Block | None:
+        """Record the points up to the first whose state or observed series is not finite; None when all were
+        finite, else the finite points recorded (the run ends non_finite there)."""
         b = Block(np.asarray(ts), np.asarray(ys), observe)
-        for r in recorders:
-            r(b)
+        k = b.finite_points()
+        head = b if k == len(b.t) else b.head(k)
+        if k:
+            for r in recorders:
+                r(head)
+        return None if head is b else head
+
+    def non_finite(good: Block, t, y_now):
+        if len(good.t):
+            t, y_now = float(good.t[-1]), good.y[-1]
+        return ended(Status.non_finite, t, y_now)
 
     def ended(status, t, y_end):
         return Outcome(
@@ -174,8 +185,8 @@ def integrate(
         )
 
     try:
-        if include_start:
-            feed(np.array([0.0]), np.asarray(y0)[None, :])
+        if include_start and (good := feed(np.array([0.0]), np.asarray(y0)[None, :])) is not None:
+            return non_finite(good, t0, y)
         for b in range(0, len(t_save), block):
             if interrupts.requested():
                 return ended(Status.interrupted, t0, y)
@@ -196,8 +207,8 @@ def integrate(
             status, saved_ts, saved_ys, t_end, y_end = _read_block(
                 np.asarray(out_ts), np.asarray(out_ys), result, mask, steps, options, t0, y
             )
-            if len(saved_ts):
-                feed(saved_ts, saved_ys)
+            if len(saved_ts) and (good := feed(saved_ts, saved_ys)) is not None:
+                return non_finite(good, t0, y)
             if status is None:  # block completed normally: its last save time is t1
                 t0, y = t_end, jnp.asarray(y_end)
                 interrupts.stage("block")
@@ -324,6 +335,10 @@ def _read_block(out_ts, out_ys, result, mask, steps: int, options: SolverOptions
     status = _classify(result, mask, options)
     if status is None and steps >= options.max_steps:
         status = Status.step_limit if options.implicit else Status.stiff
+    bad = ~np.all(np.isfinite(out_ys), axis=1) & np.isfinite(out_ts)  # a non-finite state saved, never kept
+    if bad.any():
+        first = int(np.argmax(bad))
+        return _non_finite(out_ts[:first], out_ys[:first], t0, y)
     if status is None:
         return None, out_ts[:-1], out_ys[:-1], float(out_ts[-1]), out_ys[-1]
     done = np.isfinite(out_ts[:-1]) & (out_ts[:-1] <= out_ts[-1])
@@ -341,6 +356,16 @@ def _read_block(out_ts, out_ys, result, mask, steps: int, options: SolverOptions
             y_last,
         )
     return status, out_ts[:-1][keep], out_ys[:-1][keep], t_last, y_last
+
+
+def _non_finite(ts, ys, t0: float, y):
+    """`_read_block`'s answer for a block whose saved states turned non-finite after `ts`, `ys` (the finite ones):
+    the run ends there as non_finite, at the last finite state (the block's start `t0`, `y` when none is)."""
+    done = np.isfinite(ts)
+    ts, ys = ts[done], ys[done]
+    if len(ts):
+        return Status.non_finite, ts, ys, float(ts[-1]), ys[-1]
+    return Status.non_finite, ts, ys, t0, np.asarray(y)
 
 
 def _classify(result, mask, options: SolverOptions) -> Status | None:

@@ -25,7 +25,7 @@ class Status(str, enum.Enum):
         "the implicit stage equations did not converge (steps rejected until the limit)",
     )
     non_finite = ("non_finite", "non-finite state (NaN or inf)")
-    interrupted = ("interrupted", "interrupted by the user (SIGINT)")
+    interrupted = ("interrupted", "interrupted (SIGINT or SIGTERM)")
     internal_error = ("internal_error", "internal solver error")
 
     def __str__(self) -> str:

@@ -46,17 +46,18 @@ def kept_path(target: str, status: str) -> str:
 def check_output_path(path: str, protected=()) -> str:
     """The output path (normalised, relative if given so), or an OutputError naming it and why it cannot be a trajectory file: empty, a
     folder, under a regular file, too long a name, in a folder that cannot be written, an existing file that is
-    not an HDF5 file (a scenario, say), or one of `protected` (the command's scenario files)."""
+    not an HDF5 file (a scenario, say), or one of `protected`, (path, what it is) pairs: the command's inputs, which
+    a run never writes over (its scenario files, a restart's source trajectory)."""
     if not path or not str(path).strip():
         raise OutputError("output path is empty: allowed a file name such as outputs/run.h5")
     path = os.path.normpath(str(path))  # as the user wrote it (relative stays relative), for messages and results
     target = os.path.abspath(path)
-    for p in protected:
+    for p, what in protected:
         same = os.path.abspath(p) == target or (
             os.path.exists(p) and os.path.exists(target) and os.path.samefile(p, target)
         )
         if same:
-            raise OutputError(f"output path {path!r} is the scenario file {p!r}: allowed another file (.h5)")
+            raise OutputError(f"output path {path!r} is {what} {p!r}: allowed another file (.h5)")
     if os.path.isdir(target):
         raise OutputError(
             f"output path {path!r} is a folder: allowed a file name inside it, e.g. {path.rstrip('/')}/run.h5"

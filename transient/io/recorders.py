@@ -26,6 +26,21 @@ class Block:
             raise ValueError("this block has no observer: its SI series are unavailable")
         return self._observe(self.t, self.y)
 
+    def finite_points(self) -> int:
+        """How many leading points have a finite state and, with an observer, finite series (every estimate)."""
+        ok = np.all(np.isfinite(self.y), axis=1)
+        if self._observe is not None:
+            for v in self.series.values():
+                ok &= np.all(np.isfinite(np.reshape(v, (len(ok), -1))), axis=1)
+        return len(ok) if ok.all() else int(np.argmin(ok))
+
+    def head(self, k: int) -> Block:
+        """The first k points (the series sliced, not observed again)."""
+        b = Block(self.t[:k], self.y[:k], self._observe)
+        if "series" in self.__dict__:
+            b.__dict__["series"] = {key: v[:k] for key, v in self.series.items()}
+        return b
+
 
 class AbstractRecorder(abc.ABC):
     """Fed every block of a run; `close` once the run has ended."""

@@ -8,6 +8,7 @@ problem is a `ScenarioError` naming the file, the key, its line where it can be 
 
 from __future__ import annotations
 
+import codecs
 import dataclasses
 import math
 import os
@@ -39,6 +40,13 @@ SCHEMA: dict[str, dict[str, tuple]] = {
 }
 TOP_LEVEL = {"description": str, "extends": str}
 LAYER_MODELS = WALL_LAW_CHOICES
+SWEEP_KEYS = {"base": "'base'", "axes": "an [axes] table"}  # a sweep file's top-level keys, which no scenario has
+
+
+def sweep_marks(table: dict) -> str:
+    """What makes a TOML file's table a sweep's rather than a scenario's ("'base' and an [axes] table"), or "" for a
+    scenario: the one test of which kind a file is (`transient.sweeps.is_sweep` and both readers use it)."""
+    return " and ".join(words for key, words in SWEEP_KEYS.items() if key in table)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,6 +63,22 @@ class Scenario:
     stop: st.StopSettings
     output: st.OutputSettings
     description: str = ""
+
+    @property
+    def restart_path(self) -> str | None:
+        """initial.restart_file, a relative path taken from the scenario's folder; None unless initial.kind is
+        'restart'."""
+        path = self.initial.restart_file
+        if self.initial.kind != "restart" or not path:
+            return None
+        return path if os.path.isabs(path) else os.path.join(os.path.dirname(os.path.abspath(self.path)), path)
+
+    def inputs(self) -> list[tuple[str, str]]:
+        """The files a run reads, (path, what it is): an output path must be none of them."""
+        out = [(self.path, "the scenario file")]
+        if self.restart_path:
+            out.append((self.restart_path, "the restart file (initial.restart_file)"))
+        return out
 
     def where(self, key: str) -> str:
         """'file:line' of a key (the file alone if the key is not written in it)."""
@@ -106,11 +130,50 @@ def read_toml(path: str) -> tuple[dict, str]:
             raw = f.read()
     except OSError as e:
         raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
-    text = raw.decode("utf-8", errors="replace")
+    text = _text(path, raw)
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+
+
+# byte-order marks of the other Unicode encodings an editor may save in (UTF-32's first: it starts as UTF-16's)
+_BOMS = (
+    (codecs.BOM_UTF32_LE, "UTF-32"),
+    (codecs.BOM_UTF32_BE, "UTF-32"),
+    (codecs.BOM_UTF16_LE, "UTF-16"),
+    (codecs.BOM_UTF16_BE, "UTF-16"),
+)
+
+
+def _text(path: str, raw: bytes) -> str:
+    """A TOML file's bytes as text: UTF-8 without a byte-order mark (TOML's one encoding), else a ScenarioError
+    saying what the file is."""
+    if raw.startswith(codecs.BOM_UTF8):
+        raise ScenarioError(
+            f"{path}: starts with a UTF-8 byte-order mark (BOM, bytes EF BB BF), which TOML does not allow: "
+            "save it as UTF-8 without a BOM"
+        )
+    for bom, encoding in _BOMS:
+        if raw.startswith(bom):
+            raise ScenarioError(
+                f"{path}: not a TOML text file: it is {encoding} text (byte-order mark {bom.hex(' ').upper()}); "
+                "allowed UTF-8 text: save it as UTF-8"
+            )
+    nul = raw.find(b"\0")
+    if nul >= 0:
+        raise ScenarioError(
+            f"{path}: not a TOML text file: it holds a NUL byte at offset {nul} (UTF-16 or UTF-32 "
+            "text, or binary data); allowed UTF-8 text"
+        )
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw.count(b"\n", 0, e.start) + 1
+        raise ScenarioError(
+            f"{path}:{line}: not a TOML text file: byte 0x{raw[e.start]:02X} at offset {e.start} is not UTF-8 "
+            f"({e.reason}); allowed UTF-8 text: save it as UTF-8"
+        ) from None
 
 
 def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
@@ -118,6 +181,13 @@ def _read(path: str, seen: tuple = ()) -> tuple[dict, str]:
     if path in seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle through {list(seen)}")
     table, text = read_toml(path)
+    marks = sweep_marks(table)
+    if marks:
+        by = f"{seen[-1]}: 'extends' = {path!r}" if seen else path
+        raise ScenarioError(
+            f"{by}: expected a scenario file, given a sweep file (it has {marks}); "
+            "`transient sweep` runs a sweep, `transient check` checks it"
+        )
     parent = table.pop("extends", None)
     if parent is None:
         return table, text
@@ -183,20 +253,8 @@ def load(path: str) -> Scenario:
     flat = {}
     for section, keys in SCHEMA.items():
         given = table.get(section, {})
-        for key in given:
-            if key not in keys:
-                raise ScenarioError(f"{where(key)}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
-        for key, (name, typ, required) in keys.items():
-            if key not in given:
-                if required:
-                    raise ScenarioError(
-                        f"{path}: missing key '{section}.{key}' (SI units: {FLAT_FIELDS.get(name, '')})"
-                    )
-                continue
-            value = _check_type(given[key], typ, f"{where(key)}: '{section}.{key}'")
-            given[key] = value
-            if name is not None:
-                flat[name] = value
+        _check_keys(path, section, given, where)
+        flat |= {name: given[key] for key, (name, _, _) in keys.items() if name is not None and key in given}
     model = table.get("layer", {}).get("model", "auto")
     if model not in LAYER_MODELS:
         raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(LAYER_MODELS)}")
@@ -207,13 +265,73 @@ def load(path: str) -> Scenario:
         raise ScenarioError(
             f"{where(key)}: '{key}' ({e.field}) = {e.value!r} is invalid: allowed {e.allowed}"
         ) from None
-    try:
-        sections = {name: cls.from_table(table.get(name, {})) for name, cls in st.SECTIONS.items()}
-    except SettingError as e:
-        raise ScenarioError(f"{where(e.key)}: {e}") from None
+    sections = _settings(table, where)
     return Scenario(
         path=path, parameters=params, table=table, text=text, description=table.get("description", ""), **sections
     )
+
+
+def _check_keys(path: str, section: str, given: dict, where) -> None:
+    """A section's keys known, the required ones given, each value's type checked and converted in place."""
+    keys = SCHEMA[section]
+    for key in given:
+        if key not in keys:
+            raise ScenarioError(f"{where(key)}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
+    for key, (name, typ, required) in keys.items():
+        if key not in given:
+            if required:
+                raise ScenarioError(f"{path}: missing key '{section}.{key}' (SI units: {FLAT_FIELDS.get(name, '')})")
+            continue
+        given[key] = _check_type(given[key], typ, f"{where(key)}: '{section}.{key}'")
+
+
+def _settings(table: dict, where) -> dict:
+    """The run sections of a type-checked table as typed settings: each key's range and the cross-key rules
+    (`transient.io.settings`), errors naming the key."""
+    try:
+        return {name: cls.from_table(table.get(name, {})) for name, cls in st.SECTIONS.items()}
+    except SettingError as e:
+        raise ScenarioError(f"{where(e.key)}: {e}") from None
+
+
+def validate(scenario) -> Scenario:
+    """A Scenario given in code (from `load`, or changed since with `dataclasses.replace`) checked as `load` checks a
+    file, by the same functions: its parameters and its run settings' types, ranges and cross-key rules. Returns it;
+    raises a ScenarioError naming the key, the value and what is allowed."""
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(
+            f"scenario = {_brief(scenario)} ({type(scenario).__name__}): expected a Scenario (from "
+            "transient.load_scenario) or a scenario file's path"
+        )
+    if not isinstance(scenario.parameters, Parameters):
+        raise ScenarioError(
+            f"{scenario.path}: parameters = {_brief(scenario.parameters)}: expected a transient.Parameters"
+        )
+    table = {}
+    for name, cls in st.SECTIONS.items():
+        settings = getattr(scenario, name)
+        if not isinstance(settings, cls):
+            raise ScenarioError(
+                f"{scenario.path}: {name} = {_brief(settings)}: expected a transient.io.settings.{cls.__name__}"
+            )
+        values = {key: getattr(settings, key) for key in cls.KEYS if getattr(settings, key) is not None}
+        table[name] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+
+    def where(key: str) -> str:  # the file's line where the value is the file's, else "set in code"
+        section, _, name = key.partition(".")
+        given = table.get(section, {}).get(name)
+        in_file = scenario.table.get(section, {}) if isinstance(scenario.table, dict) else {}
+        return scenario.where(key) if name in in_file and in_file[name] == given else f"{scenario.path} (set in code)"
+
+    for name in st.SECTIONS:
+        _check_keys(scenario.path, name, table[name], lambda key, name=name: where(f"{name}.{key}"))
+    _settings(table, where)
+    return scenario
+
+
+def _brief(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:

@@ -6,8 +6,12 @@ Layout (format_version 1): see README "HDF5 layout".
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime
+import errno
+import os
+import shutil
 import sys
 
 import h5py
@@ -15,6 +19,7 @@ import numpy as np
 
 from ..errors import TrajectoryFileError
 from ..physics.params import FLAT_FIELDS, Parameters
+from .output import OutputError
 
 FORMAT = "transient-trajectory"
 FORMAT_VERSION = 1
@@ -56,12 +61,75 @@ def json_default(v):
     raise TypeError(f"not JSON serialisable: {type(v).__name__}")
 
 
+FULL_BELOW = 1 << 16
+"""Free bytes under which a failed write is reported as a full file system (HDF5's errors seldom say so)."""
+
+
+class WriteError(OutputError):
+    """A trajectory file that could not be written (the file system full, or another I/O failure)."""
+
+    def __init__(self, path: str, error: BaseException):
+        try:
+            full = shutil.disk_usage(os.path.dirname(os.path.abspath(path))).free < FULL_BELOW
+        except OSError:
+            full = False
+        full = full or getattr(error, "errno", None) == errno.ENOSPC
+        why = "no space left on the device" if full else f"{type(error).__name__}: {error}"
+        super().__init__(f"{path}: cannot be written: {why}; nothing was kept")
+
+
+def _from_h5py_free(tb) -> bool:
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb is not None and "_objects.pyx" in tb.tb_frame.f_code.co_filename
+
+
+def _quiet_h5py_frees(unraisable):
+    """sys.unraisablehook once a write failed: h5py's failures to free a broken file's ids (and the tracebacks it
+    prints for them through sys.excepthook, `_quiet_h5py_tracebacks`) are dropped; anything else goes on as it was."""
+    if "h5py._objects" not in str(unraisable.object):
+        _quiet_h5py_frees.previous(unraisable)
+
+
+def _quiet_h5py_tracebacks(kind, value, tb):
+    if not _from_h5py_free(tb):
+        _quiet_h5py_tracebacks.previous(kind, value, tb)
+
+
 class Writer:
-    """Streams a trajectory into an HDF5 file while the run goes on."""
+    """Streams a trajectory into an HDF5 file while the run goes on. Any failure to write raises `WriteError`
+    after removing the file (a file it could not write is not a trajectory)."""
 
     def __init__(self, path: str, *, grid_x: np.ndarray, save_pressure: bool, attrs: dict, groups: dict):
         self.path = path
-        self.f = h5py.File(path, "w")
+        self.f = None
+        with self._writing():
+            self._create(grid_x, save_pressure, attrs, groups)
+
+    @contextlib.contextmanager
+    def _writing(self):
+        try:
+            yield
+        except (OSError, RuntimeError, ValueError) as e:
+            self.discard()
+            raise WriteError(self.path, e) from None
+
+    def discard(self):
+        """Close and remove the file. A file HDF5 failed to write leaves ids it cannot free: their complaints, at
+        whatever moment they are collected, are not shown (`_quiet_h5py_frees`)."""
+        if sys.unraisablehook is not _quiet_h5py_frees:
+            _quiet_h5py_frees.previous, sys.unraisablehook = sys.unraisablehook, _quiet_h5py_frees
+            _quiet_h5py_tracebacks.previous, sys.excepthook = sys.excepthook, _quiet_h5py_tracebacks
+        self._datasets = []
+        with contextlib.suppress(Exception):
+            if self.f is not None and self.f.id.valid:
+                self.f.close()
+        self.f = None
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(self.path)
+
+    def _create(self, grid_x, save_pressure, attrs, groups):
+        self.f = h5py.File(self.path, "w")
         self.f.attrs.update(
             format=FORMAT,
             format_version=FORMAT_VERSION,
@@ -95,23 +163,33 @@ class Writer:
 
     def append(self, block: dict):
         k = len(block["t"])
-        for name, ds in self._datasets:
-            n = ds.shape[0]
-            ds.resize(n + k, axis=0)
-            ds[n : n + k] = block[name]
-        self.f.flush()
+        with self._writing():
+            self._room(sum(np.asarray(block[name]).nbytes for name, _ in self._datasets))
+            for name, ds in self._datasets:
+                n = ds.shape[0]
+                ds.resize(n + k, axis=0)
+                ds[n : n + k] = block[name]
+            self.f.flush()
+
+    def _room(self, nbytes: int):
+        """Refuse a write the file system has no room for (HDF5 itself would fail it half-way, with an unreadable
+        file): twice the raw bytes and FULL_BELOW to spare."""
+        if shutil.disk_usage(os.path.dirname(os.path.abspath(self.path))).free < 2 * nbytes + FULL_BELOW:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), self.path)
 
     def finish(self, status: str, message: str, groups: dict, attrs: dict | None = None):
-        self.f.attrs["status"] = status
-        self.f.attrs["message"] = message
-        self.f.attrs.update(attrs or {})
-        for name, values in groups.items():
-            self.f.require_group(name).attrs.update(values)
-        self.f.flush()
+        with self._writing():
+            self.f.attrs["status"] = status
+            self.f.attrs["message"] = message
+            self.f.attrs.update(attrs or {})
+            for name, values in groups.items():
+                self.f.require_group(name).attrs.update(values)
+            self.f.flush()
 
     def close(self):
-        if self.f.id.valid:
-            self.f.close()
+        with self._writing():
+            if self.f is not None and self.f.id.valid:
+                self.f.close()
 
 
 @dataclasses.dataclass
@@ -173,12 +251,14 @@ def load(path: str) -> Trajectory:
             attrs = {k: _plain(v) for k, v in f.attrs.items()}
         except (OSError, TypeError, ValueError) as e:
             raise TrajectoryFileError(f"{path}: unreadable attributes ({e})") from None
-        if attrs.get("format") != FORMAT:
-            raise TrajectoryFileError(f"{path}: not a transient trajectory (format attribute {attrs.get('format')!r})")
+        fmt = attrs.get("format")
+        if not isinstance(fmt, str) or fmt != FORMAT:  # an array's != is an array: its truth is ambiguous
+            raise TrajectoryFileError(f"{path}: not a transient trajectory (format attribute {_shown(fmt)!r})")
         version = attrs.get("format_version")
-        if version not in READABLE_VERSIONS:
+        if not (isinstance(version, int) and not isinstance(version, bool) and version in READABLE_VERSIONS):
             raise TrajectoryFileError(
-                f"{path}: format_version {version!r} is not readable by this version (reads {list(READABLE_VERSIONS)})"
+                f"{path}: unknown format version (format_version {_shown(version)!r}; this version reads "
+                f"{list(READABLE_VERSIONS)})"
             )
         missing = [k for k in REQUIRED_ATTRS if not isinstance(attrs.get(k), str)]
         if missing:
@@ -238,6 +318,11 @@ def _check_shapes(path, series, pressure, grid_x):
         raise TrajectoryFileError(
             f"{path}: trajectory/pressure has shape {pressure.shape}, expected ({n}, {len(grid_x)}) (times x grid)"
         )
+
+
+def _shown(v):
+    """An attribute's value as a message shows it: an array as a list."""
+    return v.tolist() if isinstance(v, np.ndarray) else v
 
 
 def _plain(v):

@@ -40,19 +40,14 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
         ax.legend(fontsize=8)
     ax = axes[1, 1]
     chosen = []
+    left_out = ""
+    if has_profiles:
+        grid, l_ref, left_out = _profile_grid(tr)
+        has_profiles = grid is not None
     if has_profiles:
         if times is None:
             times = np.geomspace(t[t > 0][0], t[-1], 4)
         idx = sorted({int(np.argmin(np.abs(t - ti))) for ti in times})
-        from ..discretisation.grids import make_grid
-
-        sv, l_ref = tr.groups["solver"], tr.groups["reference"]["l_m"]
-        grid = make_grid(
-            str(sv.get("discretisation", "spectral")),
-            int(sv["grid_n"]),
-            float(sv["domain_half_width"]),
-            float(sv["map_scale"]),
-        )
         X = np.linspace(-6.0, 6.0, 601)
         law, layer = tr.parameters.wall_law, tr.parameters.layer
         for i in idx:
@@ -75,7 +70,11 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
         ax.text(
             0.5,
             0.5,
-            "rigid wall: no deformation" if not tr.parameters.layer.compliant else "pressure not saved",
+            "rigid wall: no deformation"
+            if not tr.parameters.layer.compliant
+            else f"deformation not drawn:\n{left_out}"
+            if left_out
+            else "pressure not saved",
             ha="center",
             va="center",
             transform=ax.transAxes,
@@ -83,7 +82,37 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
         ax.set_axis_off()
     fig.suptitle(f"{os.path.basename(tr.attrs.get('scenario_path', ''))}: {tr.status}")
     fig.savefig(path, dpi=110)
-    return {"path": path, "profile_times": chosen}
+    return {"path": path, "profile_times": chosen, "left_out": left_out}
+
+
+def _profile_grid(tr: Trajectory):
+    """(grid, l_ref, "") of the deformation profiles, from the file's /solver and /reference groups, or (None, None,
+    why not) when a file lacks them (the rest of the plot needs neither)."""
+    from ..discretisation.grids import make_grid
+
+    sv, ref = tr.groups.get("solver"), tr.groups.get("reference")
+    if sv is None or ref is None:
+        return None, None, f"the file has no /{'solver' if sv is None else 'reference'} group"
+    try:
+        grid = make_grid(
+            str(sv.get("discretisation", "spectral")),
+            int(sv["grid_n"]),
+            float(sv["domain_half_width"]),
+            float(sv["map_scale"]),
+        )
+        l_ref = float(ref["l_m"])
+    except KeyError as e:
+        group = "reference" if e.args and e.args[0] == "l_m" else "solver"
+        return None, None, f"the file's /{group} group has no attribute {e.args[0]!r}"
+    except (TypeError, ValueError) as e:
+        return (
+            None,
+            None,
+            f"the file's /solver and /reference groups do not describe a grid ({' '.join(str(e).split())})",
+        )
+    if len(grid.X) != tr.pressure.shape[1]:
+        return None, None, f"the file's /solver grid has {len(grid.X)} nodes, its pressure {tr.pressure.shape[1]}"
+    return grid, l_ref, ""
 
 
 def figure_rotation(path: str) -> dict:
