@@ -27,8 +27,10 @@ def _steady(args) -> int:
             plan(scenario)  # the run settings too: a bad file is reported by every verb
         s = steady_state(scenario.parameters)
     except (NoSteadyState, NonConvergence) as e:
-        print(f"transient steady: {e}", file=sys.stderr)
-        return 1
+        if not scenario.parameters.layer.compliant or scenario.scene.kind != "torque_free":
+            print(f"transient steady: {e}", file=sys.stderr)
+            return 1
+        return _relaxed(args, scenario, e, t0)
     for w in unused_settings(scenario, verb="steady"):
         print(f"transient steady: warning: {w}", file=sys.stderr)
     if s.wall_law_error > laws.LAW_TOLERANCE:
@@ -57,9 +59,52 @@ def _steady(args) -> int:
         ):
             print(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {closed:14.8e} {d[name]:+11.3e}")
         print(
+            f"  h_min [m]      {s.h_min:14.8e}  (the thinnest film; h_f is the lowest point's height above the undeformed surface)"
+        )
+        print(
             f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n})"
         )
     return 0
+
+
+def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
+    """`steady` where the direct Newton solve failed: the relaxation (`simulation.relax`) reported in its place,
+    saying so; exit 0 if it reached the steady state."""
+    from .simulation import relax
+
+    print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
+    r = relax(scenario)
+    s, ok = r.steady, r.status == "steady"
+    out = {
+        "method": "relaxation",
+        "status": str(r.status),
+        "direct_error": f"{type(failure).__name__}: {failure}",
+        "u_c": s["u_c"],
+        "h_f": s["h_f"],
+        "h_min": s["h_min"],
+        "omega": s["omega"],
+        "t_final": s["t_final"],
+        "steady_measure": float(r.series["steady_measure"][-1]),
+        "steps": r.solver["steps"],
+        "grid_n": r.setup.grid.n,
+        "wall_law": scenario.parameters.wall_law,
+        "wall_law_reason": scenario.parameters.wall_law_reason,
+        "parameters": scenario.parameters.flat(),
+        "wall_s": time.perf_counter() - t0,
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        how = "relaxed to its steady state" if ok else f"did not reach a steady state ({r.message})"
+        print(f"{scenario.path}: buoyancy-driven steady state by relaxation: {how} at t = {s['t_final']:.6g} s")
+        print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
+        for name, unit in (("u_c", "m/s"), ("h_f", "m"), ("h_min", "m"), ("omega", "rad/s")):
+            print(f"  {name + ' [' + unit + ']':14s} {s[name]:14.8e}")
+        print(
+            f"  steady measure {out['steady_measure']:.3g}; {out['steps']} steps on spectral n = {out['grid_n']}; "
+            f"{out['wall_s']:.2f} s in all"
+        )
+    return 0 if ok else 1
 
 
 def _run(args) -> int:
@@ -150,6 +195,8 @@ def _summary(path, r) -> str:
                 row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
             row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}"
             lines.append(row)
+        thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
+        lines.append(thinnest + "  (the thinnest film)")
         lam = (
             f"{s['Lambda']:.6g}"
             if "Lambda" in s

@@ -46,6 +46,18 @@ class NonConvergence(TransientError, RuntimeError):
         super().__init__(f"{what}: Newton did not converge in {iterations} iterations (residual {residual:.3e})")
 
 
+class Unresolved(NonConvergence):
+    """A steady solve that converged on every grid it tried, the finest of which still does not resolve it."""
+
+    def __init__(self, what: str, n: int, estimate: float, limit: float):
+        self.iterations, self.residual = 0, estimate
+        TransientError.__init__(
+            self,
+            f"{what}: not resolved: u_c, h_f or Omega still changed by {estimate:.2g} (relative) from the previous grid "
+            f"at n = {n}, the finest tried (allowed {limit:g}); `transient run` relaxes to it",
+        )
+
+
 class NoSteadyState(TransientError, ValueError):
     """No buoyancy-driven steady state with h_f > 0 in the solver's compliance range."""
 
@@ -82,5 +94,6 @@ __all__ = [
     "SettingError",
     "TransientError",
     "TrajectoryFileError",
+    "Unresolved",
     "check_range",
 ]

@@ -15,7 +15,7 @@ from . import _jax, planning  # noqa: F401
 from .discretisation.films import build_film
 from .discretisation.grids import FiniteVolume, Truncated
 from .discretisation.influence import wall_law
-from .errors import NoSteadyState, SettingError
+from .errors import SettingError
 from .integration import interrupts
 from .integration.integrate import integrate
 from .integration.outcomes import Status
@@ -329,6 +329,11 @@ def run(
             steady = steady_summary(setup, series, status, direct)
             indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
             warnings = validity.warnings(indicators) + _grid_warnings(setup, series) + _model_warnings(setup, series)
+            if "direct_error" in steady:
+                warnings.append(
+                    f"the direct steady solve (the summary's cross-check) failed, so the run stands alone: "
+                    f"{steady['direct_error']}"
+                )
             solver = {
                 "status": str(status),
                 "steps": outcome.steps,
@@ -456,6 +461,16 @@ def run_batch(
     return results
 
 
+def relax(scenario: Scenario) -> RunResult:
+    """The steady state by relaxation (pseudo-transient continuation): the scenario's transient run to its steady
+    stop in this process, no file written (`run_batch`); what `transient steady` falls back on where the direct
+    Newton solve fails. Its status says whether it reached the steady state."""
+    r = run_batch([scenario])[0]
+    if isinstance(r, Exception):
+        raise r
+    return r
+
+
 def _grid_error_limit(setup: Setup) -> float:
     """The spatial error estimate above which a grid is too coarse: solver.accuracy on the spectral grid (its
     largest value over a run is within a factor ~4 of the spin's largest error, docs/model.md section 6); finite
@@ -560,6 +575,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
         "u_c": series["u_c"][-1],
         "h_f": series["h_f"][-1],
         "omega": series["omega"][-1],
+        "h_min": series["min_gap"][-1],
         "t_final": series["t"][-1],
         "reached": status == "steady",
     }
@@ -576,9 +592,10 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
 
             try:
                 d = steady_state(p) if direct is True else direct.result()
-            except NoSteadyState:
+            except Exception as e:  # noqa: BLE001 - a cross-check: its failure is a warning beside the run's result
+                out["direct_error"] = f"{type(e).__name__}: {e}"
                 return out
-            out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega)
+            out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega, h_min_direct=d.h_min)
             for k in ("u_c", "h_f", "omega"):
                 out[f"rel_diff_{k}_direct"] = out[k] / out[f"{k}_direct"] - 1.0
     return out
@@ -591,6 +608,7 @@ __all__ = [
     "direct_steady",
     "observe",
     "observer",
+    "relax",
     "run",
     "run_batch",
     "steady_summary",

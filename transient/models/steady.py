@@ -27,7 +27,7 @@ from ..discretisation import spectral
 from ..discretisation.grids import WholeLine
 from ..discretisation.influence import layer_multiplier as _layer_multiplier
 from ..discretisation.influence import whole_line_operator
-from ..errors import NonConvergence, NoSteadyState
+from ..errors import NonConvergence, NoSteadyState, Unresolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
 from ..physics import laws as cf_laws
@@ -306,7 +306,8 @@ class SteadyState:
     """Buoyancy-driven steady state (SI) beside the leading-order closed forms."""
 
     u_c: float  # m/s
-    h_f: float  # m
+    h_f: float  # m: the cylinder's lowest point above the undeformed surface
+    h_min: float  # m: the thinnest film (at the grid's nodes)
     omega: float  # rad/s
     Lambda: float  # the steady state's own compliance
     beta: float  # a Omega/u_c
@@ -317,6 +318,7 @@ class SteadyState:
     iterations: int
     n: int
     law: str = ""  # the law solved, when not the parameters' (elastic_layer)
+    spatial_error: float | None = None  # the change in u_c, h_f, beta from the previous grid, where it refined
 
     @property
     def relative_differences(self) -> dict:
@@ -341,6 +343,7 @@ class SteadyState:
         return {
             "u_c": self.u_c,
             "h_f": self.h_f,
+            "h_min": self.h_min,
             "omega": self.omega,
             "Lambda": self.Lambda,
             "beta": self.beta,
@@ -354,6 +357,7 @@ class SteadyState:
             "drag_coefficient": self.drag,
             "lift_coefficient": self.lift,
             "grid_n": self.n,
+            "spatial_error": self.spatial_error,
             "newton_iterations": self.iterations,
             "wall_law": self.parameters.wall_law,
             "wall_law_reason": self.parameters.wall_law_reason,
@@ -397,6 +401,7 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     return SteadyState(
         u_c=u_c,
         h_f=h_f,
+        h_min=h_f * _thinnest(z, grid, Op, Lam),
         omega=beta * u_c / params.cylinder.radius,
         Lambda=Lam,
         beta=beta,
@@ -409,8 +414,32 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     )
 
 
+def _thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float) -> float:
+    """The thinnest film H = 1 + X^2 + Lambda (Op P) in units of h_f: the opening's interpolant sampled finely
+    between the neighbours of the thinnest node (1 when nothing deforms; above it where the pressure pushes the
+    layer in at the lowest point, below it where the deformation constricts the film downstream)."""
+    n = grid.n
+    opening = np.asarray(Op) @ z[: n + 1]
+    X = grid.X
+    i = 1 + int(np.argmin(1.0 + X[1:-1] ** 2 + Lam * opening[1:-1]))
+    x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
+    return float(np.min(1.0 + x**2 + Lam * grid.interpolate(opening, x)))
+
+
 def _at_target(evaluate, c, target, Op, v):
     return evaluate(v, 0.0, c, target, Op)
+
+
+MAX_PASSES = 80
+"""Passes of the exact layer's fixed point on h_e/l (each one Newton solve of the film)."""
+MAX_HALVINGS = 30
+"""Times a pass whose Newton solve fails may be retried halfway back towards the last h_e/l that converged."""
+EXACT_AGREEMENT = 1e-6
+"""The exact layer's steady solve refines its grid (x 1.5) until two successive grids agree to this, relative, in
+u_c, h_f and a Omega/u_c (a convergence study in every solve: the pressure's Chebyshev tail did not bound the gap's
+error where the deformation is many gaps deep, 5e-7 beside an h_f off by 4e-3)."""
+EXACT_N_MAX = 324
+"""The finest grid the exact layer's steady solve refines to (96, 144, 216, 324)."""
 
 
 def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: float = 1e-12) -> SteadyState:
@@ -418,51 +447,52 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
 
     The layer's shape in contact lengths, tau = h_e/sqrt(2 a h_f), depends on the unknown gap: a fixed point on tau,
     each pass one Newton solve for (P, C, beta, log Lambda_h) closing Lambda_h lift^3/drag^2 = T (s = 2 in
-    `closed_forms.load_balance`, Lambda_h = (1 - nu) mu u_c l^2/(G h_f^3)), until tau changes by less than tol. Starts
-    from the thin law's closed form (`closed`, kept for comparison)."""
+    `closed_forms.load_balance`, Lambda_h = (1 - nu) mu u_c l^2/(G h_f^3)), until tau changes by less than tol; a
+    pass whose Newton solve fails is retried halfway back to the last tau that converged (continuation). Starts
+    from the thin-layer estimate (`closed`, kept for comparison). With n None the grid is refined (x 1.5 from
+    DEFAULT_N, each grid started from the last one's solution) until two successive grids agree to EXACT_AGREEMENT
+    (reported as `spatial_error`): `Unresolved` if they still do not at EXACT_N_MAX."""
     if not params.layer.compliant:
         raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
     p, layer = params, params.layer
     a, nu = p.cylinder.radius, layer.poisson_ratio
     closed = cf.buoyancy_closed_form(p)
     C, mu = (1.0 - nu) / layer.shear_modulus, p.liquid.viscosity  # Lambda_h = C mu u_c l^2/h_f^3
-    m, k, K0 = cf.load_balance_for(p, C, 2)
     h = closed.h_f
     tau = layer.thickness / cf.contact_length(a, h)
     u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag balance, linear in u_c
     Lam0 = cf.law_compliance(C, 2, mu, u, a, h)
+    fixed = n is not None
     n = DEFAULT_N if n is None else n
     scale = float(_layer_multiplier(np.array([1.0]), tau, nu)[0])
     path = [x / scale for x in _continuation_path(Lam0 * scale, "elastic_layer")]
     *_, (lam, z, grid, _, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
-    evaluate = _compiled(n, "buoyancy", (m, k))
-    c = grid.c
     z = np.concatenate([z, [math.log(lam)]])
-    iterations = 0
-    history = []  # (tau, residual of the fixed point): secant steps once two are known
-    for _ in range(50):
-        Op = _operator("elastic_layer", grid, (tau, nu))
-        r = solve(functools.partial(_at_target, evaluate, c, K0, Op), z, what="exact-layer steady state")
-        z, iterations = r.z, iterations + r.iterations
-        o = {k: float(v) for k, v in r.aux.items()}
+    iterations, previous, change = 0, None, None
+    while True:
+        z, tau, o, passes = _exact_layer_fixed_point(p, n, grid, z, tau, tol)
+        iterations += passes
         u_c, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
-        new = layer.thickness / cf.contact_length(a, h_f)
-        if abs(new / tau - 1.0) < tol:
+        beta = float(z[n + 2])
+        now = np.array([u_c, h_f, beta])
+        if previous is not None:
+            change = float(np.max(np.abs(now / previous - 1.0)))
+        if fixed or (change is not None and change <= EXACT_AGREEMENT):
             break
-        history.append((tau, new - tau))
-        if len(history) >= 2 and history[-1][1] != history[-2][1]:
-            (t0, g0), (t1, g1) = history[-2], history[-1]
-            tau = t1 - g1 * (t1 - t0) / (g1 - g0)
-        else:
-            tau = new
-    else:
-        raise NonConvergence("exact-layer steady state (fixed point on h_e/l)", 50, abs(new / tau - 1.0))
-    beta = float(z[n + 2])
+        previous = now
+        finer = int(1.5 * n) // 2 * 2
+        if finer > EXACT_N_MAX:
+            raise Unresolved("exact-layer steady state", n, change, EXACT_AGREEMENT)
+        new_grid = WholeLine(finer, grid.c)
+        z = np.concatenate([_regrid(z[: n + 3], grid, new_grid), z[n + 3 :]])
+        n, grid = finer, new_grid
+    Op = _operator("elastic_layer", grid, (tau, nu))
     return SteadyState(
         u_c=u_c,
         h_f=h_f,
+        h_min=h_f * _thinnest(z, grid, Op, math.exp(z[n + 3])),
         omega=beta * u_c / a,
-        Lambda=math.exp(z[n + 3]) * float(cf_laws.kernel(new, nu)),  # at the contact wavenumber (`LawConstants`)
+        Lambda=math.exp(z[n + 3]) * float(cf_laws.kernel(tau, nu)),  # at the contact wavenumber (`LawConstants`)
         beta=beta,
         drag=o["drag"],
         lift=o["lift"],
@@ -471,7 +501,49 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         iterations=iterations,
         n=n,
         law="elastic_layer",
+        spatial_error=change,
     )
+
+
+def _exact_layer_fixed_point(p: Parameters, n: int, grid: WholeLine, z: np.ndarray, tau: float, tol: float):
+    """`exact_layer_steady_state`'s fixed point on tau on one grid, from (z, tau): (z, tau, observables, Newton
+    iterations) at convergence."""
+    layer, a, nu = p.layer, p.cylinder.radius, p.layer.poisson_ratio
+    m, k, K0 = cf.load_balance_for(p, (1.0 - nu) / layer.shear_modulus, 2)
+    evaluate = _compiled(n, "buoyancy", (m, k))
+    iterations, halvings = 0, 0
+    history = []  # (tau, residual of the fixed point): secant steps once two are known
+    good = None  # the last tau solved, and its solution: a step that fails is halved towards it
+    what = f"exact-layer steady state (n = {n})"
+    for _ in range(MAX_PASSES):
+        Op = _operator("elastic_layer", grid, (tau, nu))
+        try:
+            r = solve(functools.partial(_at_target, evaluate, grid.c, K0, Op), z, what=what)
+        except NonConvergence as e:
+            if good is None or halvings >= MAX_HALVINGS:
+                reached = "" if good is None else f"; converged up to h_e/l = {good[0]:.6g}, not at {tau:.6g}"
+                raise NonConvergence(
+                    f"{what} (Newton on the film, fixed point on h_e/l{reached})", e.iterations, e.residual
+                ) from None
+            halvings += 1
+            tau, z = 0.5 * (good[0] + tau), good[1]  # continuation: a shorter step from the state that converged
+            continue
+        z, iterations = r.z, iterations + r.iterations
+        good = (tau, z)
+        o = {key: float(v) for key, v in r.aux.items()}
+        _, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
+        new = layer.thickness / cf.contact_length(a, h_f)
+        if abs(new / tau - 1.0) < tol:
+            return z, new, o, iterations
+        history.append((tau, new - tau))
+        if len(history) >= 2 and history[-1][1] != history[-2][1]:
+            (t0, g0), (t1, g1) = history[-2], history[-1]
+            tau = t1 - g1 * (t1 - t0) / (g1 - g0)
+        else:
+            tau = new
+        if not tau > 0:  # a secant step past h_e/l = 0: the fixed-point step instead
+            tau = new
+    raise NonConvergence(f"{what} (fixed point on h_e/l)", MAX_PASSES, abs(new / tau - 1.0))
 
 
 __all__ = [

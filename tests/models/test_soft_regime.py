@@ -1,0 +1,83 @@
+"""Laboratory coatings (issue 26, first part): the direct steady solve of a PDMS film converges and the run relaxes
+to it; a thick soft gel whose cylinder sits below the undeformed surface is found by relaxation; a failed
+cross-check is a warning beside the run's own outcome, never its replacement."""
+
+import json
+
+import numpy as np
+
+import transient
+from transient.cli import main
+from transient.errors import NonConvergence
+
+from ..helpers import write_scenario
+
+LAB = dict(
+    cylinder={"radius_m": 1e-2, "density_kg_m3": 7800.0},  # steel
+    liquid={"density_kg_m3": 970.0, "viscosity_Pa_s": 1.0},  # a silicone oil
+    incline={"angle_deg": 5.0},
+)
+
+
+def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_path):
+    """The reported case: 100 um of PDMS (E = 1 MPa, nu = 1/2; auto takes the exact layer). The steady solve ended
+    'residual nan' (its fixed point on h_e/l jumped from 0.32 to 0.53, too far for Newton's start) and the run,
+    steady at t ~ 10 s, ended internal_error because of it. Now the fixed point steps back towards the last h_e/l
+    that converged; the solve refines its grid until two grids agree to 1e-6 (EXACT_AGREEMENT); the run ends
+    steady and its final state is the direct one to 1e-6 (the issue's bar; an independent computation: the DAE on
+    its own grid against Newton on the whole line)."""
+    path = write_scenario(
+        tmp_path / "pdms.toml",
+        **LAB,
+        layer={"model": "auto", "thickness_m": 1e-4, "youngs_modulus_Pa": 1e6, "poisson_ratio": 0.5},
+        output={"samples": 40},
+    )
+    r = transient.run(path, out_path=str(tmp_path / "o.h5"))
+    assert r.status == "steady" and r.setup.scenario.parameters.wall_law == "elastic_layer"
+    assert not any("cross-check" in w for w in r.warnings)
+    for k in ("u_c", "h_f", "omega"):
+        assert abs(r.steady[f"rel_diff_{k}_direct"]) < 1e-6, (k, r.steady[f"rel_diff_{k}_direct"])
+    # the thinnest film: the run's minimum over its nodes lies above the direct solve's refined minimum, near it
+    assert 0 <= r.steady["h_min"] / r.steady["h_min_direct"] - 1 < 3e-3
+    tr = transient.load(str(tmp_path / "o.h5"))
+    assert tr.status == "steady" and tr.groups["solver"]["steps"] > 0
+    # the direct solve itself: refined past n = 96, and h_min beside h_f (the lowest point's height above the
+    # undeformed surface): the pressure pushes the layer in under the cylinder, so the film's minimum is above it
+    s = transient.steady_state(r.setup.scenario.parameters)
+    assert s.n > 96 and s.spatial_error <= 1e-6 and s.h_min > s.h_f > 0
+    assert s.as_dict()["h_min"] == s.h_min
+
+
+def test_a_thick_soft_gel_below_the_surface_is_found_by_relaxation(tmp_path, capsys):
+    """1 mm of gel at E = 100 kPa: the cylinder settles ~15 um below the undeformed surface (h_f < 0), outside the
+    Newton solver's family. `steady` says the direct solve failed and why, relaxes instead (the transient run to
+    its steady stop, no file), and reports that state with exit 0."""
+    path = write_scenario(
+        tmp_path / "gel.toml",
+        **LAB,
+        layer={"model": "auto", "thickness_m": 1e-3, "youngs_modulus_Pa": 1e5, "poisson_ratio": 0.5},
+    )
+    assert main(["steady", path, "--json"]) == 0
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert "the direct Newton solve failed" in cap.err and out["method"] == "relaxation" and out["status"] == "steady"
+    assert -3e-5 < out["h_f"] < -5e-6 and out["h_min"] > 0 and out["steady_measure"] < 1e-9
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gel.toml"]
+
+
+def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path, monkeypatch):
+    """The summary's direct solve made to fail: the run keeps its status (steady), its statistics and its file,
+    and says, as a warning, that the cross-check failed and why."""
+    import transient.models.steady as steady
+
+    def fails(p, n=None):
+        raise NonConvergence("a stand-in cross-check", 3, 0.5)
+
+    monkeypatch.setattr(steady, "steady_state", fails)
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 30})
+    r = transient.run(path, out_path=str(tmp_path / "o.h5"))
+    assert r.status == "steady" and r.solver["steps"] > 0
+    assert any("the direct steady solve (the summary's cross-check) failed" in w for w in r.warnings)
+    tr = transient.load(str(tmp_path / "o.h5"))
+    assert tr.status == "steady" and "a stand-in cross-check" in tr.steady["direct_error"]
+    assert "u_c_direct" not in tr.steady and np.isfinite(tr.steady["u_c"])
