@@ -521,6 +521,25 @@ def _stability(args) -> int:
     return code
 
 
+def _laboratory(args) -> int:
+    from .studies.laboratory import laboratory_map, summary_lines
+
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        print(f"transient laboratory: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
+        return 2
+    r = laboratory_map(
+        quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True)
+    )
+    if args.json:
+        from .io.storage import json_default
+
+        print(json.dumps(r, default=json_default))
+    else:
+        print("\n".join(summary_lines(r)))
+        print(f"table in {args.output}/ (laboratory.json, laboratory.csv)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="transient", description=__doc__.splitlines()[0], epilog=EXIT_CODES)
     parser.add_argument("--debug", action="store_true", help="let errors through with their traceback")
@@ -647,6 +666,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
     p.set_defaults(func=_bench)
+
+    p = sub.add_parser(
+        "laboratory",
+        help="the laboratory map: the steady state of a grid of PDMS and hydrogel coatings",
+        description="Solve the steady state of each coating of a grid (Poisson ratio, thickness, Young's modulus, "
+        "radius, viscosity; a steel cylinder in a silicone oil at 5 degrees) as `transient steady` does: the direct "
+        "solve, else the relaxation. Prints the fraction solved, the methods and laws used and the median time per "
+        "point; writes laboratory.json and laboratory.csv. Exit 0 when the map is written (unsolved points are "
+        "results), 2 on bad input.",
+    )
+    p.add_argument("--quick", action="store_true", help="a CI-sized map (two thin PDMS films)")
+    p.add_argument("--json", action="store_true", help="print the whole map as one JSON object")
+    p.add_argument("-o", "--output", default="outputs/laboratory", help="folder for the table (default: %(default)s)")
+    p.set_defaults(func=_laboratory)
 
     p = sub.add_parser(
         "stability",

@@ -461,10 +461,25 @@ def run_batch(
     return results
 
 
+RELAX_LONGER = 10.0
+"""How much longer than the default end time a relaxation goes on when the default was too short (`relax`)."""
+
+
 def relax(scenario: Scenario) -> RunResult:
     """The steady state by relaxation (pseudo-transient continuation): the scenario's transient run to its steady
     stop in this process, no file written (`run_batch`); what `transient steady` falls back on where the direct
-    Newton solve fails. Its status says whether it reached the steady state."""
+    Newton solve fails. A scenario that sets no end time and reaches the default one unsettled (the time scales
+    of a deep contact are not the closed form's) runs once more, RELAX_LONGER times as long. Its status says
+    whether it reached the steady state."""
+    stop = scenario.stop
+    r = _relaxed(scenario)
+    if r.status == "t_end" and stop.t_end_s is None and stop.t_end_gap_times is None:
+        longer = dataclasses.replace(stop, t_end_gap_times=planning.DEFAULT_T_END_GAP_TIMES * RELAX_LONGER)
+        r = _relaxed(dataclasses.replace(scenario, stop=longer))
+    return r
+
+
+def _relaxed(scenario: Scenario) -> RunResult:
     r = run_batch([scenario])[0]
     if isinstance(r, Exception):
         raise r

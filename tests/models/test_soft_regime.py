@@ -81,3 +81,20 @@ def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path,
     tr = transient.load(str(tmp_path / "o.h5"))
     assert tr.status == "steady" and "a stand-in cross-check" in tr.steady["direct_error"]
     assert "u_c_direct" not in tr.steady and np.isfinite(tr.steady["u_c"])
+
+
+def test_the_laboratory_map_command_writes_its_table(tmp_path, capsys):
+    """`transient laboratory --quick`: two thin PDMS films, each solved directly (the exact layer, the law auto
+    takes at nu = 1/2), the fraction solved printed, the table written with one row a point."""
+    import csv
+
+    out = tmp_path / "lab"
+    assert main(["laboratory", "--quick", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "laboratory map: 2 coatings, 100% with a steady state" in text and "newton 2" in text
+    with open(out / "laboratory.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["status"] for r in rows] == ["steady", "steady"] and {r["wall_law"] for r in rows} == {"elastic_layer"}
+    assert all(float(r["h_min"]) > float(r["h_f"]) > 0 for r in rows)
+    data = json.loads((out / "laboratory.json").read_text())
+    assert data["solved"] == 1.0 and len(data["rows"]) == 2
