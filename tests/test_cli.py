@@ -82,13 +82,19 @@ def test_steady_json(capsys):
     assert d["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
 
 
-def test_steady_too_soft_exits_1(tmp_path, capsys):
-    """No steady state with h_f > 0 and Lambda <= 100 (the steady solver's family): exit 1 with the reason."""
-    path = write_scenario(
-        tmp_path / "s.toml", "moderate_compliance.toml", layer={"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3}
-    )
-    assert main(["steady", path]) == 1
-    assert "no buoyancy steady state" in capsys.readouterr().err
+def test_steady_too_soft_for_newton_relaxes(tmp_path, capsys):
+    """No steady state with h_f > 0 and Lambda <= 100 (the Newton solver's family): `steady` gives the reason and
+    relaxes instead, exit 0, the state it settles in below the undeformed surface (h_f < 0). With an end time too
+    short to settle (set in the file, so kept), the relaxation's failure is exit 1, saying so."""
+    layer = {"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3}
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", layer=layer)
+    assert main(["steady", path]) == 0
+    cap = capsys.readouterr()
+    assert "no buoyancy steady state" in cap.err and "relaxing instead" in cap.err
+    assert "by relaxation: relaxed to its steady state" in cap.out
+    short = write_scenario(tmp_path / "t.toml", "moderate_compliance.toml", layer=layer, stop={"t_end_gap_times": 1.0})
+    assert main(["steady", short]) == 1
+    assert "did not reach a steady state" in capsys.readouterr().out
 
 
 def test_run_round_trip(tmp_path):
