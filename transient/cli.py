@@ -498,17 +498,24 @@ def _bench(args) -> int:
     return 0
 
 
-def _stability(args) -> int:
-    import os
+def _not_a_folder(args) -> bool:
+    """Whether a study's -o/--output exists and is not a folder (said on stderr: the verb exits 2)."""
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        print(f"transient {args.verb}: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
+        return True
+    return False
 
+
+def _progress_line(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+def _stability(args) -> int:
     from .studies.stability import stability_map, summary_lines
 
-    if os.path.exists(args.output) and not os.path.isdir(args.output):
-        print(f"transient stability: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
+    if _not_a_folder(args):
         return 2
-    r = stability_map(
-        quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True)
-    )
+    r = stability_map(quick=args.quick, outdir=args.output, progress=_progress_line)
     code = 1 if any(row["class"] == "internal_error" for row in r["rows"] + r["controls"]) else 0
     if args.json:
         from .io.storage import json_default
@@ -524,12 +531,9 @@ def _stability(args) -> int:
 def _laboratory(args) -> int:
     from .studies.laboratory import laboratory_map, summary_lines
 
-    if os.path.exists(args.output) and not os.path.isdir(args.output):
-        print(f"transient laboratory: -o/--output = {args.output!r} is not a folder", file=sys.stderr)
+    if _not_a_folder(args):
         return 2
-    r = laboratory_map(
-        quick=args.quick, outdir=args.output, progress=lambda line: print(line, file=sys.stderr, flush=True)
-    )
+    r = laboratory_map(quick=args.quick, outdir=args.output, progress=_progress_line)
     if args.json:
         from .io.storage import json_default
 
