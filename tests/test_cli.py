@@ -82,17 +82,32 @@ def test_steady_json(capsys):
     assert d["Lambda_star"] == pytest.approx(0.4949525, rel=1e-6)
 
 
-def test_steady_too_soft_for_newton_relaxes(tmp_path, capsys):
-    """No steady state with h_f > 0 and Lambda <= 100 (the Newton solver's family): `steady` gives the reason and
-    relaxes instead, exit 0, the state it settles in below the undeformed surface (h_f < 0). With an end time too
-    short to settle (set in the file, so kept), the relaxation's failure is exit 1, saying so."""
+def test_steady_beyond_the_gap_family_is_solved_in_contact_scales(tmp_path, capsys):
+    """No steady state with Lambda <= 100 in gap scales: `steady` solves it in the dry contact's scales (exit 0, no
+    relaxation), and, as its Lambda* is beyond the small-compliance expansion, prints no closed form for it."""
     layer = {"shear_modulus_Pa": 1e3, "lame_lambda_Pa": 1e3}
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", layer=layer)
     assert main(["steady", path]) == 0
     cap = capsys.readouterr()
-    assert "no buoyancy steady state" in cap.err and "relaxing instead" in cap.err
+    assert "relaxing" not in cap.err and "contact scales" in cap.out and "closed form: none applies" in cap.out
+
+
+def test_steady_relaxes_where_every_direct_solve_fails(tmp_path, capsys, monkeypatch):
+    """Both direct solvers made to fail: `steady` says why and relaxes instead, exit 0 with the relaxed state; with an
+    end time too short to settle (set in the file, so kept), the relaxation's failure is exit 1, saying so."""
+    import transient.models.steady as steady
+    from transient.errors import NonConvergence, NotSolved
+
+    def fails(p, n=None):
+        raise NotSolved([("gap scales", NonConvergence("a stand-in", 3, 0.5))])
+
+    monkeypatch.setattr(steady, "steady_state", fails)
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
+    assert main(["steady", path]) == 0
+    cap = capsys.readouterr()
+    assert "in gap scales: a stand-in" in cap.err and "relaxing instead" in cap.err
     assert "by relaxation: relaxed to its steady state" in cap.out
-    short = write_scenario(tmp_path / "t.toml", "moderate_compliance.toml", layer=layer, stop={"t_end_gap_times": 1.0})
+    short = write_scenario(tmp_path / "t.toml", "moderate_compliance.toml", stop={"t_end_gap_times": 1.0})
     assert main(["steady", short]) == 1
     assert "did not reach a steady state" in capsys.readouterr().out
 

@@ -17,6 +17,7 @@ def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
     from .io.scenario import load, unused_settings
     from .models.steady import steady_state
+    from .physics import closed_forms as cf
     from .physics import laws
     from .planning import plan
 
@@ -45,10 +46,10 @@ def _steady(args) -> int:
         print(json.dumps(out, indent=2))
     else:
         d = s.relative_differences
-        print(
-            f"{scenario.path}: buoyancy-driven steady state (Lambda = {s.Lambda:.6g}, Lambda* = {s.closed.Lambda_star:.6g})"
-        )
+        lam = f"{s.Lambda:.6g}" if s.Lambda is not None else "undefined (h_f <= 0)"
+        print(f"{scenario.path}: buoyancy-driven steady state (Lambda = {lam}, Lambda* = {s.closed.Lambda_star:.6g})")
         print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
+        applies = cf.closed_form_applies(s.parameters, s.closed)
         print(
             f"  {'':8s} {'numerical':>14s} {_closed_label(s.closed.law, s.parameters.wall_law):>14s} {'rel. diff':>11s}"
         )
@@ -57,12 +58,17 @@ def _steady(args) -> int:
             ("h_f", "m", s.h_f, s.closed.h_f),
             ("omega", "rad/s", s.omega, s.closed.omega),
         ):
-            print(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {closed:14.8e} {d[name]:+11.3e}")
+            tail = f"{closed:14.8e} {d[name]:+11.3e}" if applies else f"{'n/a':>14s} {'':11s}"
+            print(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {tail}")
         print(
             f"  h_min [m]      {s.h_min:14.8e}  (the thinnest film; h_f is the lowest point's height above the undeformed surface)"
         )
+        print(f"  half-width [m] {s.half_width:14.8e}  (where the film is thinner than 2 h_min)")
+        if not applies:
+            print(f"  {_no_closed_form(s.closed.Lambda_star)}")
         print(
-            f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n})"
+            f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n}, "
+            f"{s.method} scales)"
         )
     return 0
 
@@ -166,6 +172,15 @@ def _check_outputs(scenarios, out: str | None) -> dict:
     return targets
 
 
+def _no_closed_form(Lambda_star: float) -> str:
+    from .physics.closed_forms import CLOSED_FORM_MAX_LAMBDA
+
+    return (
+        f"closed form: none applies (Lambda* = {Lambda_star:.3g} > {CLOSED_FORM_MAX_LAMBDA:g}: beyond the "
+        "small-compliance expansion)"
+    )
+
+
 def _closed_label(law: str, wall_law: str) -> str:
     """The closed-form column's head, naming the thin law whose closed form stands in for the exact layer's."""
     return "closed form" if law == wall_law else f"{law} form"
@@ -193,7 +208,8 @@ def _summary(path, r) -> str:
             row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
             if direct:
                 row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
-            row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}"
+            applies = s.get("closed_form_applies", True)
+            row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}" if applies else f" {'n/a':>14s}"
             lines.append(row)
         thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
         lines.append(thinnest + "  (the thinnest film)")
@@ -203,6 +219,8 @@ def _summary(path, r) -> str:
             else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
         )
         lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
+        if not s.get("closed_form_applies", True):
+            lines.append(f"  {_no_closed_form(s['Lambda_star'])}")
         p = r.setup.scenario.parameters
         lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
     else:
@@ -400,6 +418,12 @@ def _figures(args) -> int:
         figure_truncation(os.path.join(args.output, TRUNCATION_FIGURE))
         print(os.path.join(args.output, MODELS_FIGURE))
         print(os.path.join(args.output, TRUNCATION_FIGURE))
+        return 0
+    if args.regimes:
+        from .studies import regimes
+
+        regimes.write(args.output, progress=lambda line: print(line, file=sys.stderr))
+        print(os.path.join(args.output, regimes.FIGURE))
         return 0
     if args.wall_laws:
         os.makedirs(args.output, exist_ok=True)
@@ -637,6 +661,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--wall-laws",
         action="store_true",
         help="instead: the wall-law figure (a 300 um coating under each law and the exact layer; about 5 minutes)",
+    )
+    p.add_argument(
+        "--regimes",
+        action="store_true",
+        help="instead: the regime map (the thinnest film against the speed, small to large deformation, per wall law)",
     )
     p.add_argument(
         "--models",

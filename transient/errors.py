@@ -58,6 +58,16 @@ class Unresolved(NonConvergence):
         )
 
 
+class NotSolved(NonConvergence):
+    """Every direct steady solver tried failed: `failures` holds (solver, exception) for each, in the order tried."""
+
+    def __init__(self, failures: list):
+        self.failures = failures
+        self.iterations = max((getattr(e, "iterations", 0) for _, e in failures), default=0)
+        self.residual = min((getattr(e, "residual", float("inf")) for _, e in failures), default=float("inf"))
+        TransientError.__init__(self, "; ".join(f"in {name}: {e}" for name, e in failures))
+
+
 class NoSteadyState(TransientError, ValueError):
     """No buoyancy-driven steady state with h_f > 0 in the solver's compliance range."""
 
@@ -88,6 +98,7 @@ def check_range(
 __all__ = [
     "NoSteadyState",
     "NonConvergence",
+    "NotSolved",
     "ParameterError",
     "ScenarioError",
     "SchedulerError",

@@ -598,6 +598,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
         c = cf.buoyancy_closed_form(p)
         out.update(u_c_closed=c.u_c, h_f_closed=c.h_f, omega_closed=c.omega, Lambda_star=c.Lambda_star)
         out["closed_form_law"] = c.law
+        out["closed_form_applies"] = cf.closed_form_applies(p, c)
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
@@ -611,6 +612,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
                 out["direct_error"] = f"{type(e).__name__}: {e}"
                 return out
             out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega, h_min_direct=d.h_min)
+            out.update(contact_half_width_direct=d.half_width, direct_method=d.method)
             for k in ("u_c", "h_f", "omega"):
                 out[f"rel_diff_{k}_direct"] = out[k] / out[f"{k}_direct"] - 1.0
     return out

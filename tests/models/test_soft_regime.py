@@ -1,5 +1,5 @@
 """Laboratory coatings (issue 26, first part): the direct steady solve of a PDMS film converges and the run relaxes
-to it; a thick soft gel whose cylinder sits below the undeformed surface is found by relaxation; a failed
+to it; a thick soft gel whose cylinder sits below the undeformed surface is solved directly and the run relaxes to it; a failed
 cross-check is a warning beside the run's own outcome, never its replacement."""
 
 import json
@@ -48,21 +48,27 @@ def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_pat
     assert s.as_dict()["h_min"] == s.h_min
 
 
-def test_a_thick_soft_gel_below_the_surface_is_found_by_relaxation(tmp_path, capsys):
-    """1 mm of gel at E = 100 kPa: the cylinder settles ~15 um below the undeformed surface (h_f < 0), outside the
-    Newton solver's family. `steady` says the direct solve failed and why, relaxes instead (the transient run to
-    its steady stop, no file), and reports that state with exit 0."""
+def test_a_thick_soft_gel_below_the_surface_relaxes_to_its_direct_steady_state(tmp_path, capsys):
+    """1 mm of gel at E = 100 kPa: the cylinder settles ~15 um below the undeformed surface (h_f < 0), where the
+    gap scale sqrt(2 a h_f) has no meaning. `steady` solves it directly in the dry contact's scales; the transient
+    run (the DAE on its own truncated grid, an independent computation) relaxes to that state to 1e-6, the issue's
+    bar, in u_c, h_f and Omega."""
     path = write_scenario(
         tmp_path / "gel.toml",
         **LAB,
         layer={"model": "auto", "thickness_m": 1e-3, "youngs_modulus_Pa": 1e5, "poisson_ratio": 0.5},
+        output={"samples": 40},
     )
     assert main(["steady", path, "--json"]) == 0
     cap = capsys.readouterr()
     out = json.loads(cap.out)
-    assert "the direct Newton solve failed" in cap.err and out["method"] == "relaxation" and out["status"] == "steady"
-    assert -3e-5 < out["h_f"] < -5e-6 and out["h_min"] > 0 and out["steady_measure"] < 1e-9
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["gel.toml"]
+    assert "relaxing" not in cap.err and out["method"] == "contact" and out["spatial_error"] <= 1e-6
+    assert -3e-5 < out["h_f"] < -5e-6 and out["h_min"] > 0 and out["Lambda"] is None
+    assert out["h_min"] < out["contact_half_width"]
+    r = transient.run(path, out_path=str(tmp_path / "o.h5"))
+    assert r.status == "steady" and r.steady["direct_method"] == "contact"
+    for k in ("u_c", "h_f", "omega"):
+        assert abs(r.steady[f"rel_diff_{k}_direct"]) < 1e-6, (k, r.steady[f"rel_diff_{k}_direct"])
 
 
 def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path, monkeypatch):
@@ -84,14 +90,14 @@ def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path,
 
 
 def test_the_laboratory_map_command_writes_its_table(tmp_path, capsys):
-    """`transient laboratory --quick`: two thin PDMS films, each solved directly (the exact layer, the law auto
-    takes at nu = 1/2), the fraction solved printed, the table written with one row a point."""
+    """`transient laboratory --quick`: two thin PDMS films, each solved directly in contact scales (the exact layer,
+    the law auto takes at nu = 1/2), the fraction solved printed, the table written with one row a point."""
     import csv
 
     out = tmp_path / "lab"
     assert main(["laboratory", "--quick", "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "laboratory map: 2 coatings, 100% with a steady state" in text and "newton 2" in text
+    assert "laboratory map: 2 coatings, 100% with a steady state" in text and "newton_contact 2" in text
     with open(out / "laboratory.csv") as f:
         rows = list(csv.DictReader(f))
     assert [r["status"] for r in rows] == ["steady", "steady"] and {r["wall_law"] for r in rows} == {"elastic_layer"}

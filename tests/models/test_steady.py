@@ -162,9 +162,16 @@ def test_buoyancy_steady_matches_sliding_solution():
     assert (st.beta, st.drag, st.lift) == pytest.approx((sl.beta, sl.drag, sl.lift), rel=1e-9)
 
 
-def test_too_soft_layer_has_no_steady_state():
+def test_too_soft_layer_has_no_steady_state_in_gap_scales_but_one_in_contact_scales():
+    """Beyond Lambda = 100 the gap-scaled family ends (NoSteadyState); `steady_state` then solves in the dry
+    contact's scales, where the state is deep (Lambda far above 100) and resolved on its own grids."""
+    from transient.models.steady import gap_steady_state
+
+    p = params_with_lambda_star(1.5)
     with pytest.raises(transient.NoSteadyState, match="no buoyancy steady state with Lambda <= 100"):
-        steady_state(params_with_lambda_star(1.5))
+        gap_steady_state(p)
+    s = steady_state(p)
+    assert s.method == "contact" and s.spatial_error <= 1e-6 and (s.Lambda is None or s.Lambda > 100)
 
 
 @pytest.mark.slow

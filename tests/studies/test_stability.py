@@ -47,14 +47,19 @@ def test_large_compliance_fails_in_the_physics_not_the_numerics(quick):
     # Expectation of the issue: no steady state above Lambda* ~ 1.1 (transient.steady raises NoSteadyState), so the
     # gap should close. Measured instead: the DAE settles, grid-converged (h_f = -18.1, -18.34, -18.39 h* at n = 32,
     # 64, 128), with the cylinder below the undeformed layer surface (h_f < 0) and a film of ~1.1 h*; NoSteadyState
-    # marks the end of the steady solver's h_f > 0, Lambda <= 100 family, not the absence of a steady state. What
+    # marks the end of the gap-scaled solver's h_f > 0, Lambda <= 100 family, not the absence of a steady state; the
+    # solver in the dry contact's scales does not resolve this one by n = 324 either (its grids differ by 4e-4). What
     # fails is the Winkler model: the indentation is ~90 layer thicknesses (|delta|/h_e limit 0.1).
     r = _row(quick, "default", 10.0)
     assert r["numerics"] == "success" and r["kind"] == "physics"
     assert r["physics"] == "indented" and r["h_f_over_hstar"] < -10 and r["min_gap_over_hstar"] > 0.5
     assert "deformation_over_thickness" in r["violated"]
     case = [c for c in quick["cases"] if c["Lambda_star"] == 10.0][0]
-    assert not case["steady_solver"]["exists"] and "NoSteadyState" in case["steady_solver"]["reason"]
+    reason = case["steady_solver"]["reason"]
+    assert (
+        not case["steady_solver"]["exists"] and "in gap scales: no buoyancy steady state with Lambda <= 100" in reason
+    )
+    assert "in contact scales:" in reason
 
 
 def test_spurious_contact_is_numerics(quick):

@@ -30,23 +30,73 @@ MAP_SCALE = (0.05, 100.0)
 """Allowed map scale c [contact lengths], closed."""
 
 
+CLUSTER_SHARE = 1.0 / math.pi
+"""A clustered `WholeLine`'s weight of each pair of clusters against the uniform part (about half the nodes in them)."""
+
+
 @dataclasses.dataclass(frozen=True)
 class WholeLine:
-    """Mapped Chebyshev grid over the whole line: n + 1 nodes, map scale c (in units of l)."""
+    """Mapped Chebyshev grid over the whole line: n + 1 nodes, map scale c (in units of l); `cluster` = (X_a, X_b, w)
+    gathers nodes at X_a and X_b over a width w (the edges of a deep contact, where the film's boundary layers are)
+    through s = (pi/2) sigma(xi), the inverse of the analytic
+        xi(sigma) = [sigma + A (atan((sigma - sigma_a)/eps_a) + atan((sigma - sigma_b)/eps_b)) - m]/N,
+    A = CLUSTER_SHARE, sigma_a, eps_a the images of X_a and w (sigma = (2/pi) atan(X/c)), m and N so that
+    xi(+-1) = +-1; () is the plain map sigma = xi."""
 
     n: int
     c: float = 1.0
+    cluster: tuple = ()
 
     def __post_init__(self):
         if self.n < 4:
             raise ValueError(f"grid size n = {self.n} is invalid: allowed [4, inf)")
         if not self.c > 0:
             raise ValueError(f"map scale c = {self.c} is invalid: allowed (0, inf)")
+        if self.cluster and not (len(self.cluster) == 3 and self.cluster[2] > 0):
+            raise ValueError(f"cluster {self.cluster!r} is invalid: allowed () or (X_a, X_b, width > 0)")
+
+    def _cluster_map(self):
+        *centres, w = self.cluster
+        A, c = CLUSTER_SHARE, self.c
+        se = [math.atan(X / c) / (0.5 * math.pi) for X in centres]
+        eps = [w * c / (c**2 + X**2) / (0.5 * math.pi) for X in centres]
+
+        def raw(sig):
+            return sig + A * sum(np.arctan((sig - a) / e) for a, e in zip(se, eps))
+
+        def draw(sig):
+            return 1.0 + A * sum(e / (e**2 + (sig - a) ** 2) for a, e in zip(se, eps))
+
+        hi, lo = float(raw(np.array(1.0))), float(raw(np.array(-1.0)))
+        m, N = 0.5 * (hi + lo), 0.5 * (hi - lo)
+        return (lambda sig: (raw(sig) - m) / N), (lambda sig: draw(sig) / N)
+
+    def xi_of(self, X) -> np.ndarray:
+        """The Chebyshev coordinate xi of points X."""
+        sig = np.arctan(np.asarray(X, dtype=float) / self.c) / (0.5 * math.pi)
+        return sig if not self.cluster else self._cluster_map()[0](sig)
+
+    @functools.cached_property
+    def _sigma(self) -> tuple[np.ndarray, np.ndarray]:
+        """(sigma, d sigma/d xi) at the nodes."""
+        xi = spectral.nodes(self.n)
+        if not self.cluster:
+            return xi, np.ones_like(xi)
+        f, df = self._cluster_map()
+        lo, hi = -np.ones_like(xi), np.ones_like(xi)
+        for _ in range(64):  # bisection on the increasing xi(sigma), then a Newton step to round-off
+            mid = 0.5 * (lo + hi)
+            below = f(mid) < xi
+            lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+        sig = 0.5 * (lo + hi)
+        sig = np.clip(sig - (f(sig) - xi) / df(sig), -1.0, 1.0)
+        sig[0], sig[-1] = -1.0, 1.0
+        return sig, 1.0 / df(sig)
 
     @property
     def s(self) -> np.ndarray:
         """Mapped coordinate s in [-pi/2, pi/2]."""
-        return 0.5 * math.pi * spectral.nodes(self.n)
+        return 0.5 * math.pi * self._sigma[0]
 
     @property
     def cos2(self) -> np.ndarray:
@@ -75,17 +125,21 @@ class WholeLine:
     @property
     def weights(self) -> np.ndarray:
         """Quadrature weights in s: sum_j w_j f(s_j) ~ integral of f ds over [-pi/2, pi/2]."""
-        return 0.5 * math.pi * spectral.weights(self.n)
+        return 0.5 * math.pi * spectral.weights(self.n) * self._sigma[1]
 
     @property
     def integration(self) -> np.ndarray:
         """Integration from s = -pi/2 to each node, in s."""
-        return 0.5 * math.pi * spectral.integration(self.n)
+        return 0.5 * math.pi * spectral.integration(self.n) * self._sigma[1][None, :]
+
+    @property
+    def derivative(self) -> np.ndarray:
+        """d/ds at the nodes."""
+        return spectral.differentiation(self.n) / (0.5 * math.pi * self._sigma[1][:, None])
 
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """Evaluate the polynomial interpolant (in xi) of nodal values at points X (barycentric formula)."""
-        xi = np.atleast_1d(np.arctan(np.asarray(X, dtype=float) / self.c) / (0.5 * math.pi))
-        return spectral.interpolate(np.asarray(values, dtype=float), xi)
+        return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(self.xi_of(X)))
 
 
 @dataclasses.dataclass(frozen=True)

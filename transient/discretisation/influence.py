@@ -39,7 +39,7 @@ def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacin
     where it is ~ 16/box^3 of its peak; `spacing` resolves the contact."""
     N = 2 * int(math.ceil(box / (2 * spacing)))
     x = (np.arange(N) - N // 2) * spacing
-    I = spectral.interpolation_matrix(grid.n, np.arctan(x / grid.c) / (0.5 * math.pi))
+    I = spectral.interpolation_matrix(grid.n, grid.xi_of(x))
     I[:, 0] = I[:, -1] = 0.0  # the end values are P(+-inf) = 0
     kappa = 2 * math.pi * np.fft.fftfreq(N, d=spacing)
     spec = np.fft.fft(I, axis=0) * multiplier(kappa)[:, None]

@@ -29,7 +29,10 @@ def solve(evaluate, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) ->
     r = np.asarray(r)
     rn = np.linalg.norm(r)
     for it in range(1, max_iter + 1):
-        dz = np.linalg.solve(np.asarray(J), -r)
+        try:
+            dz = np.linalg.solve(np.asarray(J), -r)
+        except np.linalg.LinAlgError:  # a singular Jacobian: no Newton step from here
+            raise NonConvergence(what, it, float(rn)) from None
         if not np.all(np.isfinite(dz)):
             raise NonConvergence(what, it, float(rn))
         step = 1.0

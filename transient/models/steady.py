@@ -23,11 +23,10 @@ import jax.numpy as jnp
 import numpy as np
 
 from .. import _jax
-from ..discretisation import spectral
 from ..discretisation.grids import WholeLine
 from ..discretisation.influence import layer_multiplier as _layer_multiplier
 from ..discretisation.influence import whole_line_operator
-from ..errors import NonConvergence, NoSteadyState, Unresolved
+from ..errors import NonConvergence, NoSteadyState, NotSolved, Unresolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
 from ..physics import laws as cf_laws
@@ -72,7 +71,7 @@ layer's influence operator (elastic_layer, `discretisation.influence`)."""
 
 def _opening_operator(grid: WholeLine) -> np.ndarray:
     """A with -P_XX = -(A P)/c^2 at the nodes: d/dX = (cos^2 s/c) d/ds, exact zero at X = +-inf."""
-    Ds = spectral.differentiation(grid.n) * (2.0 / math.pi)
+    Ds = grid.derivative
     g = grid.cos2
     return (g[:, None] * Ds) @ (g[:, None] * Ds)
 
@@ -127,12 +126,22 @@ def _operator(law: str, grid: WholeLine, shape: tuple | None = None) -> jnp.ndar
     if law == "incompressible":
         return jnp.asarray(-_opening_operator(grid) / grid.c**2)
     tau, nu = shape
-    return jnp.asarray(_influence(grid.n, grid.c, float(tau), float(nu)))
+    return jnp.asarray(_influence(grid, float(tau), float(nu)))
+
+
+SAMPLES_MAX = 2**17
+"""Most uniform samples of the pressure's interpolant for the exact layer's operator (`whole_line_operator`)."""
 
 
 @functools.lru_cache(maxsize=16)
-def _influence(n: int, c: float, tau: float, nu: float) -> np.ndarray:
-    return whole_line_operator(WholeLine(n, c), lambda k: _layer_multiplier(k, tau, nu))
+def _influence(grid: WholeLine, tau: float, nu: float) -> np.ndarray:
+    """The exact layer's operator on `grid`: `whole_line_operator`'s sampling (spacing 0.02, box 1000) in units of the
+    map scale where it is above 1 (the pressure's width: the contact-scaled solver's shallow states), at a quarter of
+    a clustered grid's boundary-layer width where that is finer, over at most SAMPLES_MAX samples."""
+    c = max(grid.c, 1.0)
+    spacing = min(0.02 * c, grid.cluster[2] / 4) if grid.cluster else 0.02 * c
+    box = min(1000.0 * c, SAMPLES_MAX * spacing)
+    return whole_line_operator(grid, lambda k: _layer_multiplier(k, tau, nu), box=box, spacing=spacing)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -319,6 +328,10 @@ class SteadyState:
     n: int
     law: str = ""  # the law solved, when not the parameters' (elastic_layer)
     spatial_error: float | None = None  # the change in u_c, h_f, beta from the previous grid, where it refined
+    method: str = "gap"  # "gap": scaled by l = sqrt(2 a h_f); "contact": by the dry contact (`models.contact`)
+    half_width: float | None = None  # m: half the length over which the film is thinner than 2 h_min
+    x: np.ndarray | None = dataclasses.field(default=None, repr=False)  # m: the grid's finite nodes (contact scales)
+    p: np.ndarray | None = dataclasses.field(default=None, repr=False)  # Pa: the film pressure there
 
     @property
     def relative_differences(self) -> dict:
@@ -333,9 +346,10 @@ class SteadyState:
     @property
     def wall_law_error(self) -> float:
         """The wall law's deformation error against the exact elastic layer at this steady gap (`laws.law_error`)."""
-        if self.law == "elastic_layer":
+        if self.law == "elastic_layer" or self.parameters.wall_law == "elastic_layer":
             return 0.0
-        return cf_laws.law_error(self.parameters, self.parameters.wall_law, self.h_f)
+        h = self.h_f if self.method == "gap" else self.half_width**2 / (2 * self.parameters.cylinder.radius)
+        return cf_laws.law_error(self.parameters, self.parameters.wall_law, h)
 
     def as_dict(self) -> dict:
         """JSON-ready summary (SI)."""
@@ -344,10 +358,12 @@ class SteadyState:
             "u_c": self.u_c,
             "h_f": self.h_f,
             "h_min": self.h_min,
+            "contact_half_width": self.half_width,
             "omega": self.omega,
             "Lambda": self.Lambda,
             "beta": self.beta,
             "Lambda_star": self.closed.Lambda_star,
+            "closed_form_applies": cf.closed_form_applies(self.parameters, self.closed),
             "u_c_closed": self.closed.u_c,
             "h_f_closed": self.closed.h_f,
             "omega_closed": self.closed.omega,
@@ -359,6 +375,7 @@ class SteadyState:
             "grid_n": self.n,
             "spatial_error": self.spatial_error,
             "newton_iterations": self.iterations,
+            "method": self.method,
             "wall_law": self.parameters.wall_law,
             "wall_law_reason": self.parameters.wall_law_reason,
             "wall_law_error": self.wall_law_error,
@@ -367,22 +384,43 @@ class SteadyState:
 
 
 def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
-    """Buoyancy-driven torque-free steady state at finite compliance.
-
-    One Newton solve for (P, C, beta, log Lambda) closes the steady Reynolds equation, zero
-    torque and Lambda lift^m/drag^k = T (`closed_forms.load_balance`: the drag and lift balances with
-    u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
-    sliding solution at the compliance where that balance is bracketed along the continuation path.
-    A rigid wall (layer_thickness = 0) has none: NoSteadyState. The exact elastic layer: `exact_layer_steady_state`.
-    """
+    """Buoyancy-driven torque-free steady state at finite compliance, by the direct solvers in turn: for a thin law
+    the one in gap scales (`gap_steady_state`), then, if it fails, the one in the dry contact's scales
+    (`contact.contact_steady_state`, any depth of deformation, h_f <= 0 too); for the exact layer the contact one
+    first (no fixed point on the gap), then `exact_layer_steady_state`. `NotSolved` names each one's failure. A rigid
+    wall (layer_thickness = 0) has none: NoSteadyState."""
     if not params.layer.compliant:
         raise NoSteadyState(
             "a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state: the cylinder sinks, "
             "h_f ~ t^-2, until contact (`transient run` integrates that)"
         )
+    from .contact import contact_steady_state
+
+    law = _check_law(params.wall_law)
+    gap = exact_layer_steady_state if law == "elastic_layer" else gap_steady_state
+    order = (("contact scales", contact_steady_state), ("gap scales", gap))
+    if law != "elastic_layer":
+        order = order[::-1]
+    failures = []
+    for name, solver in order:
+        try:
+            return solver(params, n)
+        except (NonConvergence, NoSteadyState) as e:
+            failures.append((name, e))
+    raise NotSolved(failures)
+
+
+def gap_steady_state(params: Parameters, n: int | None = None) -> SteadyState:
+    """Buoyancy-driven torque-free steady state of a thin law, in the gap's scales.
+
+    One Newton solve for (P, C, beta, log Lambda) closes the steady Reynolds equation, zero
+    torque and Lambda lift^m/drag^k = T (`closed_forms.load_balance`: the drag and lift balances with
+    u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
+    sliding solution at the compliance where that balance is bracketed along the continuation path.
+    """
     law = _check_law(params.wall_law)
     if law == "elastic_layer":
-        return exact_layer_steady_state(params, n)
+        raise ValueError("the exact elastic layer's steady state in gap scales is `exact_layer_steady_state`")
     closed = cf.buoyancy_closed_form(params)
     m, k, target = cf.load_balance(params)
     Lam0 = _bracket_compliance(target, law, (m, k))
@@ -398,10 +436,12 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     o = {k: float(v) for k, v in r.aux.items()}
     u_c, h_f = cf.state_from_coefficients(params, o["drag"], o["lift"])
     beta = float(z[n + 2])
+    h_min, left, right = film_extent(z, grid, Op, Lam)
+    half = 0.5 * (right - left)
     return SteadyState(
         u_c=u_c,
         h_f=h_f,
-        h_min=h_f * _thinnest(z, grid, Op, Lam),
+        h_min=h_f * h_min,
         omega=beta * u_c / params.cylinder.radius,
         Lambda=Lam,
         beta=beta,
@@ -411,19 +451,39 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
         parameters=params,
         iterations=r.iterations,
         n=n,
+        half_width=half * cf.contact_length(params.cylinder.radius, h_f),
     )
 
 
-def _thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float) -> float:
-    """The thinnest film H = 1 + X^2 + Lambda (Op P) in units of h_f: the opening's interpolant sampled finely
-    between the neighbours of the thinnest node (1 when nothing deforms; above it where the pressure pushes the
-    layer in at the lowest point, below it where the deformation constricts the film downstream)."""
+def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> tuple[float, float, float]:
+    """(thinnest film, first and last X where the film is thinner than twice it) of H = H_f + X^2 + Lam (Op P), in
+    the grid's units, from the opening's interpolant: the minimum sampled finely between the thinnest node's neighbours (H_f
+    when nothing deforms; above it where the pressure pushes the layer in at the lowest point, below it where the
+    deformation constricts the film downstream), the crossings of 2 H_min found by bisection between nodes. Their
+    half-distance is l's 1 when nothing deforms and tends to the dry contact's half-width as the deformation deepens."""
     n = grid.n
-    opening = np.asarray(Op) @ z[: n + 1]
+    opening = np.asarray(Op) @ np.asarray(z[: n + 1])
     X = grid.X
-    i = 1 + int(np.argmin(1.0 + X[1:-1] ** 2 + Lam * opening[1:-1]))
+
+    def H(x):
+        return H_f + x**2 + Lam * grid.interpolate(opening, x)
+
+    nodes = H_f + X[1:-1] ** 2 + Lam * opening[1:-1]
+    i = 1 + int(np.argmin(nodes))
     x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
-    return float(np.min(1.0 + x**2 + Lam * grid.interpolate(opening, x)))
+    h_min = float(np.min(H(x)))
+    inside = np.flatnonzero(nodes <= 2 * h_min) + 1
+
+    def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order
+        for _ in range(60):
+            m = 0.5 * (a + b)
+            a, b = (m, b) if H(np.array([m]))[0] <= 2 * h_min else (a, m)
+        return 0.5 * (a + b)
+
+    j0, j1 = (inside[0], inside[-1]) if inside.size else (i, i)
+    left = crossing(X[j0], X[j0 - 1]) if j0 > 1 else X[1]
+    right = crossing(X[j1], X[j1 + 1]) if j1 < n - 1 else X[n - 1]
+    return h_min, float(left), float(right)
 
 
 def _at_target(evaluate, c, target, Op, v):
@@ -487,10 +547,12 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         z = np.concatenate([_regrid(z[: n + 3], grid, new_grid), z[n + 3 :]])
         n, grid = finer, new_grid
     Op = _operator("elastic_layer", grid, (tau, nu))
+    h_min, left, right = film_extent(z, grid, Op, math.exp(z[n + 3]))
+    half = 0.5 * (right - left)
     return SteadyState(
         u_c=u_c,
         h_f=h_f,
-        h_min=h_f * _thinnest(z, grid, Op, math.exp(z[n + 3])),
+        h_min=h_f * h_min,
         omega=beta * u_c / a,
         Lambda=math.exp(z[n + 3]) * float(cf_laws.kernel(tau, nu)),  # at the contact wavenumber (`LawConstants`)
         beta=beta,
@@ -502,6 +564,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         n=n,
         law="elastic_layer",
         spatial_error=change,
+        half_width=half * cf.contact_length(a, h_f),
     )
 
 
@@ -552,6 +615,8 @@ __all__ = [
     "SteadyState",
     "default_n",
     "exact_layer_steady_state",
+    "film_extent",
+    "gap_steady_state",
     "sliding_coefficients",
     "steady_state",
 ]

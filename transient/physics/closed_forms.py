@@ -125,6 +125,22 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta, law=law)
 
 
+CLOSED_FORM_MAX_LAMBDA = 1.0
+"""Largest Lambda* at which a closed form is shown beside a steady state: beyond it the small-compliance expansion it
+leads is no estimate (its next order is as large as it)."""
+
+
+def closed_form_applies(p: Parameters, c: BuoyancyClosedForm) -> bool:
+    """Whether the leading-order closed form `c` is an estimate of the steady state of `p`: Lambda* at most
+    CLOSED_FORM_MAX_LAMBDA, and, where it stands in for the exact layer, its thin law within the auto choice's
+    tolerance of the layer (`laws.law_errors`: where the auto choice would take a thin law)."""
+    from .laws import LAW_TOLERANCE, law_errors
+
+    if not c.Lambda_star <= CLOSED_FORM_MAX_LAMBDA:
+        return False
+    return c.law == p.wall_law or any(e["error"] <= LAW_TOLERANCE for e in law_errors(p).values())
+
+
 def thin_layer_estimate(p: Parameters) -> BuoyancyClosedForm:
     """The steady state of the exact layer's thin-layer expansion m(k) = kappa + b(nu) h_e^3 k^2 (docs/wall_laws.md
     section 1; b = nu (4 nu - 1)/(6 G (1 - nu)^2), taken as 0 below nu = 1/4 where it is negative): the two terms'

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .contact import contact_half_width
 from .laws import LAW_TOLERANCE, THIN_LAWS, law_error
 from .params import Parameters
 
@@ -17,6 +18,9 @@ LIMITS = {
     "reynolds": 0.1,
     "reynolds_lubrication": 0.1,
     "wall_law_error": LAW_TOLERANCE,  # the law's deformation error against the exact layer (`laws.law_error`)
+    "contact_over_radius": 0.1,  # the dry contact's half-width b over a: the layer's strain in a deep contact
+    "indentation_over_thickness": 0.1,  # -h_f/h_e where the cylinder is below the undeformed surface: its strain
+    "film_over_contact_width": 0.1,  # h_min/max(b, l): the lubrication assumption across a deep contact
 }
 
 
@@ -40,7 +44,23 @@ def validity(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, u_c: np.ndarra
             out["wall_law_error"] = law_error(p, p.wall_law, h_small)
         if pressure is not None and p.wall_law == "winkler":
             out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(pressure)) / p.layer.thickness)
+        out.update(_contact(p, h_f, min_gap, l))
     return {k: {"value": v, "limit": LIMITS[k], "violated": bool(v > LIMITS[k])} for k, v in out.items()}
+
+
+def _contact(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, l: np.ndarray) -> dict:
+    """The deep contact's indicators (docs/wall_laws.md section 7), where the law has a dry contact."""
+    try:
+        b = contact_half_width(p, p.wall_law)
+    except ValueError:  # Winkler at nu = 1/2: no compressibility, no contact of its own
+        return {}
+    with np.errstate(invalid="ignore"):
+        width = np.fmax(b, l)
+    return {
+        "contact_over_radius": b / p.cylinder.radius,
+        "indentation_over_thickness": float(np.max(np.maximum(-h_f, 0.0)) / p.layer.thickness),
+        "film_over_contact_width": float(np.nanmax(min_gap / width)),
+    }
 
 
 def warnings(indicators: dict) -> list[str]:

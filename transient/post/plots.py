@@ -246,7 +246,7 @@ def figure_wall_laws(path: str) -> dict:
             try:
                 s = steady_state(p)
                 thin.append((G, s.omega, s.h_f))
-                errors.append((G, law_error(p, law, s.h_f)))
+                errors.append((G, s.wall_law_error))
             except (NoSteadyState, NonConvergence):  # the error at the law's closed-form gap
                 errors.append((G, law_error(p, law, cf.buoyancy_closed_form(p).h_f)))
             try:

@@ -59,7 +59,7 @@ def solve_point(flat: dict) -> dict:
     t0 = time.perf_counter()
     try:
         s = steady_state(p)
-        row.update(method="newton", status="steady", u_c=s.u_c, h_f=s.h_f, h_min=s.h_min, omega=s.omega)
+        row.update(method=f"newton_{s.method}", status="steady", u_c=s.u_c, h_f=s.h_f, h_min=s.h_min, omega=s.omega)
     except (NonConvergence, NoSteadyState) as e:
         row["error"] = f"{type(e).__name__}: {e}"
         row.update(_relaxed(flat))

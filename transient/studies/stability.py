@@ -521,6 +521,9 @@ def _chart(result, path):
         "reynolds": "Re",
         "reynolds_lubrication": "Re (lubrication)",
         "wall_law_error": "wall-law error",
+        "contact_over_radius": "b / a",
+        "indentation_over_thickness": "-h_f / h_e",
+        "film_over_contact_width": "h_min / max(b, l)",
     }
     rows_y = keys + ["steady_solver", "final"]
     for j, case in enumerate(result["cases"]):

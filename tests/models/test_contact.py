@@ -1,0 +1,91 @@
+"""The steady state in the dry contact's scales (`models.contact`) against the one in gap scales, a second solver
+with other unknowns, scales and (for the exact layer) no fixed point on h_e/l; its deep states; and the dry contacts
+of `physics.contact` it tends to."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+import transient
+from transient.io import scenario
+from transient.models.contact import contact_steady_state
+from transient.models.steady import exact_layer_steady_state, gap_steady_state
+from transient.physics.contact import dry_contact
+
+from ..conftest import BASE
+from ..helpers import SCENARIOS
+
+
+@pytest.mark.parametrize("name", ["moderate_compliance.toml", "centimetre_gel.toml", "pdms_film.toml"])
+def test_contact_scales_agree_with_gap_scales(name):
+    """Both solvers converge on their own grids (two grids agreeing to 1e-6, `EXACT_AGREEMENT`); measured, they agree
+    to 1e-11 (Winkler) and 1e-12 (the PDMS film's exact layer) in u_c, h_f and Omega. Tolerance: 1e-8, far above that
+    agreement and far below any difference of model. The film's minimum and extent are read off each grid's
+    interpolant (measured 1e-8 apart): to the solvers' own 1e-6."""
+    p = scenario.load(os.path.join(SCENARIOS, name)).parameters
+    gap = exact_layer_steady_state(p) if p.wall_law == "elastic_layer" else gap_steady_state(p)
+    deep = contact_steady_state(p)
+    assert deep.method == "contact" and gap.method == "gap"
+    for k, tol in (("u_c", 1e-8), ("h_f", 1e-8), ("omega", 1e-8), ("h_min", 1e-6), ("half_width", 1e-6)):
+        assert getattr(deep, k) == pytest.approx(getattr(gap, k), rel=tol), k
+
+
+def test_a_deep_winkler_contact_is_resolved_with_nodes_at_its_edges():
+    """1 degree: the cylinder sits 0.45 of the dry indentation below the surface and the pressure has a cusp at the
+    outlet's constriction, which the plain map does not resolve by n = 324 (its grids differ by 7e-5). With nodes
+    gathered at the film's edges two grids agree to 1e-6; the state is then the same on a finer fixed grid to 1e-7."""
+    p = transient.Parameters.from_flat(**{**BASE, "angle_deg": 1.0})
+    s = contact_steady_state(p)
+    assert s.h_f < 0 < s.h_min and s.spatial_error <= 1e-6
+    finer = contact_steady_state(p, n=s.n * 3 // 2)
+    for k in ("u_c", "h_f", "omega"):
+        assert getattr(finer, k) == pytest.approx(getattr(s, k), rel=1e-7), k
+
+
+def test_the_film_tends_to_the_dry_winkler_contact_as_it_slows():
+    """As the incline flattens (10, 3, 1 degrees; the load barely changes) the film thins against the contact and the
+    pressure, the film's extent and the depth tend to the dry Winkler contact's closed form, p = (b^2 - x^2)/(2 a kappa),
+    b = (3 a kappa W_n/2)^(1/3), indentation b^2/(2a) (docs/wall_laws.md section 7): each measure of the difference
+    falls at every step."""
+    rows = []
+    for angle in (10.0, 3.0, 1.0):
+        p = transient.Parameters.from_flat(**{**BASE, "angle_deg": angle})
+        d, s = dry_contact(p, "winkler"), contact_steady_state(p)
+        rows.append(
+            (
+                np.max(np.abs(s.p - d.pressure(s.x))) / d.peak_pressure,
+                abs(s.half_width / d.half_width - 1),
+                abs(-s.h_f / d.indentation - 1),
+                s.h_min / d.half_width,
+            )
+        )
+    rows = np.array(rows)
+    assert np.all(np.diff(rows, axis=0) < 0), rows
+
+
+@pytest.mark.parametrize("law", ["winkler", "incompressible", "half_space"])
+def test_dry_contact_carries_its_load_and_closes_the_gap(law):
+    """Each dry pressure integrates to the load W_n (in x = b sin t, where every profile is smooth: Gauss-Legendre
+    in t, exact to round-off), and, where the law is local, its opening fills the indentation less the parabola: kappa p = d - x^2/(2a)
+    (Winkler), -C p'' = d - x^2/(2a) (incompressible, C = h_e^3/(3G); p'' by central differences, error ~ 1e-8)."""
+    over = {"layer_thickness": 1e-4}
+    if law != "winkler":
+        over.update(lame_lambda=None, poisson_ratio=0.5)
+    flat = {**BASE, **over, "wall_law": "winkler" if law == "winkler" else "incompressible"}
+    flat = {k: v for k, v in flat.items() if v is not None}
+    p = transient.Parameters.from_flat(**flat)
+    d = dry_contact(p, law)
+    t, w = np.polynomial.legendre.leggauss(64)
+    t, w = 0.5 * math.pi * t, 0.5 * math.pi * w
+    load = d.half_width * np.sum(w * np.cos(t) * d.pressure(d.half_width * np.sin(t)))
+    assert load == pytest.approx(p.weight * math.cos(p.incline.alpha), rel=1e-12)
+    x = d.half_width * np.linspace(-0.9, 0.9, 7)
+    gap_closed = d.indentation - x**2 / (2 * p.cylinder.radius)
+    if law == "winkler":
+        assert p.layer.kappa * d.pressure(x) == pytest.approx(gap_closed, rel=1e-12)
+    elif law == "incompressible":
+        e = 1e-4 * d.half_width
+        pxx = (d.pressure(x + e) - 2 * d.pressure(x) + d.pressure(x - e)) / e**2
+        assert -p.layer.bending * pxx == pytest.approx(gap_closed, rel=1e-6)

@@ -1,0 +1,294 @@
+"""The buoyancy-driven steady state in the scales of the dry contact, for deformations deeper than the film.
+
+`steady.steady_state` scales lengths by l = sqrt(2 a h_f), which has no meaning when the cylinder sits at or below
+the undeformed surface (h_f <= 0). Here every scale is fixed before the solve by the dry contact under the normal
+load W_n = W cos(alpha) (`physics.contact`): x = L X with L its half-width, h = H_s H with H_s = L^2/(2a), p = P_s P with
+P_s = W_n/L, so that (docs/wall_laws.md section 7)
+
+    H = H_f + X^2 + Lam (Op P),      H^3 P' + 6 U (1 + beta) H = C,      P(+-inf) = 0,
+    int P dX = 1 (lift),   int X P dX = (a/L) tan(alpha) (tangential balance),   int (P' H/2 + U (1 - beta)/H) dX = 0,
+
+with U = 4 a^2 mu u_c/(L^2 W_n), Lam the law's compliance in these scales and Op its opening operator (`steady._operator`;
+the exact layer's at h_e/L, fixed: no fixed point on the gap). The unknowns (P, C, beta, H_f, log U) are found by
+Newton on the `WholeLine` grid with the integrals written as in `steady`, continued in the tangential load from a
+shallow state (the rigid pressure at a gap where the law's compliance is small) down to the asked one, and the grid
+refined until two grids agree.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _jax
+from ..discretisation.grids import WholeLine
+from ..errors import NonConvergence, NoSteadyState, NotSolved, Unresolved
+from ..integration.newton import solve
+from ..physics import closed_forms as cf
+from ..physics import laws as cf_laws
+from ..physics.contact import contact_half_width, normal_load
+from ..physics.params import Parameters
+from . import steady as st
+
+START_COMPLIANCE = {"winkler": 0.3, "incompressible": 0.02, "elastic_layer": 0.3}
+"""Each law's compliance (in gap scales) at the shallow start of the continuation: where Newton converges from the
+rigid-wall pressure (the first points of `steady._continuation_path`)."""
+FIRST_STEP, MIN_STEP, MAX_STEP = 0.5, 1e-3, 1.5
+"""Steps of the continuation in log(tangential load): the first, the smallest before it gives up, the largest."""
+WALK_ITERATIONS = 15
+"""Newton iterations allowed per continuation step (a step that needs more is halved)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Scales:
+    """The deep solve's scales: L [m], H_s [m], P_s [Pa], the law's compliance Lam, h_e/L, and the target
+    (a/L) tan(alpha)."""
+
+    length: float
+    gap: float
+    pressure: float
+    compliance: float
+    slenderness: float
+    target: float
+
+
+def scales(p: Parameters, law: str) -> Scales:
+    """The contact scales of `p` under `law` (`steady.LAWS`)."""
+    a, W = p.cylinder.radius, normal_load(p)
+    L = contact_half_width(p, law)
+    k = cf_laws.LAWS[law]
+    C, s = k.compliance_constant(p), k.length_power
+    H_s, P_s = L**2 / (2 * a), W / L
+    return Scales(L, H_s, P_s, C * P_s * L ** (s - 1) / H_s, p.layer.thickness / L, a / L * math.tan(p.incline.alpha))
+
+
+@functools.cache
+def _compiled(n: int):
+    """Residual, Jacobian and observables at (z, Lam, c, target, Op, flag, geometry): z = (P, C, beta, H_f, log U);
+    the last row is the tangential balance (flag = 1) or H_f = target (flag = 0, the shallow start). The grid's
+    geometry (`_geometry`) is traced, so a clustered grid does not recompile."""
+
+    def parts(z, Lam, c, Op, geometry):
+        g, sn, sc, w, _ = geometry
+        P, C, beta, H_f, U = z[: n + 1], z[n + 1], z[n + 2], z[n + 3], jnp.exp(z[n + 4])
+        Hg = g * (H_f + Lam * (Op @ P)) + c**2 * sn**2
+        Phi = c * (C * g - 6.0 * U * (1.0 + beta) * Hg) / Hg**3
+        return (
+            P,
+            Phi,
+            {
+                "shear": w @ (Hg * Phi / 2.0 + c * U * (1.0 - beta) / Hg),
+                "lift": -c * (w @ (sc * Phi)),
+                "moment": -0.5 * c**2 * (w @ (sn**2 * Phi)),
+            },
+        )
+
+    def residual(z, Lam, c, target, Op, flag, geometry):
+        g, _, _, w, S = geometry
+        P, Phi, o = parts(z, Lam, c, Op, geometry)
+        last = flag * (o["moment"] - target) + (1.0 - flag) * (z[n + 3] - target)
+        rows = [P - S @ (g * Phi), (w @ (g * Phi))[None], o["shear"][None], (o["lift"] - 1.0)[None], last[None]]
+        return jnp.concatenate(rows)
+
+    def evaluate(z, Lam, c, target, Op, flag, geometry):
+        J, r = jax.jacfwd(lambda v: (residual(v, Lam, c, target, Op, flag, geometry),) * 2, has_aux=True)(z)
+        return r, J, parts(z, Lam, c, Op, geometry)[2]
+
+    return _jax.aot_later(f"contact_{n}", evaluate)
+
+
+def _geometry(grid: WholeLine) -> tuple:
+    return tuple(jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos, grid.weights, grid.integration))
+
+
+CLUSTER_FROM = 0.3
+"""The grid gathers nodes at the film's edges once their boundary layers are narrower than this share of the
+film's half-width."""
+
+
+def _grid_for(z: np.ndarray, grid: WholeLine, Op, sc: Scales, n: int, clustered: bool) -> WholeLine:
+    """The grid for the state z: map scale the shallow film's width sqrt(H_f), never below the dry contact's (1);
+    nodes gathered over the boundary layers' width delta = H_min^3/(6 U (1 + beta) Lam) at the outlet's pressure
+    minimum (the constriction, where the film's slope breaks) and at the far edge of the film thinner than 2 H_min
+    (`steady.film_extent`), once delta is below CLUSTER_FROM of that film's half-width (delta: the length over which
+    the Reynolds equation, H^3 (H' - 2X) = Lam (C - 6 U (1 + beta) H) on a Winkler layer, relaxes a film H_min
+    thin; docs/wall_laws.md section 7)."""
+    c = max(1.0, math.sqrt(max(float(z[n + 3]), 0.0)))
+    H_min, left, right = st.film_extent(z, grid, Op, sc.compliance, float(z[n + 3]))
+    half = 0.5 * (right - left)
+    delta = H_min**3 / (6 * math.exp(z[n + 4]) * (1 + float(z[n + 2])) * sc.compliance)
+    if not (clustered and H_min > 0 and half > 0 and delta < CLUSTER_FROM * half):
+        return WholeLine(n, c)
+    x = np.linspace(left - half, right + half, 4001)
+    outlet = float(x[np.argmin(grid.interpolate(z[: n + 1], x))])
+    inlet = right if abs(outlet - left) < abs(outlet - right) else left
+    return WholeLine(n, c, (min(outlet, inlet), max(outlet, inlet), delta))
+
+
+def _similar(a: WholeLine, b: WholeLine) -> bool:
+    """Whether the grids are close enough not to regrid (map scale within 20 %, clusters within 10 % in place and a
+    factor 1.5 in width: centres within half a width)."""
+    if abs(math.log(a.c / b.c)) > 0.2 or bool(a.cluster) != bool(b.cluster):
+        return False
+    if not a.cluster:
+        return True
+    (a0, a1, wa), (b0, b1, wb) = a.cluster, b.cluster
+    near = max(abs(a0 - b0), abs(a1 - b1)) <= 0.5 * min(wa, wb)
+    return near and abs(math.log(wa / wb)) <= math.log(1.5)
+
+
+def _start(p: Parameters, law: str, sc: Scales, n: int) -> tuple[np.ndarray, WholeLine]:
+    """A shallow state: gap h where the law's compliance is START_COMPLIANCE with the first-order lift carrying W_n
+    (h^(2 - s/2) = C W_n (2a)^(s/2 - 1)/(lift_1 Lambda^2)), the rigid-wall pressure there in these scales."""
+    a, W = p.cylinder.radius, normal_load(p)
+    k = cf_laws.LAWS[law]
+    C, s, lam = k.compliance_constant(p), k.length_power, START_COMPLIANCE[law]
+    lift_1 = k.lift_1 if math.isfinite(k.lift_1) else cf_laws.LAWS["winkler"].lift_1
+
+    def excess(log_h):  # increasing in h: the exact layer's Ce(h) = C K(h_e/l) falls as l grows
+        h = math.exp(log_h)
+        Ce = C * k.contact_factor(p, cf.contact_length(a, h))
+        return (2 - s / 2) * log_h - math.log(Ce * W * (2 * a) ** (s / 2 - 1) / (lift_1 * lam**2))
+
+    lo, hi = math.log(sc.gap) - 40.0, math.log(sc.gap) + 40.0
+    for _ in range(100):  # bisection in log h (the fixed point h -> h(Ce(h)) diverges where K ~ (h_e/l)^3)
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if excess(mid) < 0 else (lo, mid)
+    h = math.exp(0.5 * (lo + hi))
+    Ce = C * k.contact_factor(p, cf.contact_length(a, h))
+    mu_u = lam * h**3 / (Ce * cf.contact_length(a, h) ** s)
+    H_f, U = h / sc.gap, 4 * a**2 * mu_u / (sc.length**2 * W)
+    z_l = st._initial(WholeLine(n, 1.0))  # the rigid pressure in gap scales, c = 1: the same nodes in s
+    grid = WholeLine(n, math.sqrt(H_f))
+    P = U * H_f**-1.5 * z_l[: n + 1]
+    return np.concatenate([P, [U * H_f * z_l[n + 1], 0.0, H_f, math.log(U)]]), grid
+
+
+def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
+    return st._operator(law, grid, (sc.slenderness, nu) if law == "elastic_layer" else None)
+
+
+def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
+    evaluate, geometry = _compiled(n), _geometry(grid)
+    return solve(
+        lambda v: evaluate(v, sc.compliance, grid.c, target, Op, flag, geometry), z, what=what, max_iter=max_iter
+    )
+
+
+def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
+    """Continuation from the shallow start to the asked tangential load: (z, grid, observables) on grid n."""
+    nu = p.layer.poisson_ratio
+    z, grid = _start(p, law, sc, n)
+    Op = _operator(law, grid, sc, nu)
+    r = _solve(n, z, grid, sc, Op, z[n + 3], 0.0, f"{law} contact steady state: the shallow start")
+    z, iterations = r.z, r.iterations
+    logT, goal = math.log(float(r.aux["moment"])), math.log(sc.target)
+    step, done = FIRST_STEP, False
+    while not done:
+        to = goal - logT
+        trial = logT + math.copysign(min(step, abs(to)), to)
+        done_now = abs(trial - goal) < 1e-14
+        new_grid, zt, Opt = _grid_for(z, grid, Op, sc, n, clustered), z, Op
+        if not _similar(new_grid, grid):
+            zt, Opt = st._regrid(z, grid, new_grid), _operator(law, new_grid, sc, nu)
+        else:
+            new_grid = grid
+        try:
+            r = _solve(
+                n, zt, new_grid, sc, Opt, math.exp(trial), 1.0, f"{law} contact steady state", max_iter=WALK_ITERATIONS
+            )
+        except NonConvergence as e:
+            step *= 0.5
+            if step < MIN_STEP:
+                raise NonConvergence(
+                    f"{law} contact steady state (continuation in the tangential load stalled at "
+                    f"(a/L) tan(alpha) = {math.exp(logT):.4g} of {sc.target:.4g}, h_f = {z[n + 3] * sc.gap:.3g} m)",
+                    e.iterations,
+                    e.residual,
+                ) from None
+            continue
+        z, grid, Op, logT = r.z, new_grid, Opt, trial
+        iterations += r.iterations
+        step = min(MAX_STEP, 1.5 * step)
+        done = done_now
+    return z, grid, Op, iterations
+
+
+def _state(p: Parameters, sc: Scales, z: np.ndarray, n: int) -> np.ndarray:
+    """(u_c [m/s], h_f [m], beta) of a solution."""
+    a, mu = p.cylinder.radius, p.liquid.viscosity
+    U = math.exp(z[n + 4])
+    return np.array([U * sc.length**2 * normal_load(p) / (4 * a**2 * mu), z[n + 3] * sc.gap, z[n + 2]])
+
+
+def contact_steady_state(params: Parameters, n: int | None = None) -> st.SteadyState:
+    """The buoyancy-driven torque-free steady state in the dry contact's scales, any depth of deformation (h_f may be
+    negative). With n None the grid is refined (x 1.5 from `steady.DEFAULT_N`) until two grids agree to
+    `steady.EXACT_AGREEMENT` in u_c, a Omega/u_c, h_f (against the thinnest film, as h_f may pass through 0) and
+    h_min; first on the plain map, then, if that does not resolve it, with nodes gathered at the film's edges
+    (`_grid_for`): `NotSolved`, with each one's failure, if neither does by `steady.EXACT_N_MAX`."""
+    if not params.layer.compliant:
+        raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
+    law = st._check_law(params.wall_law)
+    try:
+        return _solve_refined(params, law, n, clustered=False)
+    except NonConvergence as plain:
+        try:
+            return _solve_refined(params, law, n, clustered=True)
+        except NonConvergence as e:
+            raise NotSolved([("the plain grid", plain), ("a grid gathered at the film's edges", e)]) from None
+
+
+def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> st.SteadyState:
+    sc = scales(p, law)
+    fixed = n is not None
+    n = st.DEFAULT_N if n is None else n
+    z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
+    previous, change = None, None
+    while True:
+        now = _state(p, sc, z, n)
+        h_min, left, right = st.film_extent(z, grid, Op, sc.compliance, z[n + 3])
+        h_min, half = h_min * sc.gap, 0.5 * (right - left) * sc.length
+        if previous is not None:
+            u, h, b, hm = previous
+            change = max(abs(now[0] / u - 1), abs(now[2] / b - 1), abs(now[1] - h) / h_min, abs(h_min / hm - 1))
+        if fixed or (change is not None and change <= st.EXACT_AGREEMENT):
+            break
+        previous = (*now, h_min)
+        finer = int(1.5 * n) // 2 * 2
+        if finer > st.EXACT_N_MAX:
+            raise Unresolved(f"{law} contact steady state", n, change, st.EXACT_AGREEMENT)
+        new_grid = WholeLine(finer, grid.c, grid.cluster)
+        z, n, grid = st._regrid(z, grid, new_grid), finer, new_grid
+        Op = _operator(law, grid, sc, p.layer.poisson_ratio)
+        r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (n = {n})")
+        z, iterations = r.z, iterations + r.iterations
+    u_c, h_f, beta = now
+    return st.SteadyState(
+        u_c=u_c,
+        h_f=h_f,
+        h_min=h_min,
+        omega=beta * u_c / p.cylinder.radius,
+        Lambda=cf_laws.LAWS[law].Lambda(p, u_c, h_f) if h_f > 0 else None,
+        beta=beta,
+        drag=None,
+        lift=None,
+        closed=cf.buoyancy_closed_form(p),
+        parameters=p,
+        iterations=iterations,
+        n=n,
+        law=law,
+        spatial_error=change,
+        method="contact",
+        half_width=half,
+        x=grid.X[1:-1] * sc.length,
+        p=z[1:n] * sc.pressure,
+    )
+
+
+__all__ = ["Scales", "contact_steady_state", "scales"]
