@@ -65,7 +65,7 @@ def _steady(args) -> int:
         )
         print(f"  half-width [m] {s.half_width:14.8e}  (where the film is thinner than 2 h_min)")
         if not applies:
-            print(f"  {_no_closed_form(s.closed.Lambda_star)}")
+            print(f"  {_no_closed_form(s.closed.Lambda_star, s.closed.law)}")
         print(
             f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n}, "
             f"{s.method} scales)"
@@ -172,13 +172,15 @@ def _check_outputs(scenarios, out: str | None) -> dict:
     return targets
 
 
-def _no_closed_form(Lambda_star: float) -> str:
+def _no_closed_form(Lambda_star: float, law: str) -> str:
+    """Why no closed form is shown (`closed_forms.closed_form_applies`): the expansion's range or the stand-in law."""
     from .physics.closed_forms import CLOSED_FORM_MAX_LAMBDA
 
-    return (
-        f"closed form: none applies (Lambda* = {Lambda_star:.3g} > {CLOSED_FORM_MAX_LAMBDA:g}: beyond the "
-        "small-compliance expansion)"
-    )
+    if Lambda_star > CLOSED_FORM_MAX_LAMBDA:
+        why = f"Lambda* = {Lambda_star:.3g} > {CLOSED_FORM_MAX_LAMBDA:g}: beyond the small-compliance expansion"
+    else:
+        why = f"the {law} law's closed form stands in for a layer that law does not describe"
+    return f"closed form: none applies ({why})"
 
 
 def _closed_label(law: str, wall_law: str) -> str:
@@ -213,6 +215,11 @@ def _summary(path, r) -> str:
             lines.append(row)
         thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
         lines.append(thinnest + "  (the thinnest film)")
+        if direct and s.get("contact_half_width_direct") is not None:
+            lines.append(
+                f"  half-width [m] {'':14s} {s['contact_half_width_direct']:14.8e}  (where the film is thinner than "
+                f"2 h_min; the direct solve in {s['direct_method']} scales)"
+            )
         lam = (
             f"{s['Lambda']:.6g}"
             if "Lambda" in s
@@ -220,7 +227,7 @@ def _summary(path, r) -> str:
         )
         lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
         if not s.get("closed_form_applies", True):
-            lines.append(f"  {_no_closed_form(s['Lambda_star'])}")
+            lines.append(f"  {_no_closed_form(s['Lambda_star'], s['closed_form_law'])}")
         p = r.setup.scenario.parameters
         lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
     else:

@@ -41,13 +41,16 @@ def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacin
     x = (np.arange(N) - N // 2) * spacing
     I = spectral.interpolation_matrix(grid.n, grid.xi_of(x))
     I[:, 0] = I[:, -1] = 0.0  # the end values are P(+-inf) = 0
-    kappa = 2 * math.pi * np.fft.fftfreq(N, d=spacing)
-    spec = np.fft.fft(I, axis=0) * multiplier(kappa)[:, None]
+    # the samples are real and the multiplier even: the half spectrum (rfft), the others' terms by symmetry (weight 2)
+    kappa = 2 * math.pi * np.fft.rfftfreq(N, d=spacing)
+    weight = np.full(kappa.size, 2.0)
+    weight[0] = weight[-1] = 1.0  # the mean and the Nyquist term (N is even) appear once
+    spec = np.fft.rfft(I, axis=0) * (multiplier(kappa) * weight * np.exp(-1j * x[0] * kappa) / N)[:, None]
     X = grid.X
     inner = np.isfinite(X)
-    E = np.exp(1j * np.outer(X[inner] - x[0], kappa)) / N
+    phase = np.outer(X[inner], kappa)  # the samples start at x[0]: its phase is in spec
     A = np.zeros((grid.n + 1, grid.n + 1))
-    A[inner] = (E @ spec).real
+    A[inner] = np.cos(phase) @ spec.real - np.sin(phase) @ spec.imag  # Re(e^{i X kappa} spec): two real products
     return A
 
 

@@ -175,9 +175,8 @@ def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
 
 def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
     evaluate, geometry = _compiled(n), _geometry(grid)
-    return solve(
-        lambda v: evaluate(v, sc.compliance, grid.c, target, Op, flag, geometry), z, what=what, max_iter=max_iter
-    )
+    args = tuple(jnp.asarray(a) for a in (sc.compliance, grid.c, target, Op, flag))  # once, not per iteration
+    return solve(lambda v: evaluate(v, *args[:4], args[4], geometry), z, what=what, max_iter=max_iter)
 
 
 def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):

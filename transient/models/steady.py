@@ -459,7 +459,7 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     """(thinnest film, first and last X where the film is thinner than twice it) of H = H_f + X^2 + Lam (Op P), in
     the grid's units, from the opening's interpolant: the minimum sampled finely between the thinnest node's neighbours (H_f
     when nothing deforms; above it where the pressure pushes the layer in at the lowest point, below it where the
-    deformation constricts the film downstream), the crossings of 2 H_min found by bisection between nodes. Their
+    deformation constricts the film downstream), the crossings of 2 H_min sampled finely between nodes. Their
     half-distance is l's 1 when nothing deforms and tends to the dry contact's half-width as the deformation deepens."""
     n = grid.n
     opening = np.asarray(Op) @ np.asarray(z[: n + 1])
@@ -474,11 +474,11 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     h_min = float(np.min(H(x)))
     inside = np.flatnonzero(nodes <= 2 * h_min) + 1
 
-    def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order
-        for _ in range(60):
-            m = 0.5 * (a + b)
-            a, b = (m, b) if H(np.array([m]))[0] <= 2 * h_min else (a, m)
-        return 0.5 * (a + b)
+    def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order: sampled, then linear between the samples
+        x = np.linspace(a, b, 4097)
+        k = max(int(np.argmax(H(x) > 2 * h_min)), 1)
+        (x0, x1), (h0, h1) = x[k - 1 : k + 1], H(x[k - 1 : k + 1])
+        return x0 + (2 * h_min - h0) * (x1 - x0) / (h1 - h0) if h1 != h0 else x0
 
     j0, j1 = (inside[0], inside[-1]) if inside.size else (i, i)
     left = crossing(X[j0], X[j0 - 1]) if j0 > 1 else X[1]
