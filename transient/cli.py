@@ -17,7 +17,6 @@ def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
     from .io.scenario import load, unused_settings
     from .models.steady import steady_state
-    from .physics import closed_forms as cf
     from .physics import laws
     from .planning import plan
 
@@ -49,7 +48,7 @@ def _steady(args) -> int:
         lam = f"{s.Lambda:.6g}" if s.Lambda is not None else "undefined (h_f <= 0)"
         print(f"{scenario.path}: buoyancy-driven steady state (Lambda = {lam}, Lambda* = {s.closed.Lambda_star:.6g})")
         print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
-        applies = cf.closed_form_applies(s.parameters, s.closed)
+        applies = out["closed_form_applies"]
         print(
             f"  {'':8s} {'numerical':>14s} {_closed_label(s.closed.law, s.parameters.wall_law):>14s} {'rel. diff':>11s}"
         )

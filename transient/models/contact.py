@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import _jax
 from ..discretisation.grids import WholeLine
-from ..errors import NonConvergence, NoSteadyState, NotSolved, Unresolved
+from ..errors import NonConvergence, NoSteadyState, NotSolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
 from ..physics import laws as cf_laws
@@ -119,10 +119,12 @@ def _grid_for(z: np.ndarray, grid: WholeLine, Op, sc: Scales, n: int, clustered:
     the Reynolds equation, H^3 (H' - 2X) = Lam (C - 6 U (1 + beta) H) on a Winkler layer, relaxes a film H_min
     thin; docs/wall_laws.md section 7)."""
     c = max(1.0, math.sqrt(max(float(z[n + 3]), 0.0)))
+    if not clustered:
+        return WholeLine(n, c)
     H_min, left, right = st.film_extent(z, grid, Op, sc.compliance, float(z[n + 3]))
     half = 0.5 * (right - left)
     delta = H_min**3 / (6 * math.exp(z[n + 4]) * (1 + float(z[n + 2])) * sc.compliance)
-    if not (clustered and H_min > 0 and half > 0 and delta < CLUSTER_FROM * half):
+    if not (H_min > 0 and half > 0 and delta < CLUSTER_FROM * half):
         return WholeLine(n, c)
     x = np.linspace(left - half, right + half, 4001)
     outlet = float(x[np.argmin(grid.interpolate(z[: n + 1], x))])
@@ -176,11 +178,12 @@ def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
 def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
     evaluate, geometry = _compiled(n), _geometry(grid)
     args = tuple(jnp.asarray(a) for a in (sc.compliance, grid.c, target, Op, flag))  # once, not per iteration
-    return solve(lambda v: evaluate(v, *args[:4], args[4], geometry), z, what=what, max_iter=max_iter)
+    return solve(lambda v: evaluate(v, *args, geometry), z, what=what, max_iter=max_iter)
 
 
 def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
-    """Continuation from the shallow start to the asked tangential load: (z, grid, observables) on grid n."""
+    """Continuation from the shallow start to the asked tangential load on grid n: (z, grid, opening operator,
+    Newton iterations)."""
     nu = p.layer.poisson_ratio
     z, grid = _start(p, law, sc, n)
     Op = _operator(law, grid, sc, nu)
@@ -259,9 +262,7 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
         if fixed or (change is not None and change <= st.EXACT_AGREEMENT):
             break
         previous = (*now, h_min)
-        finer = int(1.5 * n) // 2 * 2
-        if finer > st.EXACT_N_MAX:
-            raise Unresolved(f"{law} contact steady state", n, change, st.EXACT_AGREEMENT)
+        finer = st.finer_grid(n, change, f"{law} contact steady state")
         new_grid = WholeLine(finer, grid.c, grid.cluster)
         z, n, grid = st._regrid(z, grid, new_grid), finer, new_grid
         Op = _operator(law, grid, sc, p.layer.poisson_ratio)

@@ -326,7 +326,7 @@ class SteadyState:
     parameters: Parameters
     iterations: int
     n: int
-    law: str = ""  # the law solved, when not the parameters' (elastic_layer)
+    law: str = ""  # the law solved, where the solver says (the exact-layer and contact solvers)
     spatial_error: float | None = None  # the change in u_c, h_f, beta from the previous grid, where it refined
     method: str = "gap"  # "gap": scaled by l = sqrt(2 a h_f); "contact": by the dry contact (`models.contact`)
     half_width: float | None = None  # m: half the length over which the film is thinner than 2 h_min
@@ -346,7 +346,7 @@ class SteadyState:
     @property
     def wall_law_error(self) -> float:
         """The wall law's deformation error against the exact elastic layer at this steady gap (`laws.law_error`)."""
-        if self.law == "elastic_layer" or self.parameters.wall_law == "elastic_layer":
+        if self.law == "elastic_layer":
             return 0.0
         h = self.h_f if self.method == "gap" else self.half_width**2 / (2 * self.parameters.cylinder.radius)
         return cf_laws.law_error(self.parameters, self.parameters.wall_law, h)
@@ -502,6 +502,15 @@ EXACT_N_MAX = 324
 """The finest grid the exact layer's steady solve refines to (96, 144, 216, 324)."""
 
 
+def finer_grid(n: int, change: float, what: str) -> int:
+    """The next grid of a refining steady solve (x 1.5, even), or `Unresolved` past EXACT_N_MAX (`change`: the last
+    two grids' difference)."""
+    finer = int(1.5 * n) // 2 * 2
+    if finer > EXACT_N_MAX:
+        raise Unresolved(what, n, change, EXACT_AGREEMENT)
+    return finer
+
+
 def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: float = 1e-12) -> SteadyState:
     """The buoyancy-driven torque-free steady state on the exact elastic layer (docs/wall_laws.md section 6).
 
@@ -540,9 +549,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         if fixed or (change is not None and change <= EXACT_AGREEMENT):
             break
         previous = now
-        finer = int(1.5 * n) // 2 * 2
-        if finer > EXACT_N_MAX:
-            raise Unresolved("exact-layer steady state", n, change, EXACT_AGREEMENT)
+        finer = finer_grid(n, change, "exact-layer steady state")
         new_grid = WholeLine(finer, grid.c)
         z = np.concatenate([_regrid(z[: n + 3], grid, new_grid), z[n + 3 :]])
         n, grid = finer, new_grid
@@ -616,6 +623,7 @@ __all__ = [
     "default_n",
     "exact_layer_steady_state",
     "film_extent",
+    "finer_grid",
     "gap_steady_state",
     "sliding_coefficients",
     "steady_state",
