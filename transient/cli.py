@@ -15,11 +15,13 @@ import time
 
 def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
+    from .integration import interrupts
     from .io.scenario import load, unused_settings
     from .models.steady import steady_state
     from .physics import laws
     from .planning import plan
 
+    interrupts.stage("jax")
     scenario = load(args.scenario)
     t0 = time.perf_counter()
     try:
@@ -79,6 +81,8 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
 
     print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
     r = relax(scenario)
+    if r.status == "interrupted":  # the command's interrupt (`main`): its name and exit code, no state printed
+        raise KeyboardInterrupt
     s, ok = r.steady, r.status == "steady"
     out = {
         "method": "relaxation",
@@ -804,16 +808,21 @@ in `| head`): nothing more is printed, and a file the verb writes is complete.""
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    if args.verb == "run":  # a signal from here on is a request the run honours, wherever it lands
+    if args.verb in DEFERRED:  # a signal from here on is a request the verb honours, wherever it lands
         from .integration import interrupts
 
         with interrupts.deferred_sigint():
             try:
                 return _verb(args)
             except KeyboardInterrupt:
-                print(f"transient run: interrupted by {interrupts.signal_name()}", file=sys.stderr)
+                print(f"transient {args.verb}: interrupted by {interrupts.signal_name()}", file=sys.stderr)
                 return interrupts.exit_code()
     return _verb(args)
+
+
+DEFERRED = ("run", "steady")
+"""The verbs under `interrupts.deferred_sigint`: a run's integrator and the steady solves' Newton iterations honour
+the request (a KeyboardInterrupt raised at once can be lost inside JAX's callbacks)."""
 
 
 def _verb(args) -> int:
@@ -831,7 +840,7 @@ def _verb(args) -> int:
     except (TransientError, OSError) as e:  # bad input, or a file that cannot be read or written
         return _fail(args, e, 2)
     except KeyboardInterrupt:
-        if args.verb == "run":
+        if args.verb in DEFERRED:
             raise
         print(f"transient {args.verb}: interrupted", file=sys.stderr)
         return 1

@@ -93,3 +93,23 @@ def test_a_signal_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, sta
         assert len(tr.t) > 11
     else:
         assert len(tr.t) == samples
+
+
+@pytest.mark.parametrize("stage", ["newton", "newton:SIGTERM", "jax"])
+def test_a_signal_during_a_steady_solve_ends_it_with_its_name(tmp_path, stage):
+    """`transient steady` defers SIGINT and SIGTERM as `run` does, and every Newton iterate of its direct solves
+    honours the request: the command ends at the next iterate with the signal's name and exit 1 (SIGINT) or 143
+    (SIGTERM), printing no steady state. Before, a SIGINT during the solve (or inside a JAX callback) was lost and the
+    command went on to exit 0."""
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
+    proc = subprocess.run(
+        [sys.executable, "-m", "transient.cli", "steady", path],
+        capture_output=True,
+        env={**os.environ, HOOK_VARIABLE: stage},
+        text=True,
+        timeout=600,
+    )
+    signal_name = stage.partition(":")[2] or "SIGINT"
+    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
+    assert f"transient steady: interrupted by {signal_name}" in proc.stderr and "Traceback" not in proc.stderr
+    assert "buoyancy-driven steady state" not in proc.stdout

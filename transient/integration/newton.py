@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+import threading
 
 import numpy as np
 
 from ..errors import NonConvergence
+from . import interrupts
 
 
 @dataclasses.dataclass(frozen=True)
@@ -22,13 +24,17 @@ def solve(evaluate, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) ->
     max(|z|, 1). One evaluation per iterate: the Jacobian comes with the residual that accepted the step.
 
     Steps are halved while the residual norm grows (at most 8 halvings), so a distant start
-    walks in rather than jumping off; a non-finite residual counts as growth.
+    walks in rather than jumping off; a non-finite residual counts as growth. An interrupt requested under
+    `interrupts.deferred_sigint` raises KeyboardInterrupt at the next iterate on the main thread.
     """
     z = np.asarray(z0, dtype=np.float64)
     r, J, aux = evaluate(z)
     r = np.asarray(r)
     rn = np.linalg.norm(r)
     for it in range(1, max_iter + 1):
+        interrupts.stage("newton")
+        if interrupts.requested() and threading.current_thread() is threading.main_thread():
+            raise KeyboardInterrupt  # a run's cross-check on its own thread finishes: the run awaits it
         try:
             dz = np.linalg.solve(np.asarray(J), -r)
         except np.linalg.LinAlgError:  # a singular Jacobian: no Newton step from here
