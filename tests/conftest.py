@@ -5,6 +5,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import pytest  # noqa: E402
 
 import transient  # noqa: E402
+import transient.process  # noqa: E402
+
+transient.process.configure()  # the tests' process set up as the `transient` command sets up its own
 
 BASE = dict(
     radius=5e-3,

@@ -36,6 +36,8 @@ def test_aot_agrees_with_the_function_and_keys_on_static_fields():
 
 
 _SCRIPT = """
+import transient.process
+transient.process.configure()  # the cache of TRANSIENT_JAX_CACHE, as the command sets it up
 import jax.numpy as jnp
 from transient import _jax
 from tests.test_aot import _Power, _apply
@@ -67,6 +69,8 @@ def test_a_second_process_loads_the_exported_program_and_a_damaged_file_is_trace
 
 _INTEGRATE = """
 import sys
+import transient.process
+transient.process.configure()
 import numpy as np
 from tests.integration.test_integrate import Relaxation
 from transient.integration.integrate import integrate

@@ -32,7 +32,13 @@ def test_public_names():
         "__version__",
     ):
         assert hasattr(transient, name), name
-    assert set(transient.__all__) <= set(dir(transient))
+    fresh = subprocess.run(  # a fresh process: here, other tests' imports add the subpackages they loaded
+        [sys.executable, "-c", "import transient; print(' '.join(dir(transient)))"], capture_output=True, text=True
+    )
+    public = {n for n in fresh.stdout.split() if not n.startswith("_")} - {"errors"}  # the error module, public too
+    assert public == set(transient.__all__) - {"__version__"}, "the namespace is what __all__ exports"
+    for name in ("RunResult", "Scenario", "Trajectory", "SweepResult"):  # the result types, exported
+        assert isinstance(getattr(transient, name), type), name
     from importlib.metadata import version
 
     assert transient.__version__ == version("transient")

@@ -8,6 +8,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent / "transient"
 # package -> packages it may import (besides itself and the private helpers _jax and _lazy); README "Architecture"
 ALLOWED = {
     "errors": set(),
+    "process": {"errors"},
     "physics": {"errors"},
     "discretisation": {"physics", "errors"},
     "integration": {"errors", "io.recorders"},
@@ -16,7 +17,7 @@ ALLOWED = {
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
     "planning": {"physics", "discretisation.grids", "integration.options", "io", "models.choice", "errors"},
     "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
-    "sweeps": {"io", "planning", "simulation", "errors"},
+    "sweeps": {"io", "planning", "simulation", "process", "errors"},
     "studies": {
         "physics",
         "discretisation",
@@ -27,6 +28,7 @@ ALLOWED = {
         "planning",
         "simulation",
         "sweeps",
+        "process",
         "errors",
     },
     "cli": {
@@ -40,6 +42,7 @@ ALLOWED = {
         "simulation",
         "studies",
         "sweeps",
+        "process",
         "errors",
     },
 }

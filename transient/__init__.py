@@ -7,14 +7,15 @@ The public API (imported on first use, so `import transient` loads neither JAX n
 - `load(path)` -> `Trajectory` (an HDF5 trajectory read back)
 - `steady_state(parameters)`, `sliding_coefficients(Lambda)`: the direct steady solves
 - `load_sweep(path)` -> `SweepResult` (a sweep's table: `columns`, `to_xarray()`)
-- `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`.
+- `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`
+- the result types `Scenario`, `RunResult`, `Trajectory`, `SweepResult`
+- `configure()`: this process's XLA threads and compilation cache (`transient.process`; the command calls it)
 """
 
-from __future__ import annotations
+from importlib.metadata import PackageNotFoundError as _NotInstalled
+from importlib.metadata import version as _version
 
-from importlib.metadata import PackageNotFoundError, version
-
-from ._lazy import exports
+from ._lazy import exports as _exports
 from .errors import (
     NonConvergence,
     NoSteadyState,
@@ -26,8 +27,8 @@ from .errors import (
 )
 
 try:
-    __version__ = version("transient")
-except PackageNotFoundError:  # pragma: no cover - a source tree that was never installed
+    __version__ = _version("transient")
+except _NotInstalled:  # pragma: no cover - a source tree that was never installed
     __version__ = "0+unknown"
 
 
@@ -75,6 +76,11 @@ def run(scenario, out_path: str | None = None, quiet: bool = True):
 
 __all__ = [
     "Cylinder",
+    "RunResult",
+    "Scenario",
+    "SweepResult",
+    "Trajectory",
+    "configure",
     "Incline",
     "Layer",
     "Liquid",
@@ -97,9 +103,14 @@ __all__ = [
     "sliding_coefficients",
     "steady_state",
 ]
-__getattr__, __dir__ = exports(
+__getattr__, __dir__ = _exports(
     __name__,
     {
+        "RunResult": ".simulation",
+        "Scenario": ".io.scenario",
+        "SweepResult": ".sweeps.table",
+        "Trajectory": ".io.storage",
+        "configure": ".process",
         "Cylinder": ".physics.params",
         "Incline": ".physics.params",
         "Layer": ".physics.params",

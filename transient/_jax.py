@@ -1,6 +1,7 @@
-"""JAX set-up shared by every numerical module: float64, one thread for the CPU client's programs (PJRT_NPROC, unless
-set), and the persistent compilation cache (JAX's own config; equinox's runtime checks are made NaN-valued only while
-the integrator is traced, in `transient.integration.integrate`)."""
+"""JAX set-up shared by every numerical module: float64, the one process-wide setting the package makes itself
+(`transient.process`), the persistent compilation cache where `transient.process.configure` asked for one, and
+programs compiled ahead of time (`aot`). Equinox's runtime checks are made NaN-valued only while the integrator is
+traced, in `transient.integration.integrate`."""
 
 import contextlib
 import os
@@ -8,29 +9,31 @@ import re
 
 import jax
 
+from . import process
+
 jax.config.update("jax_enable_x64", True)
 
+_cache: str | None = None
 
-# XLA hands each kernel of a program to the CPU client's thread pool, whose size it reads from PJRT_NPROC when the
-# client is made (default: one thread per CPU). The integrator's kernels are tiny (a 68-state Rodas5 step runs ~1200
-# of them), so on two cores the hand-offs cost more than a second thread gives: one thread takes ~0.8x the time per
-# step (README, Performance). XLA's compiler threads do not depend on it. Set before any computation makes the
-# client; a value the user set is kept, and subprocesses (sweep workers, the bench's start-up runs) inherit it.
-os.environ.setdefault("PJRT_NPROC", "1")
 
-_cache = os.environ.get(
-    "TRANSIENT_JAX_CACHE",
-    os.path.join(os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "transient", "jax"),
-)
-_cache = _cache if _cache and _cache.lower() != "off" else None
-if _cache:
-    try:
-        os.makedirs(_cache, exist_ok=True)
-        jax.config.update("jax_compilation_cache_dir", _cache)
+def use_cache(path: str | None) -> None:
+    """Put JAX's persistent compilation cache, and `aot`'s exported programs, under `path` (None: neither)."""
+    global _cache
+    if _cache and not path:
+        jax.config.update("jax_compilation_cache_dir", None)
+    _cache = None
+    if path:
+        try:
+            os.makedirs(path, exist_ok=True)
+        except OSError:  # read-only home: run without the cache
+            return
+        jax.config.update("jax_compilation_cache_dir", path)
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
         jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
-    except OSError:  # read-only home: run without the cache
-        pass
+        _cache = path
+
+
+use_cache(process.CONFIG["cache"])
 
 
 _SOURCE_DIGEST: list[str] = []

@@ -17,6 +17,7 @@ def exports(package: str, names: dict[str, str]):
         return module if names[name].endswith("." + name) else getattr(module, name)
 
     def __dir__():
-        return sorted(set(names) | set(vars(sys.modules[package])))
+        public = {k for k in vars(sys.modules[package]) if not k.startswith("_")}
+        return sorted(set(names) | public | {"__version__"} & set(vars(sys.modules[package])))
 
     return __getattr__, __dir__

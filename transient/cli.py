@@ -807,6 +807,9 @@ in `| head`): nothing more is printed, and a file the verb writes is complete.""
 
 
 def main(argv=None) -> int:
+    from .process import configure
+
+    configure()  # this command's process: one XLA thread (unless PJRT_NPROC is set) and the compilation cache
     args = build_parser().parse_args(argv)
     if args.verb in DEFERRED:  # a signal from here on is a request the verb honours, wherever it lands
         from .integration import interrupts

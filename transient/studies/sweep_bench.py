@@ -131,4 +131,7 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    from transient.process import configure
+
+    configure()  # as the `transient` command does for its process
     sys.exit(main())

@@ -10,6 +10,7 @@ import sys
 import tempfile
 import time
 
+from .. import process
 from ..io import output
 from . import table
 from .spec import Sweep
@@ -181,7 +182,8 @@ def run_sweep(
                     else:
                         ctx = multiprocessing.get_context("spawn")
                         with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                            futures = [pool.submit(_run_jobs, jobs, batch) for jobs in work]
+                            config = process.settings()
+                            futures = [pool.submit(_run_jobs, jobs, batch, config) for jobs in work]
                             for fut in concurrent.futures.as_completed(futures):
                                 record(fut.result())
                 except BaseException:
@@ -205,8 +207,13 @@ def cores() -> int:
         return max(os.cpu_count() or 1, 1)
 
 
-def _run_jobs(jobs: list, batch: int) -> list[dict]:
-    """A chunk's rows: together when batching, else point by point."""
+def _run_jobs(jobs: list, batch: int, config: dict | None = None) -> list[dict]:
+    """A chunk's rows: together when batching, else point by point. `config`: the submitting process's
+    `transient.process` settings, for a worker process to take on."""
+    if config is not None:
+        from .. import process
+
+        process.configure(**config)
     return run_chunk(jobs, batch) if batch > 1 else [run_point(*job) for job in jobs]
 
 
@@ -241,12 +248,15 @@ def _on_dask(work: list, client, batch: int):
     temporary folder."""
     from dask.distributed import as_completed
 
-    futures = [client.submit(_run_anywhere, [(t, i, k) for t, _, i, k in jobs], batch, pure=False) for jobs in work]
+    config = process.settings()
+    futures = [
+        client.submit(_run_anywhere, [(t, i, k) for t, _, i, k in jobs], batch, config, pure=False) for jobs in work
+    ]
     for fut in as_completed(futures):
         yield fut.result()
 
 
-def _run_anywhere(jobs: list, batch: int) -> list[dict]:
+def _run_anywhere(jobs: list, batch: int, config: dict | None = None) -> list[dict]:
     """`_run_jobs` in a temporary folder of the machine it runs on (a cluster worker's), the points' output paths
     redirected there too."""
     with tempfile.TemporaryDirectory(prefix="transient-point-") as folder:
@@ -257,7 +267,7 @@ def _run_anywhere(jobs: list, batch: int) -> list[dict]:
                 for line in toml.splitlines()
             ]
             local.append(("\n".join(lines) + "\n", folder, index, keep))
-        return _run_jobs(local, batch)
+        return _run_jobs(local, batch, config)
 
 
 def _progress(total: int, already: int, quiet: bool):
