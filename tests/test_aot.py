@@ -81,7 +81,7 @@ print(o.status, o.steps, "diffrax" in sys.modules)
 
 
 def test_a_run_that_loads_its_integrator_from_disk_never_imports_diffrax(tmp_path):
-    """diffrax (~0.9 s to import) is needed only to trace a diffrax method's solve (Rodas5 here; the default BDF is
+    """diffrax (slow to import) is needed only to trace a diffrax method's solve (Rodas5 here; the default BDF is
     this package's own loop and never needs it): a later process loads the exported program and classifies its
     outcome without it, with the same steps."""
     env = {**os.environ, "TRANSIENT_JAX_CACHE": str(tmp_path)}

@@ -462,6 +462,17 @@ def _bounded_int(flag: str, low: int, high: int):
 
 
 def _bench(args) -> int:
+    if args.from_json:
+        from .studies.bench import performance_table, write_readme_table
+
+        with open(args.from_json) as f:
+            r = json.load(f)
+        with open(os.path.join(os.path.dirname(args.from_json) or ".", "performance.md"), "w") as f:
+            f.write(performance_table(r))
+        if args.readme:
+            write_readme_table(r, args.readme)
+        print(performance_table(r), end="")
+        return 0
     try:
         import scipy  # noqa: F401
     except ImportError:
@@ -472,6 +483,10 @@ def _bench(args) -> int:
     from .studies.bench import bench
 
     r = bench(quick=args.quick, outdir=args.output, repeats=args.repeats)
+    if args.readme:
+        from .studies.bench import write_readme_table
+
+        write_readme_table(r, args.readme)
     if args.json:
         from .io.storage import json_default
 
@@ -670,7 +685,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--wall-laws",
         action="store_true",
-        help="instead: the wall-law figure (a 300 um coating under each law and the exact layer; about 5 minutes)",
+        help="instead: the wall-law figure (a 300 um coating under each law and the exact layer)",
     )
     p.add_argument(
         "--regimes",
@@ -680,7 +695,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--models",
         action="store_true",
-        help="instead: the rigid, reduced and full models' error and cost against Lambda* (about 2 minutes)",
+        help="instead: the rigid, reduced and full models' error and cost against Lambda*",
     )
     p.set_defaults(func=_figures)
 
@@ -697,8 +712,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="the lead only: the default against SciPy and SUNDIALS at every tolerance, one grid (about 2 minutes "
-        "on 2 cores in a fresh cache, mostly compilation)",
+        help="the lead only: the default against SciPy and SUNDIALS at every tolerance, one grid",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object with the ratios")
     p.add_argument(
@@ -708,6 +722,16 @@ def build_parser() -> argparse.ArgumentParser:
         help="timed runs of each point after its warm-up (default 3): the median is reported, with the spread",
     )
     p.add_argument("-o", "--output", default="outputs/bench", help="output folder (default outputs/bench)")
+    p.add_argument(
+        "--readme",
+        metavar="FILE",
+        help="also write the performance table into FILE (README.md), between its table's marker lines",
+    )
+    p.add_argument(
+        "--from-json",
+        metavar="BENCH_JSON",
+        help="measure nothing: write the table (performance.md beside it, and --readme) from this earlier bench.json",
+    )
     p.set_defaults(func=_bench)
 
     p = sub.add_parser(
@@ -875,8 +899,8 @@ def _os_error(e: BaseException) -> str:
 
 def entry() -> None:
     """The console script: `main`, then the exit. Once JAX is loaded, the interpreter's teardown (freeing XLA's
-    executables and JAX's objects) costs ~0.7 s on a 2-core machine, after everything is written and closed; the
-    exit handlers still run (h5py, logging, multiprocessing, Dask), then the process ends without that teardown."""
+    executables and JAX's objects) is slow and useless once everything is written and closed; the exit handlers
+    still run (h5py, logging, multiprocessing, Dask), then the process ends without that teardown."""
     try:
         code = main()
         sys.stdout.flush()  # a pipe's buffered output is written here, so its reader's close shows here

@@ -378,7 +378,7 @@ def test_saved_times_cost_no_steps_and_interpolated_values_are_accurate(tmp_path
     """The default method's dense output (not stepping onto save times): 1000 saved times cost at most 15 % more
     steps than 10 (the BDF's history goes on across blocks: the same steps); the 200 interpolated
     samples of the default run agree with a reference run (rtol 1e-11) to 1e-7 in the state's units (gap over
-    h*, speeds and a Omega over u*: Rodas5's error at rtol 1e-8 is ~4e-8 there, README; 2.5x margin for the
+    h*, speeds and a Omega over u*: Rodas5's error at rtol 1e-8 is ~4e-8 there, docs/numerics.md; 2.5x margin for the
     interpolant)."""
     few, many = (
         _relaxation(tmp_path, "few", output={"samples": 10}),

@@ -205,7 +205,7 @@ def test_rigid_equals_full_as_the_compliance_vanishes(tmp_path):
     """A cylinder sinking from 20 um for 2 s towards a 3 um coating, and towards coatings 10x and 100x thinner (the
     compliance kappa falls with them): the full DAE's gap departs from the rigid model's by an amount that falls like
     kappa (order 0.9-1.1), to below 1e-6 relative at the thinnest. At rtol 1e-11: the difference at the thinnest is
-    ~7e-9, and the default BDF's gap error is ~30x its rtol (3e-7 at the default 1e-8, README Numerics)."""
+    ~7e-9, and the default BDF's gap error is ~30x its rtol (3e-7 at the default 1e-8, docs/numerics.md)."""
     diffs = []
     for h_e in (3e-6, 3e-7, 3e-8):
         rigid, full = _sediment(tmp_path, h_e, "rigid"), _sediment(tmp_path, h_e, "full")

@@ -8,7 +8,7 @@ from transient.cli import main
 
 def test_bench_quick_json(tmp_path, capsys):
     """The quick benchmark runs and reports the lead (structure and errors; no timing is asserted). One repeat: the
-    spreads' structure is the same with one (min = median = max), and a second repeat cost CI ~100 s. The finite
+    spreads' structure is the same with one (min = median = max), and a second would double the test's cost. The finite
     volumes' second order and the explicit methods' stiffness, once checked here, are the full run's: they are
     tested in tests/discretisation/test_films.py and tests/test_cli.py."""
     assert main(["bench", "--quick", "--json", "--repeats", "1", "-o", str(tmp_path)]) == 0

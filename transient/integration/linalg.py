@@ -9,7 +9,7 @@ import jax.numpy as jnp
 
 def inv3(A):
     # the 3x3 inverse, to apply to many right-hand sides: inside a while loop XLA's CPU solve with a
-    # wide right-hand side (3 x N, or batched by jacfwd) is pathologically slow (16 ms at N = 1000)
+    # wide right-hand side (3 x N, or batched by jacfwd) is pathologically slow (CHANGELOG.md)
     return jnp.linalg.inv(A)
 
 

@@ -1,8 +1,8 @@
 """Rosenbrock (linearly implicit) solvers for diffrax, for small dense or structured stiff systems.
 
-Why: on this film (68 unknowns at n = 64) diffrax's Kvaerno5 spends ~220 us of machinery per step
-even on a trivial linear problem of that size (the optimistix root-find loops, the lineax operator,
-the conditional Jacobian), against ~8 us for an explicit Tsit5 step. A Rosenbrock step has no
+Why: on this film (68 unknowns at n = 64) diffrax's Kvaerno5 spends most of a step in its implicit machinery
+even on a trivial linear problem of that size (the optimistix root-find loops, the lineax operator, the
+conditional Jacobian; measured in CHANGELOG.md). A Rosenbrock step has no
 Newton iteration at all: one Jacobian (the structured one of `system`), one LU of I/(h gamma) - J
 (or the system's structured solve), and one right-hand side plus one solve per stage. The order
 conditions assume the exact Jacobian at (t0, y0), which the structured JVP supplies, and the

@@ -158,7 +158,7 @@ class Writer:
                 dtype="f8",
                 compression="gzip",
             ).attrs["units"] = "Pa"
-        self._datasets = list(traj.items())  # held: looking them up again per block costs ~5 ms
+        self._datasets = list(traj.items())  # held: not looked up again for every block
         self.f.flush()
 
     def append(self, block: dict):

@@ -127,7 +127,7 @@ def _repeated(run, repeats, warm_up=True):
 
 
 PEER_MAX_RHS = 20_000
-"""Right-hand sides a SciPy run may take, and steps a CVODE run may take (about 15 s of callbacks): at rtol = 1e-10,
+"""Right-hand sides a SciPy run may take, and steps a CVODE run may take: at rtol = 1e-10,
 BDF's step collapses near t = 400 (steps of 5e-11 at order 1, Newton failing), and without a bound that one point runs
 for many minutes; the most a successful peer point has needed is 12411 (Radau at rtol = 1e-10). A SciPy method is not
 run at tolerances tighter than one it failed at."""
@@ -294,7 +294,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         )
 
     # quick: the lead (the default against SciPy and SUNDIALS); the other methods, finite volumes and the grid
-    # study compile a program each (about 30 s apiece in a fresh cache)
+    # study compile a program each
     diffrax_methods = [("default", SolverOptions.method, "state")]
     if not quick:
         diffrax_methods += [
@@ -306,7 +306,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
             ("kvaerno3", "Kvaerno3", "state"),
         ]
     for name, method, rf in diffrax_methods:
-        # (plain Kvaerno5 runs into its step limit at rtol <= 1e-8, ~30 s each: a known result the quick run skips)
+        # (plain Kvaerno5 runs into its step limit at rtol <= 1e-8: a known result the quick run skips)
         for rt in default_rtols if name == "default" else rtols:
             record(
                 name,
@@ -339,7 +339,7 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
     fv_runs = [
         ("fv_default", SolverOptions.method, "state", "woodbury", [128, 512, 2048, 8192]),
         ("fv_plain", "Kvaerno5", "diffrax", "dense", [64, 128]),
-    ]  # n = 256: 48 s run, 88 s compile
+    ]  # n = 256 and beyond cost more than the comparison needs (CHANGELOG.md)
     fv_runs = [] if quick else fv_runs
     for name, method, rf, lin, ns in fv_runs:
         for n in ns:
@@ -440,9 +440,70 @@ def bench(quick: bool = False, outdir: str = "outputs/bench", charts: bool = Tru
         f.write(",".join(keys) + "\n")
         for r in rows:
             f.write(",".join(str(r.get(k, "")) for k in keys) + "\n")
+    with open(os.path.join(outdir, "performance.md"), "w") as f:
+        f.write(performance_table(result))
     if charts:
         _charts(result, outdir)
     return result
+
+
+README_BEGIN = "<!-- performance table: written by `transient bench --readme README.md` from bench.json -->"
+README_END = "<!-- end of the performance table -->"
+
+
+def performance_table(result: dict) -> str:
+    """The README's performance table (markdown) from a bench result (`bench.json`): at each target error the wall
+    time of the default, of SciPy's best and of SUNDIALS CVODE, the ratios with their spread, and the start-up of a
+    first and a second process. Written by the bench, never by hand."""
+
+    def seconds(v):
+        return "not reached" if v is None or not math.isfinite(v) else f"{v:.3g} s"
+
+    def ratio(row, key):
+        v, spread = row.get(key), row.get(key + "_spread")
+        if v is None or not math.isfinite(v):
+            return "-"
+        return f"{v:.2f}" + (f" ({spread[0]:.2f}-{spread[1]:.2f})" if spread else "")
+
+    lines = [
+        f"Case: {result['case']}. Machine: {result['machine']}; medians of {result['repeats']} runs (spread: "
+        "fastest against slowest), compilation excluded.",
+        "",
+        "| target error | default (`" + result["default_method"] + "`) | SciPy best | SUNDIALS CVODE "
+        "| SciPy / default | CVODE / default |",
+        "|---|---|---|---|---|---|",
+    ]
+    for target, row in result["lead_by_target_error"].items():
+        if row.get("default_s") is None or not math.isfinite(row["default_s"]):
+            continue
+        lines.append(
+            f"| {float(target):.0e} | {seconds(row['default_s'])} | {seconds(row.get('scipy_best_s'))} "
+            f"| {seconds(row.get('sundials_s'))} | {ratio(row, 'scipy_best_over_default')} "
+            f"| {ratio(row, 'sundials_over_default')} |"
+        )
+    up = result.get("start_up")
+    if up:
+        lines += [
+            "",
+            f"A whole `transient run` process: {up['wall_s_first_process']:.1f} s in a fresh compilation cache "
+            f"(compiling {up['compile_s_first_process']:.1f} s), {up['wall_s_second_process']:.1f} s in the next "
+            f"(loading its programs {up['compile_s_second_process']:.2f} s).",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def write_readme_table(result: dict, readme: str) -> None:
+    """Replace the block between `README_BEGIN` and `README_END` in the file `readme` by `performance_table`."""
+    with open(readme) as f:
+        text = f.read()
+    if README_BEGIN not in text or README_END not in text:
+        from ..errors import SettingError
+
+        raise SettingError("--readme", readme, f"a file with the lines {README_BEGIN!r} and {README_END!r}")
+    head, rest = text.split(README_BEGIN, 1)
+    _, tail = rest.split(README_END, 1)
+    with open(readme, "w") as f:
+        f.write(head + README_BEGIN + "\n" + performance_table(result) + README_END + tail)
 
 
 PEERS = {"scipy_best": ("scipy_bdf", "scipy_radau"), "sundials": ("sundials_cvode",)}

@@ -317,7 +317,7 @@ def slow_modes(result, count: int = 6) -> dict:
 
 @contextlib.contextmanager
 def shared_steady_solves():
-    """`run` ends with the direct steady solve of its parameters (1-15 s; soft layers search the whole continuation
+    """`run` ends with the direct steady solve of its parameters (costly: soft layers search the whole continuation
     path before NoSteadyState). Within this context that solve is done once per parameter set: the scan's runs
     that differ only in their run settings share it."""
     from ..models import steady

@@ -18,7 +18,7 @@ from .spec import Sweep
 RETRIES = 1  # a failed point is run once more before it is recorded as failed
 
 
-BATCH = 16  # points of one structure integrated together (vmapped); measured in README "Sweeps"
+BATCH = 16  # points of one structure integrated together (vmapped); measured in CHANGELOG.md, "Sweep throughput"
 CONNECT_TIMEOUT_S = 5  # how long `--scheduler ADDRESS` waits for the scheduler to answer (Dask's default: 30 s)
 
 
@@ -101,8 +101,8 @@ def run_chunk(jobs: list, batch: int = BATCH) -> list[dict]:
 def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int, quiet: bool = True) -> list[list]:
     """The points to run as jobs (scenario text, folder, index, keep), grouped by what fixes their compiled program
     (model, grid, scene, wall law, solver settings, number of saved times; read from each point's plan, no JAX)
-    and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why). About 2 ms a
-    point: a progress bar on stderr unless quiet."""
+    and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why). A progress bar on
+    stderr unless quiet."""
     from ..io.scenario import load
     from ..planning import plan
 

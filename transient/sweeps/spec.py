@@ -36,7 +36,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
 
 COMBINE = ("product", "zip")
 TOP = {"description", "base", "combine", "axes", "keep", "output"}
-MAX_POINTS = 100_000  # points a sweep may have (planning costs ~2 ms a point, the table ~200 bytes a point)
+MAX_POINTS = 100_000  # points a sweep may have (each is planned before the sweep starts; the table ~200 bytes a point)
 
 
 @dataclasses.dataclass(frozen=True)
