@@ -46,6 +46,9 @@ ALLOWED = {
         "errors",
     },
 }
+ALSO = {"physics/laws": {"discretisation"}}
+"""Subpackages that may import more than their package: a wall law owns its operators on the grids (built by the
+discretisation, imported inside those methods only, so the laws load without JAX)."""
 PRIVATE = {"_jax", "_lazy", "__version__"}  # private helpers, and the version defined once at the root
 
 
@@ -78,7 +81,7 @@ def test_stage_imports_follow_the_table():
         owner = rel.parts[0] if len(rel.parts) > 1 else rel.parts[0]
         if owner in PRIVATE or owner == "__init__":
             continue
-        allowed = ALLOWED[owner]
+        allowed = ALLOWED[owner] | ALSO.get("/".join(rel.parts[:2]), set())
         for name in _imports(path):
             if not name or name.split(".")[0] in PRIVATE or name.split(".")[0] == owner:
                 continue

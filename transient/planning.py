@@ -17,6 +17,7 @@ from .io import storage
 from .io.scenario import Scenario
 from .models.choice import Choice, choose, local_compliance_max
 from .physics import validity
+from .physics.laws import find, get, reduced_model_laws
 from .physics.reference import Reference
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
@@ -80,17 +81,16 @@ class Plan:
         return self.scenario.output.save_pressure
 
 
-def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "winkler") -> tuple[int | None, str]:
+def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "rigid") -> tuple[int | None, str]:
     """The a priori grid size for solver.grid_n = "auto" (None: the grid's own default) and why. `Lambda_max` is the
     largest local compliance expected along the run (`models.choice.local_compliance_max`): a start below the steady
     gap sharpens the pressure beyond what Lambda* says. `simulation.run` then checks the run's spatial error
     estimate against solver.accuracy and refines once if it is above."""
     if discretisation != "spectral":
         return None, "auto: the finite-volume default"
-    if law == "incompressible":
-        # the nonlocal layer steepens the inlet side of the gap (a kink in H near X = -1): at Lambda* = 0.043 the
-        # steady state agrees with the direct solve at n = 384 to 5e-6 at n = 128, 8e-5 at n = 64 (docs/model.md)
-        return 128, "auto: n = 128 for the incompressible law"
+    own = None if find(law) is None else find(law).transient_grid_n(Lambda_max)
+    if own is not None:  # a law with a grid of its own (`AbstractLaw.transient_grid_n`)
+        return own
     if Lambda_max is not None and Lambda_max > SOFT_LAMBDA_STAR:
         return 128, f"auto: n = 128, the local compliance reaching {Lambda_max:.3g} > {SOFT_LAMBDA_STAR:g}"
     lam = "a rigid wall" if Lambda_max is None else f"the local compliance at most {Lambda_max:.3g}"
@@ -155,7 +155,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
     else:
         grid_n, grid_reason = sv.grid_n, f"solver.grid_n = {sv.grid_n}"
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
-    if p.wall_law in ("incompressible", "elastic_layer") and sv.discretisation != "spectral":
+    if compliant and not get(p.wall_law).local and sv.discretisation != "spectral":
         raise SettingError(
             "solver.discretisation",
             sv.discretisation,
@@ -226,12 +226,12 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
             f"solver.model = {choice.model!r} cannot restart from a saved pressure field (initial.kind = 'restart'): "
             "allowed 'full' or 'auto'",
         )
-    if choice.model == "reduced" and p.wall_law != "winkler":
+    if choice.model == "reduced" and not (compliant and get(p.wall_law).reduced_model):
         raise SettingError(
             "solver.model",
             "reduced",
             "'rigid', 'full' or 'auto'",
-            f"solver.model = 'reduced' is derived for the Winkler law, not {p.wall_law!r}: allowed 'rigid', 'full' "
+            f"solver.model = 'reduced' is derived for {reduced_model_laws()}, not {p.wall_law!r}: allowed 'rigid', 'full' "
             "or 'auto'",
         )
     return Plan(

@@ -14,7 +14,6 @@ import numpy as np
 from . import _jax, planning  # noqa: F401
 from .discretisation.films import build_film
 from .discretisation.grids import FiniteVolume, Truncated
-from .discretisation.influence import wall_law
 from .errors import SettingError
 from .integration import interrupts
 from .integration.integrate import integrate
@@ -28,8 +27,7 @@ from .models.reduced import ReducedSystem
 from .models.rigid import RigidSystem, rigid_pressure, rigid_unknowns
 from .models.systems import FilmSystem
 from .physics import closed_forms as cf
-from .physics import validity
-from .physics.laws import LAWS
+from .physics import laws, validity
 from .physics.params import FLAT_FIELDS
 from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, output_path  # noqa: F401
 
@@ -88,7 +86,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         system = FilmSystem(
             film=build_film(
                 grid,
-                wall_law(p.wall_law, float(ref.Lambda), grid, p.layer.thickness / ref.l, p.layer.poisson_ratio),
+                laws.get(p.wall_law).film_operator(
+                    float(ref.Lambda), grid, p.layer.thickness / ref.l, p.layer.poisson_ratio
+                ),
             ),
             loads=loads,
             theta_rate=jnp.asarray(pl.theta_rate),
@@ -602,7 +602,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
         for k in ("u_c", "h_f", "omega"):
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
-            out["Lambda"] = LAWS[p.wall_law].Lambda(p, out["u_c"], out["h_f"])
+            out["Lambda"] = laws.get(p.wall_law).Lambda(p, out["u_c"], out["h_f"])
         if direct and setup.system.scene == "torque_free":
             from .models.steady import steady_state
 

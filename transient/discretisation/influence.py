@@ -12,11 +12,9 @@ from __future__ import annotations
 
 import math
 
-import jax.numpy as jnp
 import numpy as np
 
 from ..physics.laws import kernel
-from ..physics.wall import WALL_LAWS, AbstractWallLaw, ElasticLayer, Incompressible, Winkler
 from . import spectral
 from .grids import Truncated, WholeLine
 
@@ -84,24 +82,4 @@ def reach_for(tau: float) -> float:
     return 30.0 * max(1.0, tau)
 
 
-def wall_law(
-    name: str, Lambda_r: float, grid, slenderness: float | None = None, poisson_ratio: float = 0.0
-) -> AbstractWallLaw:
-    """The law `name` at compliance Lambda_r on a grid: nonlocal laws need a `Truncated` (spectral) grid, the elastic
-    layer its slenderness tau = h_e/l_r and Poisson ratio."""
-    if name == "winkler":
-        return Winkler(Lambda_r=jnp.asarray(Lambda_r))
-    if name not in WALL_LAWS:
-        raise ValueError(f"wall law {name!r} is invalid: allowed {list(WALL_LAWS)}")
-    if not isinstance(grid, Truncated):  # scenarios are refused earlier, naming solver.discretisation (`planning`)
-        raise ValueError(f"the {name} wall law needs a spectral (Truncated) grid, not {type(grid).__name__}")
-    if name == "incompressible":
-        return Incompressible.build(Lambda_r, grid.D_X, grid.weights)
-    if slenderness is None:
-        raise ValueError("the elastic_layer wall law needs the layer's slenderness h_e/l_r")
-    K = float(kernel(slenderness, poisson_ratio))  # Lambda_r counts the opening at kappa = 1
-    A = truncated_operator(grid, lambda k: layer_multiplier(k, slenderness, poisson_ratio) / K, reach_for(slenderness))
-    return ElasticLayer.build(Lambda_r, A, grid.weights)
-
-
-__all__ = ["layer_multiplier", "reach_for", "truncated_operator", "wall_law", "whole_line_operator"]
+__all__ = ["layer_multiplier", "reach_for", "truncated_operator", "whole_line_operator"]

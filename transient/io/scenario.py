@@ -20,7 +20,7 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib
 
 from ..errors import ParameterError, ScenarioError, SettingError
-from ..physics.params import FLAT_FIELDS, WALL_LAW_CHOICES, Parameters
+from ..physics.params import FLAT_FIELDS, Parameters, wall_law_choices
 from . import settings as st
 
 # section -> key -> (flat parameter name or None, type, required)
@@ -39,7 +39,6 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     **{name: {key: (None, spec.type, False) for key, spec in cls.KEYS.items()} for name, cls in st.SECTIONS.items()},
 }
 TOP_LEVEL = {"description": str, "extends": str}
-LAYER_MODELS = WALL_LAW_CHOICES
 SWEEP_KEYS = {"base": "'base'", "axes": "an [axes] table"}  # a sweep file's top-level keys, which no scenario has
 
 
@@ -256,8 +255,8 @@ def load(path: str) -> Scenario:
         _check_keys(path, section, given, where)
         flat |= {name: given[key] for key, (name, _, _) in keys.items() if name is not None and key in given}
     model = table.get("layer", {}).get("model", "auto")
-    if model not in LAYER_MODELS:
-        raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(LAYER_MODELS)}")
+    if model not in wall_law_choices():
+        raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(wall_law_choices())}")
     try:
         params = Parameters.from_flat(**flat)
     except ParameterError as e:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from ..physics.laws import find, reduced_model_laws
 from .scenes import MODELS
 
 # The reduced model's largest error against the full DAE along the torque-free relaxation from 2 h*, as C Lambda*^2
@@ -70,8 +71,9 @@ def reduced_error(
     """Estimated relative error of the reduced model and what it is."""
     if not compliant:
         return 0.0, "rigid wall"
-    if wall_law != "winkler":
-        return math.inf, f"the reduced model is derived for the Winkler law, not {wall_law}"
+    law = find(wall_law)
+    if law is None or not law.reduced_model:
+        return math.inf, f"the reduced model is derived for {reduced_model_laws()}, not {wall_law}"
     if initial == "restart":
         return math.inf, "a restart carries a pressure field, which the reduced model has not"
     lam = local_compliance_max(eps, loads, eta0, scene, prescribed)

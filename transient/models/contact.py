@@ -30,14 +30,11 @@ from ..discretisation.grids import WholeLine
 from ..errors import NonConvergence, NoSteadyState, NotSolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
-from ..physics import laws as cf_laws
+from ..physics import laws
 from ..physics.contact import contact_half_width, normal_load
 from ..physics.params import Parameters
 from . import steady as st
 
-START_COMPLIANCE = {"winkler": 0.3, "incompressible": 0.02, "elastic_layer": 0.3}
-"""Each law's compliance (in gap scales) at the shallow start of the continuation: where Newton converges from the
-rigid-wall pressure (the first points of `steady._continuation_path`)."""
 FIRST_STEP, MIN_STEP, MAX_STEP = 0.5, 1e-3, 1.5
 """Steps of the continuation in log(tangential load): the first, the smallest before it gives up, the largest."""
 WALK_ITERATIONS = 15
@@ -58,10 +55,10 @@ class Scales:
 
 
 def scales(p: Parameters, law: str) -> Scales:
-    """The contact scales of `p` under `law` (`steady.LAWS`)."""
+    """The contact scales of `p` under `law` (a registered law's name, `physics.laws`)."""
     a, W = p.cylinder.radius, normal_load(p)
     L = contact_half_width(p, law)
-    k = cf_laws.LAWS[law]
+    k = laws.get(law)
     C, s = k.compliance_constant(p), k.length_power
     H_s, P_s = L**2 / (2 * a), W / L
     return Scales(L, H_s, P_s, C * P_s * L ** (s - 1) / H_s, p.layer.thickness / L, a / L * math.tan(p.incline.alpha))
@@ -145,12 +142,13 @@ def _similar(a: WholeLine, b: WholeLine) -> bool:
 
 
 def _start(p: Parameters, law: str, sc: Scales, n: int) -> tuple[np.ndarray, WholeLine]:
-    """A shallow state: gap h where the law's compliance is START_COMPLIANCE with the first-order lift carrying W_n
-    (h^(2 - s/2) = C W_n (2a)^(s/2 - 1)/(lift_1 Lambda^2)), the rigid-wall pressure there in these scales."""
+    """A shallow state: gap h where the law's compliance is its `start_compliance` (in gap scales: where Newton
+    converges from the rigid-wall pressure) with the first-order lift carrying W_n (h^(2 - s/2) = C W_n
+    (2a)^(s/2 - 1)/(lift_1 Lambda^2)), the rigid-wall pressure there in these scales."""
     a, W = p.cylinder.radius, normal_load(p)
-    k = cf_laws.LAWS[law]
-    C, s, lam = k.compliance_constant(p), k.length_power, START_COMPLIANCE[law]
-    lift_1 = k.lift_1 if math.isfinite(k.lift_1) else cf_laws.LAWS["winkler"].lift_1
+    k = laws.get(law)
+    C, s, lam = k.compliance_constant(p), k.length_power, k.start_compliance
+    lift_1 = k.first_order_lift()
 
     def excess(log_h):  # increasing in h: the exact layer's Ce(h) = C K(h_e/l) falls as l grows
         h = math.exp(log_h)
@@ -172,7 +170,7 @@ def _start(p: Parameters, law: str, sc: Scales, n: int) -> tuple[np.ndarray, Who
 
 
 def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
-    return st._operator(law, grid, (sc.slenderness, nu) if law == "elastic_layer" else None)
+    return st._operator(law, grid, (sc.slenderness, nu) if laws.get(law).shape_dependent else None)
 
 
 def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
@@ -236,7 +234,7 @@ def contact_steady_state(params: Parameters, n: int | None = None) -> st.SteadyS
     (`_grid_for`): `NotSolved`, with each one's failure, if neither does by `steady.EXACT_N_MAX`."""
     if not params.layer.compliant:
         raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
-    law = st._check_law(params.wall_law)
+    law = laws.get(params.wall_law).name
     try:
         return _solve_refined(params, law, n, clustered=False)
     except NonConvergence as plain:
@@ -274,7 +272,7 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
         h_f=h_f,
         h_min=h_min,
         omega=beta * u_c / p.cylinder.radius,
-        Lambda=cf_laws.LAWS[law].Lambda(p, u_c, h_f) if h_f > 0 else None,
+        Lambda=laws.get(law).Lambda(p, u_c, h_f) if h_f > 0 else None,
         beta=beta,
         drag=None,
         lift=None,

@@ -24,12 +24,10 @@ import numpy as np
 
 from .. import _jax
 from ..discretisation.grids import WholeLine
-from ..discretisation.influence import layer_multiplier as _layer_multiplier
-from ..discretisation.influence import whole_line_operator
 from ..errors import NonConvergence, NoSteadyState, NotSolved, Unresolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
-from ..physics import laws as cf_laws
+from ..physics import laws
 from ..physics.params import Parameters
 
 DEFAULT_N = 96
@@ -37,15 +35,9 @@ DEFAULT_N = 96
 
 
 def default_n(Lambda: float, law: str = "winkler") -> int:
-    """Grid intervals reaching ~1e-8 relative in beta, drag and lift and ~1e-7 in the pointwise
-    pressure (measured up to Lambda = 100, tests/models/test_steady.py); incompressible: 256, within ~1e-7 of
-    n = 384 in u_c, h_f and Omega up to Lambda = 0.07 (its inlet kink converges slowly, tests/models/test_laws.py)."""
-    if law == "incompressible":
-        return 256
-    for bound, n in ((1.5, DEFAULT_N), (5.0, 128), (20.0, 160)):
-        if Lambda <= bound:
-            return n
-    return 192
+    """Grid intervals of the gap-scaled steady solve at compliance Lambda under `law` (`AbstractLaw.steady_n`:
+    ~1e-8 relative in beta, drag and lift up to Lambda = 100 for Winkler, tests/models/test_steady.py)."""
+    return laws.get(law).steady_n(Lambda)
 
 
 def map_scale(Lambda: float) -> float:
@@ -62,24 +54,6 @@ def _parts(P, opening, C, beta, Lam, g, sn, sc, c):
         "lift": -c * sc * Phi,
         "moment": -0.5 * c**2 * sn**2 * Phi,
     }
-
-
-LAWS = ("winkler", "incompressible", "elastic_layer")
-"""The wall laws the steady solver takes: the opening per unit Lambda is P (Winkler), -P_XX (incompressible) or the exact
-layer's influence operator (elastic_layer, `discretisation.influence`)."""
-
-
-def _opening_operator(grid: WholeLine) -> np.ndarray:
-    """A with -P_XX = -(A P)/c^2 at the nodes: d/dX = (cos^2 s/c) d/ds, exact zero at X = +-inf."""
-    Ds = grid.derivative
-    g = grid.cos2
-    return (g[:, None] * Ds) @ (g[:, None] * Ds)
-
-
-def _check_law(law: str) -> str:
-    if law not in LAWS:
-        raise ValueError(f"wall law {law!r} is invalid: allowed {list(LAWS)}")
-    return law
 
 
 @functools.cache
@@ -119,29 +93,8 @@ def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
 
 
 def _operator(law: str, grid: WholeLine, shape: tuple | None = None) -> jnp.ndarray:
-    """The opening per unit Lambda as a matrix on the grid's nodes: the identity (Winkler), -d^2/dX^2
-    (incompressible), or the exact layer's influence operator for shape = (h_e/l, nu) (elastic_layer)."""
-    if law == "winkler":
-        return jnp.eye(grid.n + 1)
-    if law == "incompressible":
-        return jnp.asarray(-_opening_operator(grid) / grid.c**2)
-    tau, nu = shape
-    return jnp.asarray(_influence(grid, float(tau), float(nu)))
-
-
-SAMPLES_MAX = 2**17
-"""Most uniform samples of the pressure's interpolant for the exact layer's operator (`whole_line_operator`)."""
-
-
-@functools.lru_cache(maxsize=16)
-def _influence(grid: WholeLine, tau: float, nu: float) -> np.ndarray:
-    """The exact layer's operator on `grid`: `whole_line_operator`'s sampling (spacing 0.02, box 1000) in units of the
-    map scale where it is above 1 (the pressure's width: the contact-scaled solver's shallow states), at a quarter of
-    a clustered grid's boundary-layer width where that is finer, over at most SAMPLES_MAX samples."""
-    c = max(grid.c, 1.0)
-    spacing = min(0.02 * c, grid.cluster[2] / 4) if grid.cluster else 0.02 * c
-    box = min(1000.0 * c, SAMPLES_MAX * spacing)
-    return whole_line_operator(grid, lambda k: _layer_multiplier(k, tau, nu), box=box, spacing=spacing)
+    """The opening per unit Lambda as a matrix on the grid's nodes (`AbstractLaw.steady_operator`)."""
+    return laws.get(law).steady_operator(grid, shape)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -197,23 +150,22 @@ def sliding_coefficients(
     poisson_ratio: float | None = None,
 ) -> SlidingSolution:
     """Steady sliding at dimensionless compliance Lambda in [0, 100] (prescribed u_c and h_f) under a wall law
-    (`LAWS`; Lambda is that law's compliance, `physics.laws.LawConstants.Lambda`). law = "elastic_layer": the exact
-    layer of slenderness h_e/l and Poisson ratio nu, Lambda = (1 - nu) mu u_c l^2/(G h_f^3) its half-space compliance.
+    (`physics.laws`; Lambda is that law's compliance, `AbstractLaw.Lambda`). A law whose operator depends on the
+    layer's shape (the exact layer: `shape_dependent`) needs its slenderness h_e/l and Poisson ratio nu; there Lambda =
+    (1 - nu) mu u_c l^2/(G h_f^3) is its half-space compliance.
 
     torque_free=True: beta from zero torque (torque = 0). False: held, beta = 0, torque reported.
     Solved by Newton with continuation in Lambda from the rigid-wall solution.
     """
-    law = _check_law(law)
     shape = None
-    if law == "elastic_layer":
+    if laws.get(law).shape_dependent:
         if slenderness is None or poisson_ratio is None or not (slenderness > 0 and 0 <= poisson_ratio <= 0.5):
             raise ValueError(
-                f"elastic_layer needs slenderness > 0 and poisson_ratio in [0, 0.5]: got {slenderness!r}, {poisson_ratio!r}"
+                f"{law} needs slenderness > 0 and poisson_ratio in [0, 0.5]: got {slenderness!r}, {poisson_ratio!r}"
             )
         shape = (float(slenderness), float(poisson_ratio))
     Lambda = float(Lambda)
-    # the exact layer's effective compliance: its multiplier at the contact's wavenumber 1/l
-    scale = float(_layer_multiplier(np.array([1.0]), *shape)[0]) if shape else 1.0
+    scale = laws.get(law).shape_factor(shape)  # the effective compliance: the multiplier at the contact's 1/l
     if not (math.isfinite(Lambda) and 0.0 <= Lambda * scale <= 100.0):
         raise ValueError(f"Lambda = {Lambda!r} is invalid: allowed [0, {100.0 / scale:g}]")
     n = default_n(Lambda, law) if n is None else n
@@ -258,9 +210,9 @@ def _walk(n: int, mode: str, path, law: str = "winkler", shape: tuple | None = N
 
 
 def _continuation_path(Lambda: float, law: str = "winkler") -> list[float]:
-    """Lambda values walked from the rigid wall: direct below 0.5, then factors of 1.6 (incompressible: 0.02, where its
-    series stops holding, then factors of 1.25)."""
-    first, factor = (0.5, 1.6) if law != "incompressible" else (0.02, 1.25)
+    """Lambda values walked from the rigid wall: direct up to the law's first step, then by its factor
+    (`AbstractLaw.continuation`: 0.5 and 1.6 by default)."""
+    first, factor = laws.get(law).continuation
     if Lambda <= first:
         return [Lambda]
     path = [first]
@@ -278,8 +230,8 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
     sliding solves along the continuation path (log-linear interpolation between path points);
     the closed form Lambda* when it lies below the first path point."""
     m, k = powers
-    Lstar = (target / cf_laws.LAWS[law].lift_1 ** m) ** (1.0 / (m + 1))
-    if Lstar <= (0.3 if law == "winkler" else 0.005):  # where the leading order is a good start for Newton
+    Lstar = (target / laws.get(law).lift_1 ** m) ** (1.0 / (m + 1))
+    if Lstar <= laws.get(law).leading_order_start:  # where the leading order is a good start for Newton
         return Lstar
     n = default_n(MAX_STEADY_LAMBDA, law)
     prev = None
@@ -346,10 +298,10 @@ class SteadyState:
     @property
     def wall_law_error(self) -> float:
         """The wall law's deformation error against the exact elastic layer at this steady gap (`laws.law_error`)."""
-        if self.law == "elastic_layer":
+        if not laws.get(self.law or self.parameters.wall_law).thin:  # the exact layer itself
             return 0.0
         h = self.h_f if self.method == "gap" else self.half_width**2 / (2 * self.parameters.cylinder.radius)
-        return cf_laws.law_error(self.parameters, self.parameters.wall_law, h)
+        return laws.law_error(self.parameters, self.parameters.wall_law, h)
 
     def as_dict(self) -> dict:
         """JSON-ready summary (SI)."""
@@ -396,10 +348,10 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
         )
     from .contact import contact_steady_state
 
-    law = _check_law(params.wall_law)
-    gap = exact_layer_steady_state if law == "elastic_layer" else gap_steady_state
+    law = laws.get(params.wall_law)
+    gap = exact_layer_steady_state if law.shape_dependent else gap_steady_state
     order = (("contact scales", contact_steady_state), ("gap scales", gap))
-    if law != "elastic_layer":
+    if law.steady_first == "gap":
         order = order[::-1]
     failures = []
     for name, solver in order:
@@ -418,9 +370,9 @@ def gap_steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     u_c and h_f eliminated); u_c and h_f then follow from the balances. Started from the
     sliding solution at the compliance where that balance is bracketed along the continuation path.
     """
-    law = _check_law(params.wall_law)
-    if law == "elastic_layer":
-        raise ValueError("the exact elastic layer's steady state in gap scales is `exact_layer_steady_state`")
+    law = params.wall_law
+    if laws.get(law).shape_dependent:
+        raise ValueError(f"the {law} law's steady state in gap scales is `exact_layer_steady_state`")
     closed = cf.buoyancy_closed_form(params)
     m, k, target = cf.load_balance(params)
     Lam0 = _bracket_compliance(target, law, (m, k))
@@ -523,23 +475,25 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     (reported as `spatial_error`): `Unresolved` if they still do not at EXACT_N_MAX."""
     if not params.layer.compliant:
         raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
-    p, layer = params, params.layer
+    p, layer, law = params, params.layer, laws.get(params.wall_law)
+    if not law.shape_dependent:  # the exact layer under parameters that chose a thin law (to compare with it)
+        law = laws.get("elastic_layer")
     a, nu = p.cylinder.radius, layer.poisson_ratio
     closed = cf.buoyancy_closed_form(p)
-    C, mu = (1.0 - nu) / layer.shear_modulus, p.liquid.viscosity  # Lambda_h = C mu u_c l^2/h_f^3
+    C, mu = law.compliance_constant(p), p.liquid.viscosity  # Lambda_h = C mu u_c l^s/h_f^3
     h = closed.h_f
     tau = layer.thickness / cf.contact_length(a, h)
     u = p.weight * math.sin(p.incline.alpha) / cf.drag_scale(mu, 1.0, a, h)  # the drag balance, linear in u_c
-    Lam0 = cf.law_compliance(C, 2, mu, u, a, h)
+    Lam0 = cf.law_compliance(C, law.length_power, mu, u, a, h)
     fixed = n is not None
     n = DEFAULT_N if n is None else n
-    scale = float(_layer_multiplier(np.array([1.0]), tau, nu)[0])
-    path = [x / scale for x in _continuation_path(Lam0 * scale, "elastic_layer")]
-    *_, (lam, z, grid, _, _) = _walk(n, "free", path, "elastic_layer", (tau, nu), scale)
+    scale = law.shape_factor((tau, nu))
+    path = [x / scale for x in _continuation_path(Lam0 * scale, law.name)]
+    *_, (lam, z, grid, _, _) = _walk(n, "free", path, law.name, (tau, nu), scale)
     z = np.concatenate([z, [math.log(lam)]])
     iterations, previous, change = 0, None, None
     while True:
-        z, tau, o, passes = _exact_layer_fixed_point(p, n, grid, z, tau, tol)
+        z, tau, o, passes = _exact_layer_fixed_point(p, law, n, grid, z, tau, tol)
         iterations += passes
         u_c, h_f = cf.state_from_coefficients(p, o["drag"], o["lift"])
         beta = float(z[n + 2])
@@ -553,7 +507,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         new_grid = WholeLine(finer, grid.c)
         z = np.concatenate([_regrid(z[: n + 3], grid, new_grid), z[n + 3 :]])
         n, grid = finer, new_grid
-    Op = _operator("elastic_layer", grid, (tau, nu))
+    Op = _operator(law.name, grid, (tau, nu))
     h_min, left, right = film_extent(z, grid, Op, math.exp(z[n + 3]))
     half = 0.5 * (right - left)
     return SteadyState(
@@ -561,7 +515,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         h_f=h_f,
         h_min=h_f * h_min,
         omega=beta * u_c / a,
-        Lambda=math.exp(z[n + 3]) * float(cf_laws.kernel(tau, nu)),  # at the contact wavenumber (`LawConstants`)
+        Lambda=math.exp(z[n + 3]) * law.contact_factor(p, layer.thickness / tau),  # at the contact wavenumber
         beta=beta,
         drag=o["drag"],
         lift=o["lift"],
@@ -569,24 +523,24 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         parameters=p,
         iterations=iterations,
         n=n,
-        law="elastic_layer",
+        law=law.name,
         spatial_error=change,
         half_width=half * cf.contact_length(a, h_f),
     )
 
 
-def _exact_layer_fixed_point(p: Parameters, n: int, grid: WholeLine, z: np.ndarray, tau: float, tol: float):
+def _exact_layer_fixed_point(p: Parameters, law, n: int, grid: WholeLine, z: np.ndarray, tau: float, tol: float):
     """`exact_layer_steady_state`'s fixed point on tau on one grid, from (z, tau): (z, tau, observables, Newton
     iterations) at convergence."""
     layer, a, nu = p.layer, p.cylinder.radius, p.layer.poisson_ratio
-    m, k, K0 = cf.load_balance_for(p, (1.0 - nu) / layer.shear_modulus, 2)
+    m, k, K0 = cf.load_balance_for(p, law.compliance_constant(p), law.length_power)
     evaluate = _compiled(n, "buoyancy", (m, k))
     iterations, halvings = 0, 0
     history = []  # (tau, residual of the fixed point): secant steps once two are known
     good = None  # the last tau solved, and its solution: a step that fails is halved towards it
     what = f"exact-layer steady state (n = {n})"
     for _ in range(MAX_PASSES):
-        Op = _operator("elastic_layer", grid, (tau, nu))
+        Op = _operator(law.name, grid, (tau, nu))
         try:
             r = solve(functools.partial(_at_target, evaluate, grid.c, K0, Op), z, what=what)
         except NonConvergence as e:

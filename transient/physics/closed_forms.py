@@ -92,37 +92,17 @@ def buoyancy_closed_form(p: Parameters, law: str | None = None) -> BuoyancyClose
     """The leading-order buoyancy-driven steady state under `law` (default: the parameters' wall law).
 
     Winkler: u_c = A rho* g a^2 sin(alpha)/mu eps^(1/5) tan^(2/5), h_f = B a eps^(2/5) tan^(4/5), Omega from 21/128.
-    Any law with lift = lift_1 Lambda, Lambda = C mu u_c l^s/h_f^3 (`laws.LawConstants`): the drag balance
+    Any law with lift = lift_1 Lambda, Lambda = C mu u_c l^s/h_f^3 (`laws.AbstractLaw.closed_form`): the drag balance
     W sin(alpha) = 2 sqrt(2) pi mu u_c (a/h_f)^(1/2) and the lift balance W cos(alpha) = lift_1 Lambda 2 mu u_c a/h_f give
     h_f^(6 - s) = lift_1^2 C^2 W^2 sin^2(alpha) tan^2(alpha) (2a)^s/(16 pi^4) (docs/wall_laws.md section 3).
     The exact elastic layer has no closed form: `thin_layer_estimate`, continuous in every input (nu -> 1/2 too).
     """
-    from .laws import LAWS
+    from .laws import find
 
-    law = p.wall_law if law is None else law
-    if not p.layer.compliant or law not in LAWS:
+    k = find(p.wall_law if law is None else law)
+    if not p.layer.compliant or k is None:
         raise ValueError("the buoyancy closed forms need a compliant layer (layer_thickness > 0)")
-    if law == "elastic_layer":
-        c = thin_layer_estimate(p)
-        return dataclasses.replace(c, Lambda_star=LAWS["elastic_layer"].Lambda(p, c.u_c, c.h_f))
-    a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
-    tan = math.tan(alpha)
-    if law == "winkler":
-        eps = epsilon(p)
-        if eps <= 0.0:
-            raise ValueError("the Winkler closed forms need a compressible layer (poisson_ratio < 1/2)")
-        u_c = A * p.rho_star * p.gravity * a**2 * math.sin(alpha) / mu * eps**0.2 * tan**0.4
-        h_f = B * a * eps**0.4 * tan**0.8
-        Lambda_star = math.sqrt(2.0) * A / B**2.5 * eps**0.2 * tan**-0.6
-        beta = 21 / 128 * A**2 / B**5 * eps**0.4 * tan**-1.2
-        return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta)
-    k = LAWS[law]
-    C, Ws = k.compliance_constant(p), p.weight * math.sin(alpha)
-    h_f = _single_gap(k, C, Ws, alpha, a, 1.0)
-    u_c = Ws * math.sqrt(h_f) / (2 * math.sqrt(2) * math.pi * mu * math.sqrt(a))
-    Lambda_star = k.Lambda(p, u_c, h_f)
-    beta = k.beta_2 * Lambda_star**2
-    return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=Lambda_star, beta=beta, law=law)
+    return k.closed_form(p)
 
 
 CLOSED_FORM_MAX_LAMBDA = 1.0
@@ -148,12 +128,12 @@ def thin_layer_estimate(p: Parameters) -> BuoyancyClosedForm:
     one decreasing function of h, solved by bisection in log h. It is Winkler's closed form for nu <= 1/4 and the
     incompressible layer's at nu = 1/2, continuous between (as kappa -> 0 the bending term takes over). The spin is
     each term's own beta_2 Lambda_i^2 summed (their cross term is not known): an estimate, as the whole is."""
-    from .laws import LAWS
+    from .laws import get
 
     layer, a, alpha = p.layer, p.cylinder.radius, p.incline.alpha
     nu, G = layer.poisson_ratio, layer.shear_modulus
     b = max(nu * (4 * nu - 1) / (6 * G * (1 - nu) ** 2), 0.0) * layer.thickness**3
-    terms = [(LAWS["winkler"], layer.kappa), (LAWS["incompressible"], b)]
+    terms = [(get("winkler"), layer.kappa), (get("incompressible"), b)]  # the expansion's two thin limits
     terms = [(k, C) for k, C in terms if C > 0]
     Ws = p.weight * math.sin(alpha)
     target = 4 * math.pi**2 / (Ws * math.tan(alpha))
@@ -167,8 +147,8 @@ def thin_layer_estimate(p: Parameters) -> BuoyancyClosedForm:
         )
 
     # each term carrying the whole balance alone gives a gap below the root; each carrying a 1/(2n) share, one above
-    lo = min(math.log(_single_gap(k, C, Ws, alpha, a, 1.0)) for k, C in terms)
-    hi = max(math.log(_single_gap(k, C, Ws, alpha, a, 0.5 / len(terms))) for k, C in terms)
+    lo = min(math.log(single_gap(k, C, Ws, alpha, a, 1.0)) for k, C in terms)
+    hi = max(math.log(single_gap(k, C, Ws, alpha, a, 0.5 / len(terms))) for k, C in terms)
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if excess(mid) > 0 else (lo, mid)
@@ -182,7 +162,7 @@ def thin_layer_estimate(p: Parameters) -> BuoyancyClosedForm:
     return BuoyancyClosedForm(u_c=u_c, h_f=h_f, omega=beta * u_c / a, Lambda_star=sum(lams), beta=beta, law=law)
 
 
-def _single_gap(k, C: float, Ws: float, alpha: float, a: float, share: float) -> float:
+def single_gap(k, C: float, Ws: float, alpha: float, a: float, share: float) -> float:
     """The gap at which one term (law constants k, compliance C) carries `share` of the lift balance alone:
     h^(6 - s) = lift_1^2 C^2 Ws^2 tan^2 (2a)^s/(16 pi^4 share^2)."""
     s = k.length_power
@@ -198,9 +178,9 @@ def law_compliance(C: float, s: int, viscosity: float, u_c: float, radius: float
 
 def load_balance(p: Parameters, law: str | None = None) -> tuple[int, int, float]:
     """(m, n, T) of `load_balance_for` for a named wall law (default: the parameters')."""
-    from .laws import LAWS
+    from .laws import get
 
-    k = LAWS[p.wall_law if law is None else law]
+    k = get(p.wall_law if law is None else law)
     return load_balance_for(p, k.compliance_constant(p), k.length_power)
 
 
@@ -280,15 +260,10 @@ def check_scales(p: Parameters) -> None:
     if p.layer.thickness > 0:
         every = tuple(TYPICAL)
         layer_inputs = ("layer_thickness", "shear_modulus")
-        if p.wall_law == "winkler":
-            scales["Winkler compliance kappa [m/Pa]"] = (_safe(lambda: p.layer.kappa), layer_inputs)
-        elif p.wall_law == "elastic_layer":
-            scales["half-space compliance (1 - nu)/G [1/Pa]"] = (
-                _safe(lambda: (1 - p.layer.poisson_ratio) / p.layer.shear_modulus),
-                layer_inputs,
-            )
-        else:
-            scales["layer compliance h_e^3/(3G) [m^3/Pa]"] = (_safe(lambda: p.layer.bending), layer_inputs)
+        from .laws import get
+
+        law = get(p.wall_law)
+        scales[law.compliance_label] = (_safe(lambda: law.compliance_constant(p)), layer_inputs)
         c = _safe(lambda: buoyancy_closed_form(p))
         if isinstance(c, BuoyancyClosedForm):
             l = _safe(lambda: contact_length(p.cylinder.radius, c.h_f))

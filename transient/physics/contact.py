@@ -25,7 +25,7 @@ from .params import Parameters
 @dataclasses.dataclass(frozen=True)
 class DryContact:
     """A dry contact: `law`, half-width b [m], peak pressure [Pa], indentation below the undeformed surface [m] (NaN
-    where it is not finite), radius a [m] and load W_n [N/m]."""
+    where it is not finite), radius a [m], load W_n [N/m], and the pressure's shape p = peak (1 - x^2/b^2)^power."""
 
     law: str
     half_width: float
@@ -33,14 +33,13 @@ class DryContact:
     indentation: float
     radius: float
     load: float
+    power: float
 
     def pressure(self, x) -> np.ndarray:
         """p(x) [Pa] at positions x [m] (0 outside the contact)."""
         x = np.asarray(x, dtype=float)
-        b = self.half_width
-        inside = np.clip(1.0 - (x / b) ** 2, 0.0, None)
-        shape = {"winkler": inside, "incompressible": inside**2, "half_space": np.sqrt(inside)}[self.law]
-        return self.peak_pressure * shape
+        inside = np.clip(1.0 - (x / self.half_width) ** 2, 0.0, None)
+        return self.peak_pressure * inside**self.power
 
 
 def normal_load(p: Parameters) -> float:
@@ -48,26 +47,25 @@ def normal_load(p: Parameters) -> float:
     return p.weight * math.cos(p.incline.alpha)
 
 
+def hertz(p: Parameters) -> DryContact:
+    """The half-space's dry contact (the thick layer's limit): b^2 = 2 a W_n (1 - nu)/(pi G), p = (2 W_n/(pi b^2))
+    sqrt(b^2 - x^2)."""
+    a, W = p.cylinder.radius, normal_load(p)
+    b = math.sqrt(2 * a * W * (1 - p.layer.poisson_ratio) / (math.pi * p.layer.shear_modulus))
+    return DryContact("half_space", b, 2 * W / (math.pi * b), math.nan, a, W, 0.5)
+
+
 def dry_contact(p: Parameters, law: str) -> DryContact:
-    """The dry contact of `law` ('winkler', 'incompressible' or 'half_space') under the parameters' normal load."""
-    a, W, layer = p.cylinder.radius, normal_load(p), p.layer
-    if law == "winkler":
-        kappa = layer.kappa
-        if not kappa > 0:
-            raise ValueError("the Winkler dry contact needs a compressible layer (poisson_ratio < 1/2)")
-        b = (1.5 * a * kappa * W) ** (1.0 / 3.0)
-        return DryContact(law, b, b**2 / (2 * a * kappa), b**2 / (2 * a), a, W)
-    if law == "incompressible":
-        C = layer.bending
-        b = (22.5 * a * C * W) ** 0.2
-        return DryContact(law, b, b**4 / (24 * a * C), b**2 / (6 * a), a, W)
+    """The dry contact of a wall law with a closed one (`AbstractLaw.dry_contact`: 'winkler', 'incompressible'), or
+    of the half-space ('half_space', `hertz`), under the parameters' normal load."""
     if law == "half_space":
-        b = math.sqrt(2 * a * W * (1 - layer.poisson_ratio) / (math.pi * layer.shear_modulus))
-        return DryContact(law, b, 2 * W / (math.pi * b), math.nan, a, W)
-    raise ValueError(f"dry contact law {law!r} is invalid: allowed ['winkler', 'incompressible', 'half_space']")
+        return hertz(p)
+    from .laws import get
+
+    return get(law).dry_contact(p)
 
 
-def _bending_term(p: Parameters) -> float:
+def bending_term(p: Parameters) -> float:
     """b(nu) h_e^3 [m^3/Pa], the thin layer's k^2 term (`closed_forms.thin_layer_estimate`; 0 below nu = 1/4)."""
     layer, nu = p.layer, p.layer.poisson_ratio
     b = nu * (4 * nu - 1) / (6 * layer.shear_modulus * (1 - nu) ** 2)
@@ -75,17 +73,10 @@ def _bending_term(p: Parameters) -> float:
 
 
 def contact_half_width(p: Parameters, law: str) -> float:
-    """The dry contact's half-width [m] under a wall law: the law's own (`dry_contact`); for the exact layer, the
-    smaller of the half-space's and the thin layer's, the thin layer's the larger of its Winkler and bending widths."""
-    if law in ("winkler", "incompressible"):
-        return dry_contact(p, law).half_width
-    if law != "elastic_layer":
-        raise ValueError(f"wall law {law!r} is invalid: allowed ['winkler', 'incompressible', 'elastic_layer']")
-    a, W = p.cylinder.radius, normal_load(p)
-    thin = [(22.5 * a * _bending_term(p) * W) ** 0.2]
-    if p.layer.kappa > 0:
-        thin.append(dry_contact(p, "winkler").half_width)
-    return min(dry_contact(p, "half_space").half_width, max(thin))
+    """The dry contact's half-width [m] under a wall law (`laws.AbstractLaw.contact_half_width`)."""
+    from .laws import get
+
+    return get(law).contact_half_width(p)
 
 
-__all__ = ["DryContact", "contact_half_width", "dry_contact", "normal_load"]
+__all__ = ["DryContact", "bending_term", "contact_half_width", "dry_contact", "hertz", "normal_load"]

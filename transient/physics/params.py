@@ -54,14 +54,18 @@ class Liquid:
         object.__setattr__(self, "viscosity", _positive("viscosity", self.viscosity))
 
 
-WALL_LAW_CHOICES = ("auto", "winkler", "incompressible", "elastic_layer")
-"""Values of the layer's `model`: a named wall law, or "auto" (the cheapest accurate one, `physics.laws.choose`)."""
+def wall_law_choices() -> tuple[str, ...]:
+    """Values of the layer's `model`: "auto" (the cheapest accurate law, `physics.laws.choose`) or a registered wall
+    law's name (`physics.laws.names`)."""
+    from .laws import names  # the laws import this module
+
+    return ("auto", *names())
 
 
 @dataclasses.dataclass(frozen=True)
 class Layer:
     """Elastic coating bonded to a rigid base: thickness [m] (0 = rigid wall), shear modulus G [Pa], Poisson ratio nu
-    in [0, 1/2] (1/2: incompressible), and the wall law asked for (`WALL_LAW_CHOICES`)."""
+    in [0, 1/2] (1/2: incompressible), and the wall law asked for (`wall_law_choices`)."""
 
     thickness: float
     shear_modulus: float
@@ -72,15 +76,12 @@ class Layer:
         object.__setattr__(self, "thickness", _non_negative("layer_thickness", self.thickness))
         object.__setattr__(self, "shear_modulus", _positive("shear_modulus", self.shear_modulus))
         object.__setattr__(self, "poisson_ratio", _poisson(self.poisson_ratio))
-        if self.model not in WALL_LAW_CHOICES:
-            raise ParameterError("wall_law", self.model, f"one of {list(WALL_LAW_CHOICES)}")
-        if self.model == "winkler" and self.poisson_ratio == 0.5 and self.thickness > 0:
-            raise ParameterError(
-                "poisson_ratio",
-                0.5,
-                "[0, 0.5) with layer.model = 'winkler' (its compliance h_e/(2G + lambda) vanishes at 1/2: use "
-                "'incompressible' or 'auto')",
-            )
+        if self.model not in wall_law_choices():
+            raise ParameterError("wall_law", self.model, f"one of {list(wall_law_choices())}")
+        if self.model != "auto":
+            from .laws import get
+
+            get(self.model).check_layer(self)
 
     @classmethod
     def from_moduli(
@@ -269,7 +270,7 @@ FLAT_FIELDS = {
     "angle_deg": "deg",
     "gravity": "m/s^2",
 }
-"""Flat SI names of the inputs and their units (wall_law: a name from `WALL_LAW_CHOICES`)."""
+"""Flat SI names of the inputs and their units (wall_law: a name from `wall_law_choices`)."""
 
 ELASTIC_FIELDS = ("shear_modulus", "lame_lambda", "youngs_modulus", "poisson_ratio")
 """The layer's elastic constants: give one pair, (G, lambda), (G, nu) or (E, nu)."""

@@ -20,7 +20,7 @@ class Reference:
     viscosity: float
     compliance: float  # the law's constant C: kappa [m/Pa] (Winkler), h_e^3/(3G) [m^3/Pa], (1 - nu)/G [1/Pa] (exact)
     length_power: int = 1  # s in Lambda = C p_r l_r^(s - 1)/h_r
-    contact_factor: float = 1.0  # the exact layer's K(h_e/l_r) (`laws.LawConstants.contact_factor`)
+    contact_factor: float = 1.0  # the exact layer's K(h_e/l_r) (`laws.AbstractLaw.contact_factor`)
 
     @property
     def l(self) -> float:

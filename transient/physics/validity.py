@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contact import contact_half_width
-from .laws import LAW_TOLERANCE, THIN_LAWS, law_error
+from .laws import LAW_TOLERANCE, get
 from .params import Parameters
 
 # Thresholds for the validity warnings: each "<<" of docs/model.md section 7 is taken as "below 0.1" (0.3 for
@@ -37,13 +37,7 @@ def validity(p: Parameters, h_f: np.ndarray, min_gap: np.ndarray, u_c: np.ndarra
         "reynolds_lubrication": float(np.max(rho_f * u * h**2 / (mu * l))),
     }
     if p.layer.thickness > 0:
-        if p.wall_law == "winkler":  # the exact layer holds at any thickness; the law error covers the thin laws
-            out["thickness_over_contact_length"] = float(np.max(p.layer.thickness / l))
-        h_small = float(np.min(h[h > 0])) if np.any(h > 0) else None
-        if h_small is not None and p.wall_law in THIN_LAWS:
-            out["wall_law_error"] = law_error(p, p.wall_law, h_small)
-        if pressure is not None and p.wall_law == "winkler":
-            out["deformation_over_thickness"] = float(p.layer.kappa * np.max(np.abs(pressure)) / p.layer.thickness)
+        out.update(get(p.wall_law).validity(p, h, l, pressure))  # the law's own: thinness, strain, its error
         out.update(_contact(p, h_f, min_gap, l))
     return {k: {"value": v, "limit": LIMITS[k], "violated": bool(v > LIMITS[k])} for k, v in out.items()}
 

@@ -120,7 +120,4 @@ class ElasticLayer(AbstractNonlocalLaw):
         return cls(**cls._operators(Lambda_r, A, A, weights))
 
 
-WALL_LAWS = {"winkler": Winkler, "incompressible": Incompressible, "elastic_layer": ElasticLayer}
-
-
-__all__ = ["AbstractNonlocalLaw", "AbstractWallLaw", "ElasticLayer", "Incompressible", "WALL_LAWS", "Winkler"]
+__all__ = ["AbstractNonlocalLaw", "AbstractWallLaw", "ElasticLayer", "Incompressible", "Winkler"]

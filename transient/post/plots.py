@@ -12,6 +12,7 @@ from matplotlib.figure import Figure  # a figure without pyplot: no global backe
 
 from ..io.storage import Trajectory
 from ..physics import closed_forms as cf
+from ..physics.laws import get
 
 
 def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None) -> dict:
@@ -49,22 +50,14 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
             times = np.geomspace(t[t > 0][0], t[-1], 4)
         idx = sorted({int(np.argmin(np.abs(t - ti))) for ti in times})
         X = np.linspace(-6.0, 6.0, 601)
-        law, layer = tr.parameters.wall_law, tr.parameters.layer
+        law = get(tr.parameters.wall_law)
         for i in idx:
             p_X = grid.interpolate(tr.pressure[i], X)
-            if law == "winkler":
-                delta = -layer.kappa * p_X
-            else:  # delta = (h_e^3/(3G)) p_xx, p_xx of the interpolant on the plotted points
-                x = X * l_ref
-                delta = layer.bending * np.gradient(np.gradient(p_X, x), x)
+            delta = law.deformation(tr.parameters, X * l_ref, p_X)  # the law's own response to the pressure
             ax.plot(X * l_ref * 1e3, delta, "-", label=f"t = {t[i]:.3g} s")
             chosen.append(float(t[i]))
         ax.set_xlabel("position $x$ relative to the lowest point [mm]")
-        ax.set_ylabel(
-            r"deformation $\delta = -\kappa p$ [m]"
-            if law == "winkler"
-            else r"deformation $\delta = h_e^3 p_{xx}/(3G)$ [m]"
-        )
+        ax.set_ylabel(law.deformation_label)
         ax.legend(fontsize=8)
     else:
         ax.text(

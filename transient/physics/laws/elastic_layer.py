@@ -1,0 +1,111 @@
+"""The exact elastic layer: any thickness, any Poisson ratio in [0, 1/2], m(k) = (1 - nu)/(G k) K(k h_e)
+(docs/wall_laws.md sections 1, 4 and 6)."""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from .base import AbstractLaw, register
+from .exact import exact_multiplier, kernel
+
+SAMPLES_MAX = 2**17
+"""Most uniform samples of the pressure's interpolant for the whole-line operator (`steady_operator`)."""
+
+
+class ElasticLayerLaw(AbstractLaw):
+    """The exact bonded layer: no closed form (the closed-form column shows its thin-layer expansion's,
+    `closed_forms.thin_layer_estimate`), a dense influence operator, and a compliance taken at the contact
+    wavenumber, Lambda = (1 - nu) mu u_c l^2 K(h_e/l)/(G h_f^3), which tends to each thin law's own in its limit."""
+
+    name = "elastic_layer"
+    length_power = 2
+    compliance_label = "half-space compliance (1 - nu)/G [1/Pa]"
+    deformation_label = r"deformation $\delta$ of the exact layer [m]"
+    cost = 2
+    thin = False
+    shape_dependent = True
+    steady_first = "contact"  # its gap scales need a fixed point on h_e/l; the contact's are known beforehand
+
+    def compliance_constant(self, p):
+        return (1.0 - p.layer.poisson_ratio) / p.layer.shear_modulus
+
+    def multiplier(self, p, k):
+        layer = p.layer
+        return exact_multiplier(k, layer.thickness, layer.shear_modulus, layer.poisson_ratio)
+
+    def contact_factor(self, p, l):
+        """K(h_e/l): the opening at kl = 1 per unit half-space compliance."""
+        return float(kernel(p.layer.thickness / l, p.layer.poisson_ratio))
+
+    def shape_factor(self, shape) -> float:
+        """K(tau) for shape = (tau, nu): the effective compliance per unit Lambda at the contact wavenumber."""
+        from ...discretisation.influence import layer_multiplier
+
+        return float(layer_multiplier(np.array([1.0]), *shape)[0])
+
+    def first_order_lift(self) -> float:
+        """A start's first-order lift coefficient: Winkler's (the layer has no series of its own; a start is only a
+        start)."""
+        return 3 * math.pi / 8
+
+    def closed_form(self, p):
+        import dataclasses
+
+        from ..closed_forms import thin_layer_estimate
+
+        c = thin_layer_estimate(p)
+        return dataclasses.replace(c, Lambda_star=self.Lambda(p, c.u_c, c.h_f))
+
+    def contact_half_width(self, p):
+        """The smaller of the half-space's Hertz width and the thin layer's, the thin layer's the larger of its
+        Winkler and bending widths."""
+        from ..contact import bending_term, hertz, normal_load
+        from .winkler import WINKLER
+
+        a, W = p.cylinder.radius, normal_load(p)
+        thin = [(22.5 * a * bending_term(p) * W) ** 0.2]
+        if p.layer.kappa > 0:
+            thin.append(WINKLER.dry_contact(p).half_width)
+        return min(hertz(p).half_width, max(thin))
+
+    def steady_operator(self, grid, shape=None):
+        import jax.numpy as jnp
+
+        tau, nu = shape
+        return jnp.asarray(_influence(grid, float(tau), float(nu)))
+
+    def film_operator(self, Lambda_r, grid, slenderness, poisson_ratio):
+        from ...discretisation.grids import Truncated
+        from ...discretisation.influence import layer_multiplier, reach_for, truncated_operator
+        from ..wall import ElasticLayer
+
+        if not isinstance(grid, Truncated):  # scenarios are refused earlier, naming solver.discretisation
+            raise ValueError(f"the {self.name} wall law needs a spectral (Truncated) grid, not {type(grid).__name__}")
+        if slenderness is None:
+            raise ValueError("the elastic_layer wall law needs the layer's slenderness h_e/l_r")
+        K = float(kernel(slenderness, poisson_ratio))  # Lambda_r counts the opening at kappa = 1
+        A = truncated_operator(
+            grid, lambda k: layer_multiplier(k, slenderness, poisson_ratio) / K, reach_for(slenderness)
+        )
+        return ElasticLayer.build(Lambda_r, A, grid.weights)
+
+
+@functools.lru_cache(maxsize=16)
+def _influence(grid, tau: float, nu: float):
+    """The layer's operator on a `WholeLine` grid: `whole_line_operator`'s sampling (spacing 0.02, box 1000) in units
+    of the map scale where it is above 1 (the pressure's width: the contact-scaled solver's shallow states), at a
+    quarter of a clustered grid's boundary-layer width where that is finer, over at most SAMPLES_MAX samples."""
+    from ...discretisation.influence import layer_multiplier, whole_line_operator
+
+    c = max(grid.c, 1.0)
+    spacing = min(0.02 * c, grid.cluster[2] / 4) if grid.cluster else 0.02 * c
+    box = min(1000.0 * c, SAMPLES_MAX * spacing)
+    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box=box, spacing=spacing)
+
+
+ELASTIC_LAYER = register(ElasticLayerLaw())
+
+__all__ = ["ELASTIC_LAYER", "ElasticLayerLaw", "SAMPLES_MAX"]
