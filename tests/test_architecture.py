@@ -49,7 +49,12 @@ ALLOWED = {
 ALSO = {"physics/laws": {"discretisation"}}
 """Subpackages that may import more than their package: a wall law owns its operators on the grids (built by the
 discretisation, imported inside those methods only, so the laws load without JAX)."""
-PRIVATE = {"_jax", "_lazy", "__version__"}  # private helpers, and the version defined once at the root
+PRIVATE = {
+    "_jax",
+    "_lazy",
+    "__version__",
+    "defaults",
+}  # defaults: every default number, defined once  # private helpers, and the version defined once at the root
 
 
 def _imports(path: pathlib.Path):

@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from . import defaults
 from .discretisation.grids import FiniteVolume, Truncated, make_grid
 from .errors import SettingError, TrajectoryFileError, check_range
 from .integration.options import SolverOptions, StopRules
@@ -29,7 +30,7 @@ MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size
 SOFT_LAMBDA_STAR = 0.6
 DEFAULT_GAP_OVER_STEADY = 2.0
 DEFAULT_T_END_GAP_TIMES = 100.0
-DEFAULT_CONTACT_GAP_OVER_REFERENCE = 1e-2
+DEFAULT_CONTACT_GAP_OVER_REFERENCE = defaults.CONTACT_GAP_OVER_REFERENCE
 DEFAULT_RAMP_GAP_TIMES = 0.05  # rest and restart starts
 STEADY_AFTER_ELASTIC_TIMES = 20.0
 MAX_GAP_OVER_RADIUS = 0.1

@@ -11,7 +11,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import _jax, planning  # noqa: F401
+from . import _jax, defaults, planning  # noqa: F401
 from .discretisation.films import build_film
 from .discretisation.grids import FiniteVolume, Truncated
 from .errors import SettingError
@@ -191,7 +191,7 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
     if setup.system.scene == "prescribed":
         zero = np.zeros_like(obs["lift"])
         res_lift, res_drag = zero, zero
-        drag_scale = np.maximum(np.max(np.abs(obs["drag"])), 1e-300)
+        drag_scale = np.maximum(np.max(np.abs(obs["drag"])), defaults.FLOOR)
     else:
         res_lift = (obs["lift"] - obs["load_lift"]) / abs(end[0])
         res_drag = (obs["drag"] - obs["load_drag"]) / abs(end[1])

@@ -21,6 +21,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .. import defaults
 from ..errors import SettingError, check_range
 from . import spectral
 
@@ -149,7 +150,7 @@ class _Mapped:
     kind: ClassVar[str]
     n_max: ClassVar[int]
     n: int
-    X_L: float = 30.0
+    X_L: float = defaults.X_L
     c: float = 1.0
 
     def __post_init__(self):
@@ -206,7 +207,7 @@ class Truncated(_Mapped):
         relative error of h_f and Omega (against the direct steady solve) by 2x at n = 8, 40-170x at n = 32 and
         ~2000x at n = 64: a pessimistic indicator, not an error bar."""
         a = np.linalg.solve(_legendre_vandermonde(self.n), np.atleast_2d(P).T).T
-        return np.max(np.abs(a[:, -3:]), axis=1) / np.maximum(np.max(np.abs(a), axis=1), 1e-300)
+        return np.max(np.abs(a[:, -3:]), axis=1) / np.maximum(np.max(np.abs(a), axis=1), defaults.FLOOR)
 
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """The nodal values' polynomial interpolant in xi, evaluated at points X (|X| <= X_L)."""
@@ -246,7 +247,7 @@ class FiniteVolume(_Mapped):
         error of 1.3e-2 at n = 512)."""
         P = np.atleast_2d(P)
         d2 = np.abs(P[:, 2:] - 2.0 * P[:, 1:-1] + P[:, :-2])
-        return np.max(d2, axis=1) / 8.0 / np.maximum(np.max(np.abs(P), axis=1), 1e-300)
+        return np.max(d2, axis=1) / 8.0 / np.maximum(np.max(np.abs(P), axis=1), defaults.FLOOR)
 
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """Piecewise-linear interpolant of the nodal values at points X (|X| <= X_L)."""
@@ -261,7 +262,7 @@ def _legendre_vandermonde(n: int) -> np.ndarray:
 GRIDS = {"spectral": Truncated, "finite_volume": FiniteVolume}
 
 
-def make_grid(discretisation: str = "spectral", n: int | None = None, X_L: float = 30.0, c: float = 1.0):
+def make_grid(discretisation: str = "spectral", n: int | None = None, X_L: float = defaults.X_L, c: float = 1.0):
     """The grid of a discretisation (`GRIDS`); n defaults to 64 (spectral) or 512 (finite volumes)."""
     if discretisation not in GRIDS:
         raise SettingError("solver.discretisation", discretisation, str(list(GRIDS)))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 from typing import NamedTuple
 
+from .. import defaults
 from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT, MULTISTEP
 
 
@@ -15,10 +16,10 @@ class SolverOptions:
     Values are validated where the user gives them (`transient.io.settings.SolverSettings`)."""
 
     method: str = "BDF"
-    rtol: float = 1e-8
-    atol: float = 1e-11
+    rtol: float = defaults.RTOL
+    atol: float = defaults.ATOL
     root_finder: str = "state"
-    max_steps: int = 200_000
+    max_steps: int = defaults.MAX_STEPS
     pcoeff: float = 0.3
     icoeff: float = 0.3
     linear_solver: str = "dense"
@@ -73,9 +74,9 @@ class StopRules:
     after `steady_after`), contact threshold on the minimum gap."""
 
     t_end: float
-    steady_tol: float = 1e-8
+    steady_tol: float = defaults.STEADY_TOL
     steady_after: float = 0.0
-    contact_gap: float = 1e-2
+    contact_gap: float = defaults.CONTACT_GAP_OVER_REFERENCE
 
 
 __all__ = ["MethodSettings", "SolverOptions", "StopRules"]

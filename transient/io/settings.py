@@ -11,6 +11,7 @@ import dataclasses
 import math
 from typing import ClassVar
 
+from .. import defaults
 from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
 from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, MULTISTEP, ROOT_FINDERS
@@ -148,16 +149,16 @@ STRUCTURED = MULTISTEP + LINEARLY_IMPLICIT
 class SolverSettings(_Section):
     """[solver]: discretisation, grid and time stepping."""
 
-    method: str = "BDF"
-    rtol: float = 1e-8
-    atol: float = 1e-11
+    method: str = defaults.METHOD
+    rtol: float = defaults.RTOL
+    atol: float = defaults.ATOL
     root_finder: str = "state"
     linear_solver: str | None = None  # default: woodbury on finite volumes with BDF or a Rosenbrock method, else dense
     discretisation: str = "spectral"
     grid_n: int | str = "auto"  # "auto": from the scene, then checked (`transient.planning.auto_grid_n`)
-    domain_half_width: float = 30.0
+    domain_half_width: float = defaults.X_L
     map_scale: float = 1.0
-    max_steps: int = 200_000
+    max_steps: int = defaults.MAX_STEPS
     lift_stabilisation: float = 1e10
     model: str = "auto"  # rigid, reduced, full or auto (`transient.models.choice`)
     accuracy: float = 1e-3  # the relative error the model choice allows (h_f, u_c, and a Omega against u_c)
@@ -225,9 +226,9 @@ class StopSettings(_Section):
 
     t_end_s: float | None = None
     t_end_gap_times: float | None = None  # default 100
-    steady_tol: float = 1e-9
+    steady_tol: float = defaults.STEADY_TOL
     contact_gap_m: float | None = None
-    contact_gap_over_reference: float | None = None  # default 0.01
+    contact_gap_over_reference: float | None = None  # default defaults.CONTACT_GAP_OVER_REFERENCE
 
     SECTION: ClassVar[str] = "stop"
     KEYS: ClassVar[dict] = {

@@ -6,6 +6,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from .. import defaults
+
 
 def smoothstep(z):
     """C^2 ramp 0 -> 1 on z in [0, 1] (10 z^3 - 15 z^4 + 6 z^5), flat outside."""
@@ -26,7 +28,7 @@ class Loads(eqx.Module):
     duration: jnp.ndarray
 
     def __call__(self, tau):
-        s = smoothstep((tau - self.t0) / jnp.maximum(self.duration, 1e-300))
+        s = smoothstep((tau - self.t0) / jnp.maximum(self.duration, defaults.FLOOR))
         s = jnp.where(self.duration > 0, s, 1.0)
         return self.start + (self.end - self.start) * s
 

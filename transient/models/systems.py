@@ -23,6 +23,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 
+from .. import defaults
 from ..discretisation.films import AbstractFilm, FiniteVolumeFilm
 from ..integration.linalg import WoodburySolve, inv3
 from .base import AbstractSystem, Elimination
@@ -139,7 +140,7 @@ class FilmSystem(AbstractSystem):
         g = jnp.exp(-((X / 3.0) ** 2))
         moments = jnp.stack([w @ P, w @ (g * P), w @ (g * X * P)])
         rates = jnp.stack([w @ dP, w @ (g * dP), w @ (g * X * dP)])
-        film = jnp.max(jnp.abs(rates)) / jnp.maximum(jnp.max(jnp.abs(moments)), 1e-300)
+        film = jnp.max(jnp.abs(rates)) / jnp.maximum(jnp.max(jnp.abs(moments)), defaults.FLOOR)
         return jnp.maximum(gap, film / self.film.Lambda_r)
 
     def steady_measure(self, tau, y):

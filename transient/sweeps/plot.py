@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no global backend
 
+from .. import defaults
+
 OUTPUTS = (("u_c", "speed u_c [m/s]"), ("h_f", "gap h_f [m]"), ("omega", "spin Omega [rad/s]"))
 
 
@@ -27,9 +29,9 @@ def plot_sweep(result, path: str) -> dict:
                 ax.plot(x[sel], np.asarray(closed, float)[sel], "k--", label="closed form (leading order)")
             ax.set_xlabel(key)
             ax.set_ylabel(label)
-            if np.all(x[sel] > 0) and x[sel].max() / max(x[sel].min(), 1e-300) > 20:
+            if np.all(x[sel] > 0) and x[sel].max() / max(x[sel].min(), defaults.FLOOR) > 20:
                 ax.set_xscale("log")
-            if np.all(y[sel] > 0) and y[sel].max() / max(y[sel].min(), 1e-300) > 20:
+            if np.all(y[sel] > 0) and y[sel].max() / max(y[sel].min(), defaults.FLOOR) > 20:
                 ax.set_yscale("log")
         grid[i, 0].legend(fontsize=8)
     failed = int((~ok).sum())
