@@ -126,8 +126,8 @@ def aot(name: str, fn, *args):
             try:
                 data = exported.serialize()
                 os.makedirs(os.path.dirname(path), exist_ok=True)
-                with open(tmp, "wb") as f:
-                    f.write(data)
+                with open(tmp, "wb") as out:
+                    out.write(data)
                 os.replace(tmp, path)  # atomic: a concurrent process reads the whole program or none
             except Exception:  # the cache is an optimisation: a failure to write it costs only the next start-up
                 with contextlib.suppress(OSError):

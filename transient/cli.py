@@ -163,7 +163,7 @@ def _check_outputs(scenarios, out: str | None) -> dict:
     from .io.output import OutputError, check_output_path
     from .planning import output_path
 
-    targets = {}
+    targets: dict = {}
     for sc in scenarios:
         target = os.path.abspath(check_output_path(output_path(sc, out), [i for s in scenarios for i in s.inputs()]))
         if target in targets:
@@ -275,7 +275,7 @@ def _check_sweep(path: str) -> None:
 
     sweep = load_sweep_file(path)
     points = sweep.points
-    models = {}
+    models: dict = {}
     with tempfile.TemporaryDirectory(prefix="transient-check-") as d:
         for i, point in enumerate(points):
             p = os.path.join(d, f"point_{i}.toml")

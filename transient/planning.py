@@ -154,7 +154,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         lam = local_compliance_max(ref.Lambda, tuple(full), eta0, scene.kind, prescribed) if compliant else None
         grid_n, grid_reason = auto_grid_n(sv.discretisation, lam, p.wall_law)
     else:
-        grid_n, grid_reason = sv.grid_n, f"solver.grid_n = {sv.grid_n}"
+        grid_n, grid_reason = int(sv.grid_n), f"solver.grid_n = {sv.grid_n}"
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
     if compliant and not get(p.wall_law).local and sv.discretisation != "spectral":
         raise SettingError(

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+from typing import cast
 
 import jax
 import jax.numpy as jnp
@@ -113,9 +114,9 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
     elif scenario.initial.kind == "rest":
         y0 = np.concatenate([np.zeros(grid.n + 1), [pl.eta0, 0.0, 0.0]])
     else:
-        y0 = rigid_pressure_state(system, pl.eta0, grid)
+        y0 = rigid_pressure_state(cast(FilmSystem, system), pl.eta0, grid)  # the full model's
     if pl.model == "full" and not check:
-        y0 = consistent(system, y0)
+        y0 = consistent(cast(FilmSystem, system), y0)
     return Setup(pl, system, np.asarray(y0))
 
 
@@ -395,7 +396,8 @@ def run_batch(
     from .integration.integrate import integrate_batch
 
     results: list = [None] * len(scenarios)
-    setups, groups = {}, {}
+    setups: dict = {}
+    groups: dict = {}
     for i, scenario in enumerate(scenarios):
         try:
             setups[i] = build(scenario, os.devnull)

@@ -194,7 +194,9 @@ class FiniteVolumeFilm(AbstractFilm):
 
 def build_film(grid: Truncated | FiniteVolume, wall: AbstractWallLaw) -> AbstractFilm:
     """The film of a grid's discretisation, with this wall law."""
-    return (SpectralFilm if isinstance(grid, Truncated) else FiniteVolumeFilm).build(grid, wall)
+    if isinstance(grid, Truncated):
+        return SpectralFilm.build(grid, wall)
+    return FiniteVolumeFilm.build(grid, wall)
 
 
 __all__ = ["AbstractFilm", "FiniteVolumeFilm", "SpectralFilm", "build_film"]

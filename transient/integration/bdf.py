@@ -14,6 +14,8 @@ saved times and states (t1 last), an outcome code, the event flags and the step 
 
 from __future__ import annotations
 
+from typing import Any
+
 import jax
 import jax.numpy as jnp
 import jax.scipy.linalg as jsl
@@ -103,7 +105,7 @@ class _Woodbury:
         return WoodburySolve(*arrays)(b) / c
 
 
-_LINEAR = {"dense": _Dense, "woodbury": _Woodbury}
+_LINEAR: dict[str, Any] = {"dense": _Dense, "woodbury": _Woodbury}
 
 
 def empty_history(n: int, linear_solver: str = "dense") -> dict:

@@ -246,12 +246,12 @@ def integrate_batch(
     stop_args = tuple(
         jnp.asarray([getattr(s, f) for s in stops]) for f in ("steady_tol", "steady_after", "contact_gap")
     )
-    t_saves = np.stack([np.asarray(t, dtype=float) for t in t_saves])
-    if t_saves.shape[1] % block:
+    saves = np.stack([np.asarray(t, dtype=float) for t in t_saves])
+    if saves.shape[1] % block:
         raise ValueError("number of save times must be a multiple of the block size")
     Y = jnp.stack([jnp.asarray(y) for y in y0s])
     T0 = np.zeros(k)
-    t_bound = jnp.asarray(t_saves[:, -1])
+    t_bound = jnp.asarray(saves[:, -1])
     history = jax.tree.map(lambda a: np.stack([a] * k), _empty_history(method, Y.shape[1]))
     steps, rejected = np.zeros(k, int), np.zeros(k, int)
     saved = [([np.zeros(1)], [np.asarray(y)[None, :]]) for y in y0s]
@@ -266,7 +266,7 @@ def integrate_batch(
             tol,
             Y,
             jnp.asarray(T0),
-            jnp.asarray(t_saves[:, :block]),
+            jnp.asarray(saves[:, :block]),
             t_bound,
             options.max_steps,
             stop_args,
@@ -275,10 +275,10 @@ def integrate_batch(
     compile_s = time.perf_counter() - start
     rows = np.arange(k)  # the member each slot now computes: a stopped member's slot repeats a running one
     systems_now, stops_now, bounds_now = stacked, stop_args, t_bound
-    for b in range(0, t_saves.shape[1], block):
+    for b in range(0, saves.shape[1], block):
         if interrupts.requested():
             raise KeyboardInterrupt
-        ts = t_saves[rows, b : b + block]
+        ts = saves[rows, b : b + block]
         out = compiled(
             systems_now,
             method,
@@ -324,7 +324,9 @@ def integrate_batch(
     members = []
     for i in range(k):
         status, t_end, y_end = ended[i] if ended[i] is not None else (Status.t_end, float(T0[i]), np.asarray(Y[i]))
-        outcome = Outcome(Status(status), t_end, np.asarray(y_end), int(steps[i]), int(rejected[i]), wall, compile_s)
+        outcome = Outcome(
+            Status.named(status), t_end, np.asarray(y_end), int(steps[i]), int(rejected[i]), wall, compile_s
+        )
         members.append(Member(outcome, np.concatenate(saved[i][0]), np.concatenate(saved[i][1])))
     return members
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import threading
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +17,7 @@ class NewtonResult:
     z: np.ndarray
     iterations: int
     residual: float
-    aux: object = None  # what `evaluate` gave beside the residual and Jacobian at z
+    aux: Any = None  # what `evaluate` gave beside the residual and Jacobian at z
 
 
 def solve(evaluate, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) -> NewtonResult:

@@ -8,6 +8,8 @@ import enum
 class Status(str, enum.Enum):
     """A run's outcome; compares equal to its name (`Status.steady == "steady"`), `.message` says it in words."""
 
+    message: str
+
     def __new__(cls, value: str, message: str):
         obj = str.__new__(cls, value)
         obj._value_ = value
@@ -27,6 +29,11 @@ class Status(str, enum.Enum):
     non_finite = ("non_finite", "non-finite state (NaN or inf)")
     interrupted = ("interrupted", "interrupted (SIGINT or SIGTERM)")
     internal_error = ("internal_error", "internal solver error")
+
+    @classmethod
+    def named(cls, value: str) -> Status:
+        """The member whose name is `value`."""
+        return cls._value2member_map_[value]  # type: ignore[return-value]
 
     def __str__(self) -> str:
         return self.value

@@ -172,8 +172,8 @@ class RodasInterpolation(dfx.AbstractLocalInterpolation):
     y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta)(k_a + theta (k_b + theta k_c))); RODAS has two rows
     (k_c = 0, third order), RODAS5 three."""
 
-    t0: jax.Array
-    t1: jax.Array
+    t0: jax.Array  # type: ignore[misc]
+    t1: jax.Array  # type: ignore[misc]
     y0: jax.Array
     y1: jax.Array
     k_a: jax.Array

@@ -17,7 +17,7 @@ import re
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
-    import tomli as tomllib
+    import tomli as tomllib  # type: ignore[no-redef]
 
 from ..errors import ParameterError, ScenarioError, SettingError
 from ..physics.params import FLAT_FIELDS, Parameters, wall_law_choices
@@ -249,7 +249,7 @@ def load(path: str) -> Scenario:
             raise ScenarioError(f"{where(key)}: unknown key '{key}'; allowed: {allowed}")
         elif not isinstance(value, dict):
             raise ScenarioError(f"{where(key)}: '{key}' must be a table [{key}]")
-    flat = {}
+    flat: dict = {}
     for section, keys in SCHEMA.items():
         given = table.get(section, {})
         _check_keys(path, section, given, where)

@@ -24,7 +24,7 @@ INF = math.inf
 class Key:
     """One scenario key: its type, and either a numeric range (lo, hi, bracket kinds) or a list of choices."""
 
-    type: type
+    type: type | tuple
     lo: float | None = None
     hi: float = INF
     closed_lo: bool = False

@@ -102,9 +102,16 @@ class Writer:
 
     def __init__(self, path: str, *, grid_x: np.ndarray, save_pressure: bool, attrs: dict, groups: dict):
         self.path = path
-        self.f = None
+        self.f: h5py.File | None = None
         with self._writing():
             self._create(grid_x, save_pressure, attrs, groups)
+
+    @property
+    def file(self) -> h5py.File:
+        """The open file (a Writer that has discarded its file has none)."""
+        if self.f is None:
+            raise WriteError(self.path, ValueError("the file was discarded"))
+        return self.f
 
     @contextlib.contextmanager
     def _writing(self):
@@ -169,7 +176,7 @@ class Writer:
                 n = ds.shape[0]
                 ds.resize(n + k, axis=0)
                 ds[n : n + k] = block[name]
-            self.f.flush()
+            self.file.flush()
 
     def _room(self, nbytes: int):
         """Refuse a write the file system has no room for (HDF5 itself would fail it half-way, with an unreadable
@@ -179,12 +186,12 @@ class Writer:
 
     def finish(self, status: str, message: str, groups: dict, attrs: dict | None = None):
         with self._writing():
-            self.f.attrs["status"] = status
-            self.f.attrs["message"] = message
-            self.f.attrs.update(attrs or {})
+            self.file.attrs["status"] = status
+            self.file.attrs["message"] = message
+            self.file.attrs.update(attrs or {})
             for name, values in groups.items():
-                self.f.require_group(name).attrs.update(values)
-            self.f.flush()
+                self.file.require_group(name).attrs.update(values)
+            self.file.flush()
 
     def close(self):
         with self._writing():

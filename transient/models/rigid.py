@@ -13,6 +13,7 @@ def rigid_unknowns(tau, eta, loads: Loads, prescribed: Prescribed | None, scene:
     """(V, eta', W) on a rigid wall at gap eta: from the closed-form loads of `RigidSystem`, or the
     prescribed kinematics (torque-free, so W = V)."""
     if scene == "prescribed":
+        assert prescribed is not None, "a prescribed scene carries its kinematics"
         V = prescribed.u(tau)
         return jnp.stack([V, prescribed.eta_rate(tau), V])
     lz, lx, lt = loads(tau)

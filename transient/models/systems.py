@@ -182,7 +182,7 @@ def woodbury_solver(system: FilmSystem, tau, y, shift) -> WoodburySolve:
     e_eta = jnp.zeros(N, y.dtype).at[n].set(1.0)
     col_eta = jax.jvp(lambda e: rates_at(y.at[n].set(e), u), (eta,), (jnp.ones_like(eta),))[1]
     col_u = jax.jacfwd(lambda v: rates_at(y, v))(u)  # (N, 3)
-    rows_y = jax.jacrev(lambda w: system._rows(tau, *system.split(w)[:2], u)[0])(y)  # (3, N)
+    rows_y = jax.jacrev(lambda w: system._rows(tau, system.split(w)[0], system.split(w)[1], u)[0])(y)  # (3, N)
     A = jax.jacfwd(lambda v: system._rows(tau, P, eta, v)[0])(u)
     du_dy = -inv3(A) @ rows_y
     U = jnp.concatenate([col_eta[:, None], col_u], axis=1)

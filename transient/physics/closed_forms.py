@@ -56,17 +56,17 @@ def torque_scale(viscosity: float, u_c: float, radius: float, h_f: float) -> flo
     return 2.0 * math.pi * viscosity * u_c * radius * contact_length(radius, h_f) / h_f
 
 
-def beta_series(Lambda: float) -> float:
+def beta_series(Lambda):
     """Torque-free a Omega/u_c = 21/256 Lambda^2 (leading order)."""
     return BETA_2 * Lambda**2
 
 
-def drag_series(Lambda: float) -> float:
+def drag_series(Lambda):
     """Normalised drag 1 - 441/1280 Lambda^2."""
     return 1.0 - DRAG_2 * Lambda**2
 
 
-def lift_series(Lambda: float) -> float:
+def lift_series(Lambda):
     """Normalised torque-free lift 3 pi/8 Lambda - 2157 pi/2048 Lambda^3."""
     return LIFT_1 * Lambda - lift_3() * Lambda**3
 
@@ -256,7 +256,7 @@ def check_scales(p: Parameters) -> None:
     from ..errors import ParameterError
 
     weight_inputs = ("radius", "cylinder_density", "liquid_density", "gravity")
-    scales = {"net weight per length [N/m]": (_safe(lambda: p.weight), weight_inputs)}
+    scales: dict[str, tuple] = {"net weight per length [N/m]": (_safe(lambda: p.weight), weight_inputs)}
     if p.layer.thickness > 0:
         every = tuple(TYPICAL)
         layer_inputs = ("layer_thickness", "shear_modulus")

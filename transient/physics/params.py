@@ -276,7 +276,7 @@ ELASTIC_FIELDS = ("shear_modulus", "lame_lambda", "youngs_modulus", "poisson_rat
 """The layer's elastic constants: give one pair, (G, lambda), (G, nu) or (E, nu)."""
 OPTIONAL_FIELDS = ("gravity", "wall_law", *ELASTIC_FIELDS)
 
-MODERATE = {
+MODERATE: dict = {
     "radius": 5e-3,
     "cylinder_density": 2500.0,
     "liquid_density": 1000.0,

@@ -132,7 +132,7 @@ def figure_deformation(path: str) -> dict:
     from ..models.steady import sliding_coefficients
 
     X = np.linspace(-5, 5, 401)
-    out = {"X": X}
+    out: dict = {"X": X}
     fig = Figure(figsize=(5.5, 4.2), constrained_layout=True)
     ax = fig.subplots()
     for L in (0.1, 0.4, 1.0, 3.0):
@@ -230,7 +230,7 @@ def figure_wall_laws(path: str) -> dict:
     moduli = np.geomspace(1e4, 1e7, 10)
     fig = Figure(figsize=(14, 4.4), constrained_layout=True)
     a1, a2, a3 = fig.subplots(1, 3)
-    out = {"G": moduli}
+    out: dict = {"G": moduli}
     cases = [("winkler", nu) for nu in (0.3, 0.45, 0.49)] + [("incompressible", 0.5)]
     for j, (law, nu) in enumerate(cases):
         thin, exact, errors = [], [], []

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure  # no pyplot: no global backend
@@ -117,7 +118,8 @@ def truncation(lam: float = 0.02, elastic_times: float = 50.0) -> dict:
 
     with tempfile.TemporaryDirectory() as folder:
         full, red = (run(_scenario(folder, lam, m)) for m in ("full", "reduced"))
-    system, ref = red.setup.system, red.setup.ref
+    system: Any = red.setup.system  # the reduced model's ReducedSystem
+    ref = red.setup.ref
     eps = float(system.eps)
     eta0 = float(red.setup.plan.eta0)
     V0, deta0, _ = (float(x) for x in system.unknowns(0.0, eta0))

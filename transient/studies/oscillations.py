@@ -378,7 +378,7 @@ def scan(lambdas=LAMBDAS, gaps=GAPS, kinds=KINDS, restarts=RESTART_LAMBDAS, chec
     with tempfile.TemporaryDirectory(prefix="transient-oscillations-") as d, shared_steady_solves():
         for lam in lambdas:
             log(f"Lambda* = {lambda_star(lam):.4g} (grid n = {grid_n(lam)})")
-            points = [(k, g, None) for k in kinds for g in gaps]
+            points: list = [(k, g, None) for k in kinds for g in gaps]
             if "rest" in kinds:
                 points.append(("rest", min(gaps), SLOW_RAMP))
             steady_file = None

@@ -22,7 +22,7 @@ from ..physics.params import Parameters
 FIGURE = "regime_map.png"
 BASE = dict(radius=5e-3, cylinder_density=2500.0, liquid_density=1000.0, viscosity=1.0, angle_deg=10.0, gravity=9.81)
 """The cylinder, liquid and incline of every state (the layer varies)."""
-CASES = {
+CASES: dict[str, dict] = {
     "winkler": dict(wall_law="winkler", layer_thickness=3e-5, poisson_ratio=0.25, width_power=3),
     "incompressible": dict(wall_law="incompressible", layer_thickness=3e-5, poisson_ratio=0.5, width_power=5),
     "thick exact layer": dict(wall_law="elastic_layer", layer_thickness=1e-2, poisson_ratio=0.3, width_power=2),

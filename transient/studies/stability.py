@@ -263,7 +263,7 @@ def stability_map(
     """Run the map (FULL, or QUICK for CI; lists override either), classify every run, write
     outdir/stability.json, stability.csv and (charts) stability.png; returns the table.
     progress: optional callable receiving one line per run."""
-    grid = dict(QUICK if quick else FULL)
+    grid: dict = dict(QUICK if quick else FULL)
     for k, v in (("lambda_stars", lambda_stars), ("ns", ns), ("rtols", rtols), ("methods", methods)):
         if v is not None:
             grid[k] = tuple(v)

@@ -32,7 +32,7 @@ from ..io import scenario as sc
 try:
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-    import tomli as tomllib
+    import tomli as tomllib  # type: ignore[no-redef]
 
 COMBINE = ("product", "zip")
 TOP = {"description", "base", "combine", "axes", "keep", "output"}
@@ -146,7 +146,8 @@ def load(path: str) -> Sweep:
     axes_table = table.get("axes")
     if not isinstance(axes_table, dict) or not axes_table:
         raise ScenarioError(f"{where('axes')}: [axes] must name at least one 'section.key'")
-    counts, values = {}, {}
+    counts: dict = {}
+    values: dict = {}
     for key, spec in axes_table.items():
         section, _, name = key.partition(".")
         if section not in sc.SCHEMA or name not in sc.SCHEMA[section]:
