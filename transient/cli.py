@@ -578,18 +578,34 @@ def _stability(args) -> int:
 
 
 def _laboratory(args) -> int:
-    from .studies.laboratory import laboratory_map, summary_lines
+    from .studies import laboratory as lab
+    from .studies.readme import replace_block
 
+    if args.from_json:
+        with open(args.from_json) as f:
+            r = json.load(f)
+        with open(os.path.join(os.path.dirname(args.from_json) or ".", "laboratory.md"), "w") as f:
+            f.write(lab.table(r))
+        if args.readme:
+            replace_block(args.readme, lab.README_BEGIN, lab.README_END, lab.table(r, unsolved=False))
+        print(lab.table(r), end="")
+        return 0
     if _not_a_folder(args):
         return 2
-    r = laboratory_map(quick=args.quick, outdir=args.output, progress=_progress_line)
+    previous = None
+    if args.retry:
+        with open(args.retry) as f:
+            previous = json.load(f)
+    r = lab.laboratory_map(quick=args.quick, outdir=args.output, progress=_progress_line, retry=previous)
+    if args.readme:
+        replace_block(args.readme, lab.README_BEGIN, lab.README_END, lab.table(r, unsolved=False))
     if args.json:
         from .io.storage import json_default
 
         print(json.dumps(r, default=json_default))
     else:
-        print("\n".join(summary_lines(r)))
-        print(f"table in {args.output}/ (laboratory.json, laboratory.csv)")
+        print("\n".join(lab.summary_lines(r)))
+        print(f"table in {args.output}/ (laboratory.json, laboratory.csv, laboratory.md)")
     return 0
 
 
@@ -746,6 +762,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a CI-sized map (two thin PDMS films)")
     p.add_argument("--json", action="store_true", help="print the whole map as one JSON object")
     p.add_argument("-o", "--output", default="outputs/laboratory", help="folder for the table (default: %(default)s)")
+    p.add_argument("--readme", metavar="FILE", help="also write the table into FILE (README.md), between its markers")
+    p.add_argument(
+        "--from-json", metavar="LABORATORY_JSON", help="solve nothing: write the table from an earlier laboratory.json"
+    )
+    p.add_argument(
+        "--retry",
+        metavar="LABORATORY_JSON",
+        help="keep an earlier map's solved points and solve its other points again (after a change to the solvers)",
+    )
     p.set_defaults(func=_laboratory)
 
     p = sub.add_parser(

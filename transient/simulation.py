@@ -472,13 +472,32 @@ def relax(scenario: Scenario) -> RunResult:
     stop in this process, no file written (`run_batch`); what `transient steady` falls back on where the direct
     Newton solve fails. A scenario that sets no end time and reaches the default one unsettled (the time scales
     of a deep contact are not the closed form's) runs once more, RELAX_LONGER times as long. Its status says
-    whether it reached the steady state."""
+    whether it reached the steady state. Where the scenario leaves the start to the default and the default (twice
+    the closed-form gap) is beyond lubrication (the closed form's gap is no estimate of a deep contact's), it starts
+    at half the largest gap lubrication allows instead: where a relaxation starts does not change where it ends."""
     stop = scenario.stop
+    scenario = _lubricated_start(scenario)
     r = _relaxed(scenario)
     if r.status == "t_end" and stop.t_end_s is None and stop.t_end_gap_times is None:
         longer = dataclasses.replace(stop, t_end_gap_times=planning.DEFAULT_T_END_GAP_TIMES * RELAX_LONGER)
         r = _relaxed(dataclasses.replace(scenario, stop=longer))
     return r
+
+
+def _lubricated_start(scenario: Scenario) -> Scenario:
+    """The scenario, or, where its default start is refused as beyond lubrication, the same started at half the
+    largest gap allowed (`planning.MAX_GAP_OVER_RADIUS`)."""
+    ini = scenario.initial
+    if ini.gap_over_steady is not None or ini.gap_m is not None or ini.kind != "rigid_pressure":
+        return scenario
+    try:
+        planning._plan(scenario, None)  # the SettingError itself, which names its key
+    except SettingError as e:
+        if e.key != "initial.gap_over_steady":
+            raise
+        gap = 0.5 * planning.MAX_GAP_OVER_RADIUS * scenario.parameters.cylinder.radius
+        return dataclasses.replace(scenario, initial=dataclasses.replace(ini, gap_m=gap))
+    return scenario
 
 
 def _relaxed(scenario: Scenario) -> RunResult:

@@ -36,3 +36,36 @@ def test_bad_setting_names_file_line_and_key(tmp_path):
         load(path)
     line = next(i for i, t in enumerate(open(path).read().splitlines(), 1) if t.startswith("samples"))
     assert f"s.toml:{line}: output.samples = 0 is invalid: allowed (1, 1e+06]" in str(e.value)
+
+
+def test_a_scenario_built_in_code_is_checked_as_a_file_is(tmp_path):
+    """`Scenario.from_dict` and `Scenario.replace`: the same checks as `load`, and a replaced scenario written with
+    the one TOML writer (`resolved_toml`) loads back to the same parameters and settings."""
+    import os
+
+    import numpy as np
+
+    from transient.io.scenario import Scenario, toml_value
+
+    from ..helpers import SCENARIOS
+
+    base = load(os.path.join(SCENARIOS, "moderate_compliance.toml"))
+    same = Scenario.from_dict(base.table)
+    assert same.parameters == base.parameters and same.solver == base.solver
+    moved = base.replace({"incline.angle_deg": 5.0}, layer={"youngs_modulus_Pa": 2e5})
+    assert moved.parameters.incline.angle_deg == 5.0
+    assert moved.parameters.layer.poisson_ratio == base.parameters.layer.poisson_ratio  # E paired with nu
+    assert moved.parameters.layer.shear_modulus == pytest.approx(2e5 / 2.5, rel=1e-15)
+    path = tmp_path / "moved.toml"
+    path.write_text(moved.resolved_toml())
+    again = load(str(path))
+    assert again.parameters == moved.parameters and again.stop == moved.stop
+    with pytest.raises(ScenarioError, match=r"'incline.angle_deg' \(angle_deg\) = 95.0 is invalid: allowed \(0, 90\)"):
+        base.replace({"incline.angle_deg": 95.0})
+    with pytest.raises(ScenarioError, match="unknown key 'layer.thicknes'"):
+        base.replace(layer={"thicknes": 1e-4})
+    with pytest.raises(ScenarioError, match="expected 'section.key'"):
+        base.replace({"angle_deg": 5.0})
+    assert [toml_value(v) for v in (np.float64(0.5), np.int64(3), True, [1, 2.5], 'a "b"')] == [
+        "0.5", "3", "true", "[1, 2.5]", '"a \\"b\\""'
+    ]  # fmt: skip

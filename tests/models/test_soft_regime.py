@@ -5,6 +5,7 @@ cross-check is a warning beside the run's own outcome, never its replacement."""
 import json
 
 import numpy as np
+import pytest
 
 import transient
 from transient.cli import main
@@ -104,3 +105,41 @@ def test_the_laboratory_map_command_writes_its_table(tmp_path, capsys):
     assert all(float(r["h_min"]) > float(r["h_f"]) > 0 for r in rows)
     data = json.loads((out / "laboratory.json").read_text())
     assert data["solved"] == 1.0 and len(data["rows"]) == 2
+    from transient.studies import laboratory as lab
+
+    assert (out / "laboratory.md").read_text() == lab.table(data)
+    # a retry keeps the solved points (none solved again), and the table goes between a README's markers
+    again = tmp_path / "again"
+    assert main(["laboratory", "--retry", str(out / "laboratory.json"), "-o", str(again)]) == 0
+    assert json.loads((again / "laboratory.json").read_text())["rows"] == data["rows"]
+    readme = tmp_path / "README.md"
+    readme.write_text(f"before\n{lab.README_BEGIN}\nold\n{lab.README_END}\nafter\n")
+    assert main(["laboratory", "--from-json", str(out / "laboratory.json"), "--readme", str(readme)]) == 0
+    assert (
+        readme.read_text() == f"before\n{lab.README_BEGIN}\n{lab.table(data, unsolved=False)}{lab.README_END}\nafter\n"
+    )
+
+
+def test_a_relaxation_starts_within_lubrication_where_the_default_start_is_not():
+    """A 1 mm cylinder on 3 mm of soft gel (a laboratory-map point): the closed-form gap h* = 0.055 a, so the default
+    start 2 h* is refused as beyond lubrication (h_f(0) <= 0.1 a). `relax` (what `steady` and the laboratory map fall
+    back on) then starts at 0.05 a, a start the plan accepts; a scenario that sets its start keeps it."""
+    from transient.errors import ScenarioError
+    from transient.io.scenario import Scenario
+    from transient.planning import plan
+    from transient.simulation import _lubricated_start
+
+    table = {
+        "cylinder": {"radius_m": 1e-3, "density_kg_m3": 7800.0},
+        "liquid": {"density_kg_m3": 970.0, "viscosity_Pa_s": 10.0},
+        "layer": {"thickness_m": 3e-3, "youngs_modulus_Pa": 1e5, "poisson_ratio": 0.45},
+        "incline": {"angle_deg": 5.0},
+    }
+    sc = Scenario.from_dict(table)
+    with pytest.raises(ScenarioError, match="initial.gap_over_steady"):
+        plan(sc)
+    started = _lubricated_start(sc)
+    assert started.initial.gap_m == pytest.approx(0.05 * 1e-3, rel=1e-15)
+    assert plan(started).eta0 == pytest.approx(0.05e-3 / plan(started).ref.h, rel=1e-12)
+    own = sc.replace({"initial.gap_over_steady": 1.5})
+    assert _lubricated_start(own) is own

@@ -14,6 +14,8 @@ import math
 import os
 import re
 
+import numpy as np
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python < 3.11
@@ -89,24 +91,80 @@ class Scenario:
 
     def resolved_toml(self) -> str:
         """The merged table (after `extends`) as TOML text: self-contained, loadable on its own."""
-        lines = []
-        if self.description:
-            lines.append(f"description = {_toml(self.description)}")
-        for section, keys in self.table.items():
-            if isinstance(keys, dict):
-                lines.append(f"\n[{section}]")
-                lines += [f"{k} = {_toml(v)}" for k, v in keys.items()]
-        return "\n".join(lines) + "\n"
+        top = {"description": self.description} if self.description else {}
+        return dumps({**top, **{k: v for k, v in self.table.items() if isinstance(v, dict)}})
+
+    @classmethod
+    def from_dict(cls, table: dict, path: str = "<in code>") -> Scenario:
+        """A scenario from its table ({"cylinder": {"radius_m": ...}, ...}, the keys of a file), checked as `load`
+        checks a file; `extends` is taken relative to the working folder. `path` names it in errors and is the
+        folder a relative restart file is read from."""
+        if not isinstance(table, dict):
+            raise ScenarioError(f"table = {_brief(table)} ({type(table).__name__}): expected a dict of sections")
+        table = {k: dict(v) if isinstance(v, dict) else v for k, v in table.items()}
+        parent = table.pop("extends", None)
+        if parent is not None:
+            if not isinstance(parent, str):
+                raise ScenarioError(f"{path}: 'extends' must be a file name (string)")
+            base, _ = _read(parent)
+            table = _merge(base, table)
+        return _from_table(path, table, dumps(table))
+
+    def replace(self, changes: dict | None = None, **sections) -> Scenario:
+        """A copy with some keys changed, checked again: `changes` maps "section.key" to a value
+        ({"incline.angle_deg": 5.0}); `sections` take whole tables' changes (incline={"angle_deg": 5.0}). Naming an
+        elastic constant of the layer drops the ones it replaces: given alone, it is paired with the layer's Poisson
+        ratio (or, for the Poisson ratio, its shear modulus)."""
+        over: dict = {name: dict(keys) for name, keys in sections.items()}
+        for key, value in (changes or {}).items():
+            section, dot, name = key.partition(".")
+            if not dot:
+                raise ScenarioError(f"{self.path}: change {key!r}: expected 'section.key' (e.g. 'incline.angle_deg')")
+            over.setdefault(section, {})[name] = value
+        table = {k: dict(v) if isinstance(v, dict) else v for k, v in self.table.items()}
+        given = set(over.get("layer", {})) & ELASTIC_KEYS
+        if given:
+            layer = table.setdefault("layer", {})
+            for k in ELASTIC_KEYS - given:
+                layer.pop(k, None)
+            if len(given) == 1:
+                partner = "shear_modulus_Pa" if given == {"poisson_ratio"} else "poisson_ratio"
+                layer[partner] = getattr(self.parameters.layer, partner.removesuffix("_Pa"))
+        for section, keys in over.items():
+            if isinstance(table.get(section), dict):
+                table[section].update(keys)
+            else:
+                table[section] = keys
+        if self.description and "description" not in table:
+            table["description"] = self.description
+        return _from_table(self.path, table, dumps(table))
 
 
-def _toml(v) -> str:
-    if isinstance(v, bool):
+ELASTIC_KEYS = {"shear_modulus_Pa", "lame_lambda_Pa", "youngs_modulus_Pa", "poisson_ratio"}
+"""The layer's elastic constants: a scenario gives one pair."""
+
+
+def toml_value(v) -> str:
+    """A value as TOML: booleans, strings (escaped), numbers (NumPy's too), lists."""
+    if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml(x) for x in v) + "]"
-    return repr(v)
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return repr(float(v))
+
+
+def dumps(table: dict) -> str:
+    """The one TOML writer of scenarios and sweeps: top-level values first, then each [section]."""
+    lines = [f"{k} = {toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)]
+    for section, keys in table.items():
+        if isinstance(keys, dict):
+            lines.append(f"\n[{section}]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in keys.items()]
+    return "\n".join(lines).lstrip("\n") + "\n"
 
 
 def where_in(path: str, text: str, key: str) -> str:
@@ -239,6 +297,11 @@ def _check_type(value, typ, what: str):
 def load(path: str) -> Scenario:
     """Read and validate a scenario file."""
     table, text = _read(path)
+    return _from_table(path, table, text)
+
+
+def _from_table(path: str, table: dict, text: str) -> Scenario:
+    """A Scenario from a merged table, checked; errors name `path` and the key's line in `text`."""
     where = lambda key: _where(path, text, key)  # noqa: E731
     for key, value in table.items():
         if key in TOP_LEVEL:

@@ -494,16 +494,9 @@ def performance_table(result: dict) -> str:
 
 def write_readme_table(result: dict, readme: str) -> None:
     """Replace the block between `README_BEGIN` and `README_END` in the file `readme` by `performance_table`."""
-    with open(readme) as f:
-        text = f.read()
-    if README_BEGIN not in text or README_END not in text:
-        from ..errors import SettingError
+    from .readme import replace_block
 
-        raise SettingError("--readme", readme, f"a file with the lines {README_BEGIN!r} and {README_END!r}")
-    head, rest = text.split(README_BEGIN, 1)
-    _, tail = rest.split(README_END, 1)
-    with open(readme, "w") as f:
-        f.write(head + README_BEGIN + "\n" + performance_table(result) + README_END + tail)
+    replace_block(readme, README_BEGIN, README_END, performance_table(result))
 
 
 PEERS = {"scipy_best": ("scipy_bdf", "scipy_radau"), "sundials": ("sundials_cvode",)}

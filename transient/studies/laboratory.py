@@ -68,36 +68,24 @@ def solve_point(flat: dict) -> dict:
 
 
 def _relaxed(flat: dict) -> dict:
-    import tempfile
-
-    from ..io.scenario import load
+    from ..io.scenario import Scenario
     from ..simulation import relax
 
-    text = "\n".join(
-        [
-            "[cylinder]",
-            f"radius_m = {flat['radius']!r}",
-            f"density_kg_m3 = {FIXED['cylinder_density']!r}",
-            "[liquid]",
-            f"density_kg_m3 = {FIXED['liquid_density']!r}",
-            f"viscosity_Pa_s = {flat['viscosity']!r}",
-            "[layer]",
-            'model = "auto"',
-            f"thickness_m = {flat['layer_thickness']!r}",
-            f"youngs_modulus_Pa = {flat['youngs_modulus']!r}",
-            f"poisson_ratio = {flat['poisson_ratio']!r}",
-            "[incline]",
-            f"angle_deg = {FIXED['angle_deg']!r}",
-        ]
-    )
-    with tempfile.TemporaryDirectory(prefix="transient-lab-") as folder:
-        path = os.path.join(folder, "point.toml")
-        with open(path, "w") as f:
-            f.write(text + "\n")
-        try:
-            r = relax(load(path))
-        except Exception as e:  # noqa: BLE001 - a point that fails is a result of the map
-            return {"method": "relaxation", "status": "failed", "error": f"{type(e).__name__}: {e}"}
+    table = {
+        "cylinder": {"radius_m": flat["radius"], "density_kg_m3": FIXED["cylinder_density"]},
+        "liquid": {"density_kg_m3": FIXED["liquid_density"], "viscosity_Pa_s": flat["viscosity"]},
+        "layer": {
+            "model": "auto",
+            "thickness_m": flat["layer_thickness"],
+            "youngs_modulus_Pa": flat["youngs_modulus"],
+            "poisson_ratio": flat["poisson_ratio"],
+        },
+        "incline": {"angle_deg": FIXED["angle_deg"]},
+    }
+    try:
+        r = relax(Scenario.from_dict(table, path="laboratory point"))
+    except Exception as e:  # noqa: BLE001 - a point that fails is a result of the map
+        return {"method": "relaxation", "status": "failed", "error": f"{type(e).__name__}: {e}"}
     s = r.steady
     return {
         "method": "relaxation",
@@ -106,13 +94,22 @@ def _relaxed(flat: dict) -> dict:
     }
 
 
-def laboratory_map(quick: bool = False, outdir: str = "outputs/laboratory", progress=None) -> dict:
-    """Solve every point of the map (`QUICK` or `AXES`); write laboratory.json and laboratory.csv under outdir.
-    Returns {"axes", "rows", "solved", "by_method", "by_law", "wall_s"}: `solved` the fraction with a steady state
-    (by either method)."""
+def laboratory_map(
+    quick: bool = False, outdir: str = "outputs/laboratory", progress=None, retry: dict | None = None
+) -> dict:
+    """Solve every point of the map (`QUICK` or `AXES`); write laboratory.json, laboratory.csv and laboratory.md
+    under outdir. `retry`: an earlier map's result (laboratory.json) whose points with a steady state are kept and
+    the others solved again (`retried` counts them). Returns {"axes", "rows", "solved", "by_method", "by_law",
+    "wall_s"}: `solved` the fraction with a steady state (by either method)."""
     axes = QUICK if quick else AXES
+    if retry is not None:
+        axes = {k: tuple(v) for k, v in retry["axes"].items()}
+    kept = {r["index"]: r for r in (retry or {}).get("rows", []) if r["status"] == "steady"}
     rows = []
     for i, flat in enumerate(points(axes)):
+        if i in kept:
+            rows.append(kept[i])
+            continue
         row = {"index": i, **solve_point(flat)}
         rows.append(row)
         if progress:
@@ -129,10 +126,13 @@ def laboratory_map(quick: bool = False, outdir: str = "outputs/laboratory", prog
         "by_method": _count(rows, "method"),
         "by_law": _count(rows, "wall_law"),
         "wall_s": {m: _median([r["wall_s"] for r in rows if r["method"] == m]) for m in _count(rows, "method")},
+        "retried": len(rows) - len(kept) if retry is not None else 0,
     }
     os.makedirs(outdir, exist_ok=True)
     with open(os.path.join(outdir, "laboratory.json"), "w") as f:
         json.dump(summary, f, indent=1)
+    with open(os.path.join(outdir, "laboratory.md"), "w") as f:
+        f.write(table(summary))
     with open(os.path.join(outdir, "laboratory.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
@@ -152,6 +152,46 @@ def _median(values) -> float:
     return float(np.median(values)) if len(values) else math.nan
 
 
+README_BEGIN = "<!-- laboratory table: written by `transient laboratory --readme README.md` from laboratory.json -->"
+README_END = "<!-- end of the laboratory table -->"
+
+
+def table(r: dict, unsolved: bool = True) -> str:
+    """The laboratory map as markdown: per Poisson ratio and thickness, the points with a steady state and by which
+    method; the median time per point by method; each unsolved point with its outcome (`unsolved`; the README's
+    table counts them only)."""
+    rows = r["rows"]
+    nus, thicknesses = r["axes"]["poisson_ratio"], r["axes"]["layer_thickness"]
+    lines = [
+        f"{len(rows)} coatings; {sum(x['status'] == 'steady' for x in rows)} with a steady state "
+        f"({r['solved']:.0%}). Cells: solved/points (direct solves + relaxations) over modulus, radius and "
+        "viscosity.",
+        "",
+        "| Poisson ratio | " + " | ".join(f"h_e = {h * 1e6:g} um" for h in thicknesses) + " |",
+        "|---|" + "---|" * len(thicknesses),
+    ]
+    for nu in nus:
+        cells = []
+        for h in thicknesses:
+            sel = [x for x in rows if x["poisson_ratio"] == nu and x["layer_thickness"] == h]
+            ok = [x for x in sel if x["status"] == "steady"]
+            direct = sum(x["method"].startswith("newton") for x in ok)
+            cells.append(f"{len(ok)}/{len(sel)} ({direct} + {len(ok) - direct})")
+        lines.append(f"| {nu:g} | " + " | ".join(cells) + " |")
+    lines += ["", "Median time per point: " + ", ".join(f"{m} {t:.2g} s" for m, t in r["wall_s"].items()) + "."]
+    left = [x for x in rows if x["status"] != "steady"]
+    if left and unsolved:
+        lines += ["", "Unsolved:", ""]
+        lines += [
+            f"- nu = {x['poisson_ratio']:g}, h_e = {x['layer_thickness'] * 1e3:g} mm, E = {x['youngs_modulus']:g} Pa, "
+            f"a = {x['radius'] * 1e3:g} mm, mu = {x['viscosity']:g} Pa s: {x['method']} {x['status']}"
+            for x in left
+        ]
+    elif left:
+        lines[-1] += f" Unsolved: {len(left)} (listed in laboratory.md)."
+    return "\n".join(lines) + "\n"
+
+
 def summary_lines(r: dict) -> list[str]:
     """The map's outcome in a few lines: the fraction solved, by method and law, and the median time per solve."""
     n = len(r["rows"])
@@ -165,4 +205,4 @@ def summary_lines(r: dict) -> list[str]:
     return lines
 
 
-__all__ = ["AXES", "FIXED", "QUICK", "laboratory_map", "points", "solve_point", "summary_lines"]
+__all__ = ["AXES", "FIXED", "QUICK", "laboratory_map", "points", "solve_point", "summary_lines", "table"]

@@ -68,17 +68,7 @@ class Sweep:
             section, name = key.split(".")
             tables.setdefault(section, {})[name] = value
         tables.setdefault("output", {})["path"] = out_path
-        lines = [f"extends = {_toml(self.base)}"]
-        for section, keys in tables.items():
-            lines.append(f"[{section}]")
-            lines += [f"{k} = {_toml(v)}" for k, v in keys.items()]
-        return "\n".join(lines) + "\n"
-
-
-def _toml(v) -> str:
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    return repr(float(v)) if isinstance(v, float) else str(v)
+        return sc.dumps({"extends": self.base, **tables})
 
 
 def is_sweep(path: str) -> bool:
