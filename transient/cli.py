@@ -334,7 +334,10 @@ def _inspect(args) -> int:
         sp = a["spin_peak"]
         print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
     sv = a["solver"]
-    rf = f" (root finder {sv.get('root_finder')})" if str(sv.get("method", "")).startswith("Kvaerno") else ""
+    from .integration.methods import find
+
+    method = find(str(sv.get("method", "")))
+    rf = f" (root finder {sv.get('root_finder')})" if method is not None and method.root_finder else ""
     grid = (
         f"{sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}"
         if sv.get("model", "full") in ("full", "film")

@@ -17,7 +17,7 @@ BAD = [
         SolverSettings,
         {"linear_solver": "woodbury", "discretisation": "finite_volume", "method": "Kvaerno5"},
         "solver.linear_solver",
-        "['BDF', 'Rodas5', 'Rodas4']",
+        "['Rodas5', 'Rodas4', 'BDF']",
     ),
     (SolverSettings, {"lift_stabilisation": 0.0}, "solver.lift_stabilisation", "(0, 1e+12]"),
     (InitialSettings, {"gap_over_steady": -1.0}, "initial.gap_over_steady", "(0, 1000]"),

@@ -17,8 +17,7 @@ import numpy as np
 
 from .. import _jax
 from ..io.recorders import Block
-from . import interrupts
-from .methods import MULTISTEP
+from . import interrupts, methods
 from .options import SolverOptions, StopRules
 from .outcomes import Status
 
@@ -76,13 +75,9 @@ def _solve_batch(systems, method, tol, y0, t0, ts, t_bound, max_steps, stop_args
 
 
 def _empty_history(method, n: int):
-    """What a run's first block gets as the solver's history: the multistep method's (`bdf.empty_history`); the
-    one-step methods keep none (each block starts from its state alone)."""
-    if method.method in MULTISTEP:
-        from . import bdf
-
-        return bdf.empty_history(n, method.linear_solver)
-    return ()
+    """What a run's first block gets as the solver's history (`AbstractMethod.empty_history`: the multistep
+    method's; the one-step methods keep none)."""
+    return methods.get(method.method).empty_history(n, method.linear_solver)
 
 
 def _method_and_tolerances(options: SolverOptions):
@@ -102,33 +97,7 @@ def _solve_block(system, method, tol, y0, t0, ts, t_bound, max_steps, stop_args,
         lambda t, y: system.min_gap(t, y) < contact_gap,
         lambda t, y: ~jnp.all(jnp.isfinite(y)),
     )
-    if method.method in MULTISTEP:
-        from . import bdf
-
-        return bdf.solve_block(system, tol, y0, t0, ts, t_bound, max_steps, stops, history, method.linear_solver)
-    import diffrax as dfx
-
-    solver, controller = method.build(*tol)
-
-    event = dfx.Event(tuple(lambda t, y, args, stop=stop, **kw: stop(t, y) for stop in stops))
-    sol = dfx.diffeqsolve(
-        dfx.ODETerm(system.rhs),
-        solver,
-        t0,
-        ts[-1],
-        None,
-        y0,
-        saveat=dfx.SaveAt(ts=ts, t1=True),
-        stepsize_controller=controller,
-        max_steps=max_steps,
-        event=event,
-        args=system,  # structured linear solves ask the system (Rosenbrock with linear_solver = "woodbury")
-        throw=False,
-    )
-    code = jnp.asarray(len(_CODES) - 1)  # diffrax's RESULTS item as one of our codes (what jax.export returns)
-    for i, name in enumerate(_CODES[:-1]):
-        code = jnp.where(sol.result._value == int(getattr(dfx.RESULTS, name)._value), i, code)
-    return sol.ts, sol.ys, code, sol.event_mask, sol.stats["num_steps"], sol.stats["num_rejected_steps"], history
+    return methods.get(method.method).solve_block(system, method, tol, y0, t0, ts, t_bound, max_steps, stops, history)
 
 
 _CODES = ("successful", "event_occurred", "max_steps_reached", "dt_min_reached", "max_steps_rejected", "other")

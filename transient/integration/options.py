@@ -7,7 +7,7 @@ import dataclasses
 from typing import NamedTuple
 
 from .. import defaults
-from .methods import EXPLICIT, IMPLICIT, LINEARLY_IMPLICIT, MULTISTEP
+from .methods import get
 
 
 @dataclasses.dataclass(frozen=True)
@@ -27,7 +27,7 @@ class SolverOptions:
     @property
     def implicit(self) -> bool:
         """Whether the method handles stiffness (a step limit then is not a stiffness diagnosis)."""
-        return self.method in IMPLICIT + LINEARLY_IMPLICIT + MULTISTEP
+        return get(self.method).stiff
 
     @property
     def method_settings(self) -> MethodSettings:
@@ -46,26 +46,8 @@ class MethodSettings(NamedTuple):
     linear_solver: str
 
     def build(self, rtol, atol):
-        """(diffrax solver, step-size controller) for these tolerances (arrays while traced). Imports diffrax:
-        called where the solve is traced, so a run that loads its compiled solve from disk never imports it."""
-        import diffrax as dfx
-
-        from . import rosenbrock
-        from .rootfind import StateChord
-
-        if self.method in LINEARLY_IMPLICIT:
-            solver = getattr(rosenbrock, self.method)(self.linear_solver)
-        elif self.method in IMPLICIT:
-            rf = (
-                StateChord(rtol=rtol, atol=atol) if self.root_finder == "state" else dfx.VeryChord(rtol=rtol, atol=atol)
-            )
-            solver = getattr(dfx, self.method)(root_finder=rf)
-        elif self.method in EXPLICIT:
-            solver = getattr(dfx, self.method)()
-        else:
-            raise ValueError(f"unknown method {self.method!r}")
-        controller = dfx.PIDController(rtol=rtol, atol=atol, pcoeff=self.pcoeff, icoeff=self.icoeff)
-        return solver, controller
+        """(diffrax solver, step-size controller) for these tolerances (`methods.DiffraxMethod.build`)."""
+        return get(self.method).build(self, rtol, atol)
 
 
 @dataclasses.dataclass(frozen=True)

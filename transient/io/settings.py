@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from typing import ClassVar
 
 from .. import defaults
 from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
-from ..integration.methods import LINEAR_SOLVERS, LINEARLY_IMPLICIT, METHODS, MULTISTEP, ROOT_FINDERS
+from ..integration.methods import LINEAR_SOLVERS, ROOT_FINDERS
+from ..integration.methods import names as method_names
 from ..models.scenes import MODELS, SCENES
 
 INF = math.inf
@@ -29,14 +31,15 @@ class Key:
     hi: float = INF
     closed_lo: bool = False
     closed_hi: bool = True
-    choices: tuple | None = None
+    choices: tuple | Callable[[], tuple] | None = None  # a callable: a registry's names, read when checked
     units: str = ""
 
     def check(self, key: str, value):
         if value is None:
             return None
-        if self.choices is not None and value not in self.choices:
-            raise SettingError(key, value, str(list(self.choices)))
+        choices = self.choices() if callable(self.choices) else self.choices
+        if choices is not None and value not in choices:
+            raise SettingError(key, value, str(list(choices)))
         if self.lo is not None:
             check_range(
                 key, value, self.lo, self.hi, closed_lo=self.closed_lo, closed_hi=self.closed_hi, units=self.units
@@ -141,8 +144,9 @@ class SceneSettings(_Section):
             raise SettingError("scene.gap_m", list(gaps), "values in (0, inf)")
 
 
-STRUCTURED = MULTISTEP + LINEARLY_IMPLICIT
-"""The methods that can use the structured (Woodbury) solve of a finite-volume film."""
+def structured() -> tuple[str, ...]:
+    """The methods that can use the structured (Woodbury) solve of a finite-volume film."""
+    return method_names(lambda m: m.linear_solver)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -165,7 +169,7 @@ class SolverSettings(_Section):
 
     SECTION: ClassVar[str] = "solver"
     KEYS: ClassVar[dict] = {
-        "method": Key(str, choices=METHODS),
+        "method": Key(str, choices=method_names),
         "rtol": Key(float, 1e-15, 0.1, closed_lo=True),
         "atol": Key(float, 1e-15, 0.1, closed_lo=True),
         "root_finder": Key(str, choices=ROOT_FINDERS),
@@ -195,12 +199,12 @@ class SolverSettings(_Section):
                 units=f"for the {self.discretisation} grid",
             )
         if self.linear_solver == "woodbury":
-            if self.method not in STRUCTURED:
+            if self.method not in structured():
                 raise SettingError(
                     "solver.linear_solver",
                     "woodbury",
-                    f"a solver.method in {list(STRUCTURED)}",
-                    f"solver.linear_solver = 'woodbury' needs solver.method in {list(STRUCTURED)}, not {self.method!r}",
+                    f"a solver.method in {list(structured())}",
+                    f"solver.linear_solver = 'woodbury' needs solver.method in {list(structured())}, not {self.method!r}",
                 )
             if self.discretisation != "finite_volume":
                 raise SettingError(
@@ -216,8 +220,8 @@ class SolverSettings(_Section):
         """The linear solver the run uses (the default resolved)."""
         if self.linear_solver is not None:
             return self.linear_solver
-        structured = self.discretisation == "finite_volume" and self.method in STRUCTURED
-        return "woodbury" if structured else "dense"
+        woodbury = self.discretisation == "finite_volume" and self.method in structured()
+        return "woodbury" if woodbury else "dense"
 
 
 @dataclasses.dataclass(frozen=True)
