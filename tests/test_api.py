@@ -69,7 +69,12 @@ def test_run_and_load_round_trip(tmp_path):
     for k, v in r.series.items():
         np.testing.assert_array_equal(tr.series[k], v)
     np.testing.assert_array_equal(tr.pressure, r.pressure)
-    assert tr.parameters == sc.parameters
+    np.testing.assert_array_equal(tr.grid_x, r.grid_x)
+    assert tr.parameters == sc.parameters and tr.steady["u_c"] == r.steady["u_c"]
+    # the stored scenario is self-contained: it loads and gives the same parameters
+    again = tmp_path / "again.toml"
+    again.write_text(tr.attrs["scenario"])
+    assert transient.load_scenario(str(again)).parameters == tr.parameters
 
 
 def test_errors_are_one_family():

@@ -1,4 +1,4 @@
-"""The `transient` command: every verb on a shipped scenario, exit codes on bad input, HDF5 round trip."""
+"""The `transient` command: every verb on a shipped scenario, exit codes on bad input (the HDF5 round trip: tests/test_api.py)."""
 
 import json
 import os
@@ -110,22 +110,6 @@ def test_steady_relaxes_where_every_direct_solve_fails(tmp_path, capsys, monkeyp
     short = write_scenario(tmp_path / "t.toml", "moderate_compliance.toml", stop={"t_end_gap_times": 1.0})
     assert main(["steady", short]) == 1
     assert "did not reach a steady state" in capsys.readouterr().out
-
-
-def test_run_round_trip(tmp_path):
-    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 30})
-    r = simulation.run(scenario.load(path), out_path=str(tmp_path / "o.h5"))
-    tr = storage.load(r.path)
-    for k in storage.SERIES:
-        assert np.array_equal(getattr(tr, k), r.series[k]), k
-    assert np.array_equal(tr.pressure, r.pressure)
-    assert np.array_equal(tr.grid_x, r.grid_x)
-    assert tr.parameters == scenario.load(path).parameters
-    assert tr.steady["u_c"] == r.steady["u_c"]
-    # the stored scenario is self-contained: it loads and gives the same parameters
-    again = tmp_path / "again.toml"
-    again.write_text(tr.attrs["scenario"])
-    assert scenario.load(str(again)).parameters == tr.parameters
 
 
 def test_run_failure_exits_1(tmp_path, capsys):

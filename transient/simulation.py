@@ -480,8 +480,38 @@ def relax(scenario: Scenario) -> RunResult:
     r = _relaxed(scenario)
     if r.status == "t_end" and stop.t_end_s is None and stop.t_end_gap_times is None:
         longer = dataclasses.replace(stop, t_end_gap_times=planning.DEFAULT_T_END_GAP_TIMES * RELAX_LONGER)
-        r = _relaxed(dataclasses.replace(scenario, stop=longer))
+        first, r = r, _relaxed(dataclasses.replace(scenario, stop=longer))
+        if r.status == "t_end":
+            r = _settled(first, r)
     return r
+
+
+RELAX_AGREEMENT = 1e-9
+"""A relaxation whose state at its default end time and at RELAX_LONGER times it agree to this (relative) has
+settled, whatever its rate criterion reads (`_settled`)."""
+
+
+def _settled(first: RunResult, longer: RunResult) -> RunResult:
+    """`longer` as steady where it ends where `first` (the same run, stopped RELAX_LONGER times sooner) ended, to
+    RELAX_AGREEMENT in u_c, Omega and h_f (h_f against the film's scale max(|h_f|, h_min): a deep contact's h_f may
+    be near 0). The rate criterion can sit above stop.steady_tol at its round-off floor when its unit, the gap time
+    of the thin-layer closed form, is far from a deep contact's; the state's change over 9 of its end times is the
+    direct measure of having settled. Else `longer` as it is."""
+    a, b = first.steady, longer.steady
+    film = max(abs(b["h_f"]), b.get("h_min") or 0.0)
+    change = max(
+        abs(b["u_c"] - a["u_c"]) / abs(b["u_c"]),
+        abs(b["omega"] - a["omega"]) / max(abs(b["omega"]), defaults.FLOOR),
+        abs(b["h_f"] - a["h_f"]) / film,
+    )
+    if not change <= RELAX_AGREEMENT:
+        return longer
+    message = (
+        f"steady state reached: the state at {RELAX_LONGER:g} times the default end time equals the one at the "
+        f"default end time to {change:.2g} (relative), while the rate criterion stayed at its round-off floor "
+        f"(above stop.steady_tol)"
+    )
+    return dataclasses.replace(longer, status=Status.steady, message=message)
 
 
 def _lubricated_start(scenario: Scenario) -> Scenario:

@@ -120,7 +120,10 @@ def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
     same runs at rtol = 1e-11 (a tighter computation) and relative to each quantity's largest magnitude in the run
     (Omega changes sign, and an error relative to its value near a crossing measures nothing), is at most twice that
     of the 10-sample run or rtol (measured for h_f, u_c, Omega: 1000 samples 1.0e-8, 6.4e-9, 2.6e-7 against 10
-    samples 5.5e-9, 3.4e-9, 2.2e-7: a maximum over 100 times the points)."""
+    samples 5.5e-9, 3.4e-9, 2.2e-7: a maximum over 100 times the points). In the state's units (gap over h*, speeds
+    and a Omega over u*) the 1000 interpolated samples are within 1e-7 of the reference (Rodas5's error at rtol 1e-8
+    is ~4e-8 there, docs/numerics.md; 2.5x margin for the interpolant). (Merged: a second test made the same four
+    runs to check the same two things.)"""
     import transient
     from tests.helpers import write_scenario
 
@@ -143,3 +146,9 @@ def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
             ref = runs[s, 1e-11].series[k]
             err[s] = np.max(np.abs(runs[s, 1e-8].series[k] - ref)) / np.max(np.abs(ref))
         assert err[1000] <= max(2.0 * err[10], 1e-8), (k, err)
+    run, ref = runs[1000, 1e-8], runs[1000, 1e-11]
+    r, a = run.setup.ref, run.setup.scenario.parameters.cylinder.radius
+    np.testing.assert_array_equal(run.series["t"], ref.series["t"])
+    units = {"h_f": r.h, "u_c": r.u, "omega": r.u / a}
+    state_err = {k: np.max(np.abs(run.series[k] - ref.series[k])) / u for k, u in units.items()}
+    assert max(state_err.values()) < 1e-7, state_err

@@ -372,28 +372,3 @@ def _relaxation(tmp_path, name, solver=None, output=None):
         stop={"steady_tol": 1e-30, "t_end_gap_times": 40.0},
     )
     return run(path, tmp_path / f"{name}.h5")
-
-
-def test_saved_times_cost_no_steps_and_interpolated_values_are_accurate(tmp_path):
-    """The default method's dense output (not stepping onto save times): 1000 saved times cost at most 15 % more
-    steps than 10 (the BDF's history goes on across blocks: the same steps); the 200 interpolated
-    samples of the default run agree with a reference run (rtol 1e-11) to 1e-7 in the state's units (gap over
-    h*, speeds and a Omega over u*: Rodas5's error at rtol 1e-8 is ~4e-8 there, docs/numerics.md; 2.5x margin for the
-    interpolant)."""
-    few, many = (
-        _relaxation(tmp_path, "few", output={"samples": 10}),
-        _relaxation(tmp_path, "many", output={"samples": 1000}),
-    )
-    assert many.solver["steps"] <= 1.15 * few.solver["steps"], (many.solver["steps"], few.solver["steps"])
-    default = _relaxation(tmp_path, "default")
-    ref = _relaxation(tmp_path, "ref", solver={"rtol": 1e-11, "atol": 1e-14})
-    r = default.setup.ref
-    a = default.setup.scenario.parameters.cylinder.radius
-    np.testing.assert_array_equal(default.series["t"], ref.series["t"])
-    err = {
-        "h_f": np.max(np.abs(default.series["h_f"] - ref.series["h_f"])) / r.h,
-        "u_c": np.max(np.abs(default.series["u_c"] - ref.series["u_c"])) / r.u,
-        "a omega": np.max(np.abs(default.series["omega"] - ref.series["omega"])) * a / r.u,
-    }
-    print("\ninterpolated samples against the reference:", err)
-    assert max(err.values()) < 1e-7, err

@@ -143,3 +143,27 @@ def test_a_relaxation_starts_within_lubrication_where_the_default_start_is_not()
     assert plan(started).eta0 == pytest.approx(0.05e-3 / plan(started).ref.h, rel=1e-12)
     own = sc.replace({"initial.gap_over_steady": 1.5})
     assert _lubricated_start(own) is own
+
+
+def _result(status, **steady):
+    from transient.integration.outcomes import Status
+    from transient.simulation import RunResult
+
+    return RunResult(Status.named(status), "end time reached", "", {}, None, np.zeros(1), steady, {}, None)
+
+
+def test_a_relaxation_that_has_stopped_changing_is_steady_though_its_rate_criterion_is_at_its_floor():
+    """`relax`'s last resort (`simulation._settled`): a run stopped at its default end time and the same run 10x as
+    long, both `t_end`. Where their final states agree to RELAX_AGREEMENT (1e-9) the relaxation has settled: steady,
+    the message saying by what measure; a change of 1e-6 in any quantity (h_f against the film's scale, here h_min,
+    as h_f is near 0) leaves it `t_end`. (Measured on a laboratory-map point, a 1 mm cylinder on 3 mm of layer at
+    E = 1 MPa: the two states agree to 1e-12 while the rate criterion reads 3e-9 to 1e-6: CHANGELOG.md.)"""
+    from transient.simulation import _settled
+
+    state = dict(u_c=3.5732404e-3, omega=1.2e-2, h_f=-3.1213722e-7, h_min=3.17e-7)
+    first = _result("t_end", **state)
+    same = _settled(first, _result("t_end", **{**state, "u_c": state["u_c"] * (1 + 1e-12)}))
+    assert same.status == "steady" and "equals the one at the default end time" in same.message
+    for key, change in (("u_c", 1e-6 * state["u_c"]), ("omega", 1e-6 * state["omega"]), ("h_f", 1e-6 * 3.17e-7)):
+        moved = _settled(first, _result("t_end", **{**state, key: state[key] + change}))
+        assert moved.status == "t_end", key

@@ -44,7 +44,7 @@ class IncompressibleLaw(AbstractLaw):
 
     def steady_n(self, Lambda):
         """256: within ~1e-7 of n = 384 in u_c, h_f and Omega up to Lambda = 0.07 (its inlet kink converges slowly,
-        tests/models/test_laws.py)."""
+        tests/models/test_nonlocal_laws.py)."""
         return 256
 
     def transient_grid_n(self, Lambda_max):
