@@ -52,6 +52,7 @@ discretisation, imported inside those methods only, so the laws load without JAX
 PRIVATE = {
     "_jax",
     "_lazy",
+    "_registry",
     "__version__",
     "defaults",
 }  # defaults: every default number, defined once  # private helpers, and the version defined once at the root

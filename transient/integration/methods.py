@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import abc
 
+from .._registry import Registry
+
 ROOT_FINDERS = ("state", "diffrax")  # `rootfind.StateChord`, diffrax's VeryChord
 LINEAR_SOLVERS = ("dense", "woodbury")  # dense LU of the Jacobian; tridiagonal + rank 4 (finite volumes)
 
@@ -118,40 +120,15 @@ class VariableOrderBDF(AbstractMethod):
         return bdf.solve_block(system, tol, y0, t0, ts, t_bound, max_steps, stops, history, settings.linear_solver)
 
 
-_REGISTRY: dict[str, AbstractMethod] = {}
-
-
-def register(method: AbstractMethod) -> AbstractMethod:
-    """Add a method to the registry (a scenario may then name it in `solver.method`); returns it."""
-    if not isinstance(method, AbstractMethod):
-        raise TypeError(f"a method must be an AbstractMethod, not {type(method).__name__}")
-    if method.name in _REGISTRY and _REGISTRY[method.name] is not method:
-        raise ValueError(f"a method named {method.name!r} is registered already")
-    _REGISTRY[method.name] = method
-    return method
-
-
-def unregister(name: str) -> None:
-    """Remove a method from the registry (a plug-in's tests)."""
-    _REGISTRY.pop(name, None)
-
-
-def get(name: str) -> AbstractMethod:
-    """The method registered as `name`; ValueError naming the registered ones otherwise."""
-    try:
-        return _REGISTRY[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown method {name!r}: allowed {list(_REGISTRY)}") from None
-
-
-def find(name: str) -> AbstractMethod | None:
-    """The method registered as `name`, or None (a file written with a method this process does not know)."""
-    return _REGISTRY.get(name)
-
-
-def names(where=None) -> tuple[str, ...]:
-    """The registered methods' names, in registration order; `where(method)` keeps those it accepts."""
-    return tuple(n for n, m in _REGISTRY.items() if where is None or where(m))
+_REGISTRY: Registry[AbstractMethod] = Registry("method", AbstractMethod)
+"""Every method, by name, in registration order."""
+register, unregister, get, find, names = (
+    _REGISTRY.register,
+    _REGISTRY.unregister,
+    _REGISTRY.get,
+    _REGISTRY.find,
+    _REGISTRY.names,
+)
 
 
 for _name in ("Rodas5", "Rodas4"):  # Rosenbrock: exact Jacobian, no nonlinear iteration (`rosenbrock`)

@@ -9,10 +9,12 @@ A new law is one module anywhere that subclasses `AbstractLaw` and registers an 
 """
 
 from . import elastic_layer, incompressible, winkler  # noqa: F401  (each registers its law)
-from .base import _REGISTRY as LAWS
-from .base import AbstractLaw, find, get, names, reduced_model_laws, register, unregister
+from .base import _REGISTRY, AbstractLaw, find, get, names, reduced_model_laws, register, unregister
 from .choice import LAW_TOLERANCE, choose, law_error, law_errors, thin_laws
 from .exact import exact_multiplier, kernel
+
+LAWS = _REGISTRY.items
+"""The registered laws by name (read only: `register` adds one)."""
 
 __all__ = [
     "LAWS",

@@ -19,6 +19,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..._registry import Registry
+
 if TYPE_CHECKING:  # pragma: no cover
     from ..closed_forms import BuoyancyClosedForm
     from ..params import Layer, Parameters
@@ -176,50 +178,22 @@ class AbstractLaw(abc.ABC):
         Lambda_r, for a layer of slenderness h_e/l_r and Poisson ratio nu."""
 
 
-_REGISTRY: dict[str, AbstractLaw] = {}
-"""Every wall law, by name (`register`)."""
-
-
-def register(law: AbstractLaw) -> AbstractLaw:
-    """Add a law to the registry (a scenario may then name it in `layer.model`); returns it. A name may be
-    registered once; "auto" and "rigid" are reserved."""
-    if not isinstance(law, AbstractLaw):
-        raise TypeError(f"a wall law must be an AbstractLaw, not {type(law).__name__}")
-    if law.name in ("auto", "rigid") or not law.name.isidentifier():
-        raise ValueError(f"wall law name {law.name!r} is invalid: an identifier other than 'auto' and 'rigid'")
-    if law.name in _REGISTRY and _REGISTRY[law.name] is not law:
-        raise ValueError(f"a wall law named {law.name!r} is registered already")
-    _REGISTRY[law.name] = law
-    return law
-
-
-def unregister(name: str) -> None:
-    """Remove a law from the registry (a plug-in's tests, or a process that replaces one)."""
-    _REGISTRY.pop(name, None)
+_REGISTRY: Registry[AbstractLaw] = Registry(
+    "wall law", AbstractLaw, order=lambda law: (law.cost, law.name), reserved=("auto", "rigid")
+)
+"""Every wall law, by name, cheapest first."""
+register, unregister, get, find = _REGISTRY.register, _REGISTRY.unregister, _REGISTRY.get, _REGISTRY.find
 
 
 def names() -> tuple[str, ...]:
     """The registered laws' names, cheapest first."""
-    return tuple(sorted(_REGISTRY, key=lambda n: (_REGISTRY[n].cost, n)))
-
-
-def get(name: str) -> AbstractLaw:
-    """The law registered as `name`; ValueError naming the registered ones otherwise."""
-    try:
-        return _REGISTRY[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"wall law {name!r} is invalid: allowed {list(names())}") from None
+    return _REGISTRY.names()
 
 
 def reduced_model_laws() -> str:
     """The laws the reduced model is derived for, in words ("the Winkler law")."""
     titles = [get(n).title or n for n in names() if get(n).reduced_model]
     return f"the {' and '.join(titles)} law" + ("s" if len(titles) > 1 else "")
-
-
-def find(name: str) -> AbstractLaw | None:
-    """The law registered as `name`, or None (for "rigid": no layer)."""
-    return _REGISTRY.get(name)
 
 
 __all__ = ["AbstractLaw", "find", "get", "names", "reduced_model_laws", "register", "unregister"]
