@@ -234,11 +234,12 @@ def test_figures(tmp_path):
     assert main(["figures", "-o", str(tmp_path)]) == 0
     for name in plots.FIGURES:
         assert (tmp_path / name).stat().st_size > 10_000, name
-    # the data behind the figures (recomputed: same solvers, so the same numbers)
-    a = plots.figure_rotation(str(tmp_path / "a.png"))
+    # the data behind the figures, as the command wrote it (figures.json), not computed a second time
+    data = json.loads((tmp_path / "figures.json").read_text())
+    a = {k: np.asarray(v) for k, v in data["rotation_vs_compliance.png"].items()}
     assert a["beta"][0] == pytest.approx(cf.beta_series(a["Lambda"][0]), rel=1e-5)  # Lambda = 1e-3
     assert np.all(a["beta"] < 0.1) and np.all(np.diff(a["beta"]) > 0)
-    b = plots.figure_deformation(str(tmp_path / "b.png"))
+    b = {k: np.asarray(v) for k, v in data["deformation_profiles.png"].items()}
     X = b["X"]
     # the perturbation solution of docs/model.md section 5 (beta_2 = 21/256), independent of this code:
     # the remainder after three terms is O(Lambda^3), so it falls 8-fold when Lambda halves
@@ -254,7 +255,7 @@ def test_figures(tmp_path):
 
     rem = [
         np.max(np.abs(P - (P0 + L * P1 + L**2 * P2)))
-        for L, P in ((0.1, -b[0.1]), (0.05, sliding_coefficients(0.05).pressure(X)))
+        for L, P in ((0.1, -b["0.1"]), (0.05, sliding_coefficients(0.05).pressure(X)))
     ]
     assert rem[0] < 0.015
     assert 6.5 < rem[0] / rem[1] < 9.5

@@ -444,6 +444,10 @@ def _figures(args) -> int:
         print(os.path.join(args.output, WALL_LAW_FIGURE))
         return 0
     data = steady_figures(args.output)
+    from .io.storage import json_default
+
+    with open(os.path.join(args.output, "figures.json"), "w") as f:  # the data behind the four figures
+        json.dump(data, f, indent=1, default=json_default)
     for name in data:
         print(os.path.join(args.output, name))
     return 0
