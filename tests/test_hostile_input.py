@@ -210,3 +210,20 @@ def test_15_check_warns_and_restarts_are_named(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err
     assert "warning: initial.restart_file" in err and "is a partial file (status 'running')" in err, err
     assert err.index("partial file") < err.index("stopped where the run would start")
+
+
+@pytest.mark.parametrize(
+    "verb, flag", [("bench", "--from-json"), ("laboratory", "--from-json"), ("laboratory", "--retry")]
+)
+@pytest.mark.parametrize("content, why", [("{not json", "not JSON"), ('{"a": 1}', "it lacks")])
+def test_a_study_result_that_is_not_one_is_named_not_a_traceback(tmp_path, capsys, verb, flag, content, why):
+    """A bench.json or laboratory.json given back to its command (`--from-json`, `--retry`) that is not JSON, or
+    lacks what the command reads: exit 2, naming the flag, the file and what was expected; nothing written."""
+    from transient.cli import main
+
+    bad = tmp_path / "result.json"
+    bad.write_text(content)
+    assert main([verb, flag, str(bad), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert flag in err and str(bad) in err and why in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]

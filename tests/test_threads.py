@@ -11,8 +11,8 @@ from .helpers import SCENARIOS
 
 _LIBRARY = """
 import os, json
+import jax  # JAX's own import sets variables of its own (TF_CPP_MIN_LOG_LEVEL): the package's are what is measured
 before = dict(os.environ)
-import jax
 import transient
 p = transient.Parameters.from_flat(radius=5e-3, cylinder_density=2500, liquid_density=1000, viscosity=1.0,
                                    layer_thickness=3e-5, shear_modulus=9e4, poisson_ratio=0.25, angle_deg=10)
@@ -58,3 +58,13 @@ def test_the_command_takes_one_thread_and_the_cache_for_its_process(tmp_path):
 def test_a_thread_count_the_user_set_is_left_as_it_is(tmp_path):
     out = _probe(_COMMAND, os.path.join(SCENARIOS, "moderate_compliance.toml"), PJRT_NPROC="2")
     assert out.split()[:2] == ["0", "2"]
+
+
+def test_bad_settings_are_named():
+    import pytest
+
+    import transient
+
+    for key, value in (("threads", 0), ("threads", True), ("threads", 1.5), ("cache", 3)):
+        with pytest.raises(transient.SettingError, match=f"{key} = "):
+            transient.configure(**{key: value})

@@ -468,18 +468,51 @@ def _bounded_int(flag: str, low: int, high: int):
     return parse
 
 
-def _bench(args) -> int:
-    if args.from_json:
-        from .studies.bench import performance_table, write_readme_table
+def _study_json(flag: str, path: str, keys: tuple, what: str) -> dict:
+    """A study's earlier result read back (`--from-json`, `--retry`): a SettingError naming the flag, the file and
+    what was expected where it is not JSON or lacks the keys the command reads."""
+    from .errors import SettingError
 
-        with open(args.from_json) as f:
+    with open(path) as f:
+        try:
             r = json.load(f)
-        with open(os.path.join(os.path.dirname(args.from_json) or ".", "performance.md"), "w") as f:
-            f.write(performance_table(r))
-        if args.readme:
-            write_readme_table(r, args.readme)
-        print(performance_table(r), end="")
-        return 0
+        except ValueError as e:
+            raise SettingError(flag, path, f"a {what} (not JSON: {e})") from None
+    missing = [k for k in keys if not isinstance(r, dict) or k not in r]
+    if missing:
+        raise SettingError(flag, path, f"a {what} (it lacks {missing})")
+    return r
+
+
+BENCH_KEYS = ("case", "machine", "repeats", "default_method", "lead_by_target_error")
+"""What the performance table reads from bench.json (`studies.bench.performance_table`)."""
+LABORATORY_KEYS = ("axes", "rows", "solved", "wall_s")
+"""What the laboratory table and --retry read from laboratory.json (`studies.laboratory.table`)."""
+
+
+def _table_from_json(args, what: str, md_name: str, keys: tuple, table, readme_table, begin: str, end: str) -> int:
+    """`--from-json`: a study's table from its earlier JSON, written to `md_name` beside it, printed, and with
+    `--readme` between the README's marker lines (`readme_table`); nothing is computed."""
+    from .studies.readme import replace_block
+
+    r = _study_json("--from-json", args.from_json, keys, what)
+    with open(os.path.join(os.path.dirname(args.from_json) or ".", md_name), "w") as f:
+        f.write(table(r))
+    if args.readme:
+        replace_block(args.readme, begin, end, readme_table(r))
+    print(table(r), end="")
+    return 0
+
+
+def _bench(args) -> int:
+    from .studies import bench as b
+    from .studies.readme import replace_block
+
+    if args.from_json:
+        table = b.performance_table
+        return _table_from_json(
+            args, "bench.json of this command", "performance.md", BENCH_KEYS, table, table, b.README_BEGIN, b.README_END
+        )
     try:
         import scipy  # noqa: F401
     except ImportError:
@@ -487,13 +520,9 @@ def _bench(args) -> int:
             "transient bench: needs SciPy (and scikit-sundae for SUNDIALS): pip install -e '.[bench]'", file=sys.stderr
         )
         return 2
-    from .studies.bench import bench
-
-    r = bench(quick=args.quick, outdir=args.output, repeats=args.repeats)
+    r = b.bench(quick=args.quick, outdir=args.output, repeats=args.repeats)
     if args.readme:
-        from .studies.bench import write_readme_table
-
-        write_readme_table(r, args.readme)
+        replace_block(args.readme, b.README_BEGIN, b.README_END, b.performance_table(r))
     if args.json:
         from .io.storage import json_default
 
@@ -588,24 +617,28 @@ def _laboratory(args) -> int:
     from .studies import laboratory as lab
     from .studies.readme import replace_block
 
+    def brief(r):
+        return lab.table(r, unsolved=False)  # the README's: the unsolved counted, listed in laboratory.md
+
     if args.from_json:
-        with open(args.from_json) as f:
-            r = json.load(f)
-        with open(os.path.join(os.path.dirname(args.from_json) or ".", "laboratory.md"), "w") as f:
-            f.write(lab.table(r))
-        if args.readme:
-            replace_block(args.readme, lab.README_BEGIN, lab.README_END, lab.table(r, unsolved=False))
-        print(lab.table(r), end="")
-        return 0
+        return _table_from_json(
+            args,
+            "laboratory.json of this command",
+            "laboratory.md",
+            LABORATORY_KEYS,
+            lab.table,
+            brief,
+            lab.README_BEGIN,
+            lab.README_END,
+        )
     if _not_a_folder(args):
         return 2
     previous = None
     if args.retry:
-        with open(args.retry) as f:
-            previous = json.load(f)
+        previous = _study_json("--retry", args.retry, LABORATORY_KEYS, "laboratory.json of this command")
     r = lab.laboratory_map(quick=args.quick, outdir=args.output, progress=_progress_line, retry=previous)
     if args.readme:
-        replace_block(args.readme, lab.README_BEGIN, lab.README_END, lab.table(r, unsolved=False))
+        replace_block(args.readme, lab.README_BEGIN, lab.README_END, brief(r))
     if args.json:
         from .io.storage import json_default
 

@@ -18,4 +18,4 @@ X_L = 30.0
 FLOOR = 1e-300
 """The floor of a magnitude that divides (a ratio of two maxima that may both vanish reads 0, not NaN)."""
 
-__all__ = ["ATOL", "CONTACT_GAP_OVER_REFERENCE", "FLOOR", "MAX_STEPS", "METHOD", "RTOL", "STEADY_TOL"]
+__all__ = ["ATOL", "CONTACT_GAP_OVER_REFERENCE", "FLOOR", "MAX_STEPS", "METHOD", "RTOL", "STEADY_TOL", "X_L"]

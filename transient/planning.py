@@ -89,7 +89,8 @@ def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "rigid
     estimate against solver.accuracy and refines once if it is above."""
     if discretisation != "spectral":
         return None, "auto: the finite-volume default"
-    own = None if find(law) is None else find(law).transient_grid_n(Lambda_max)
+    registered = find(law)  # None for "rigid"
+    own = registered.transient_grid_n(Lambda_max) if registered is not None else None
     if own is not None:  # a law with a grid of its own (`AbstractLaw.transient_grid_n`)
         return own
     if Lambda_max is not None and Lambda_max > SOFT_LAMBDA_STAR:

@@ -35,14 +35,16 @@ def default_cache() -> str | None:
 def configure(threads: int | None = 1, cache: str | None = "default") -> dict:
     """Set this process's XLA thread count (kept where `PJRT_NPROC` is already set: the user's choice wins) and
     compilation cache folder; returns `CONFIG`. Threads take effect only before JAX's first computation."""
-    if threads is not None:
-        if not isinstance(threads, int) or threads < 1:
-            from .errors import SettingError
+    from .errors import SettingError
 
-            raise SettingError("threads", threads, "None or an integer >= 1")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise SettingError("threads", threads, "None or an integer >= 1")
+    if cache is not None and not isinstance(cache, (str, os.PathLike)):
+        raise SettingError("cache", cache, "None, 'default' or a folder's path")
+    if threads is not None:
         os.environ.setdefault("PJRT_NPROC", str(threads))
         CONFIG["threads"] = int(os.environ["PJRT_NPROC"])
-    CONFIG["cache"] = default_cache() if cache == "default" else cache
+    CONFIG["cache"] = default_cache() if cache == "default" else (None if cache is None else os.fspath(cache))
     if "transient._jax" in sys.modules:  # the numerics are loaded: apply the cache now
         sys.modules["transient._jax"].use_cache(CONFIG["cache"])
     return CONFIG

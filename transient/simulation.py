@@ -30,6 +30,7 @@ from .models.systems import FilmSystem
 from .physics import closed_forms as cf
 from .physics import laws, validity
 from .physics.params import FLAT_FIELDS
+from .physics.reference import Reference
 from .planning import BLOCK, MAX_BLOCKS, SOFT_LAMBDA_STAR, output_path  # noqa: F401
 
 
@@ -517,17 +518,15 @@ def _settled(first: RunResult, longer: RunResult) -> RunResult:
 def _lubricated_start(scenario: Scenario) -> Scenario:
     """The scenario, or, where its default start is refused as beyond lubrication, the same started at half the
     largest gap allowed (`planning.MAX_GAP_OVER_RADIUS`)."""
-    ini = scenario.initial
+    ini, p = scenario.initial, scenario.parameters
     if ini.gap_over_steady is not None or ini.gap_m is not None or ini.kind != "rigid_pressure":
         return scenario
-    try:
-        planning._plan(scenario, None)  # the SettingError itself, which names its key
-    except SettingError as e:
-        if e.key != "initial.gap_over_steady":
-            raise
-        gap = 0.5 * planning.MAX_GAP_OVER_RADIUS * scenario.parameters.cylinder.radius
-        return dataclasses.replace(scenario, initial=dataclasses.replace(ini, gap_m=gap))
-    return scenario
+    if not p.layer.compliant or scenario.scene.kind == "prescribed":
+        return scenario
+    limit = planning.MAX_GAP_OVER_RADIUS * p.cylinder.radius  # the plan's test of the default start
+    if planning.DEFAULT_GAP_OVER_STEADY * Reference.for_parameters(p).h <= limit:
+        return scenario
+    return dataclasses.replace(scenario, initial=dataclasses.replace(ini, gap_m=0.5 * limit))
 
 
 def _relaxed(scenario: Scenario) -> RunResult:

@@ -66,6 +66,10 @@ def test_a_scenario_built_in_code_is_checked_as_a_file_is(tmp_path):
         base.replace(layer={"thicknes": 1e-4})
     with pytest.raises(ScenarioError, match="expected 'section.key'"):
         base.replace({"angle_deg": 5.0})
+    with pytest.raises(ScenarioError, match="layer = 5: expected a dict"):
+        base.replace(layer=5)
+    with pytest.raises(ScenarioError, match="changes = .*expected a dict"):
+        base.replace([("incline.angle_deg", 5.0)])
     assert [toml_value(v) for v in (np.float64(0.5), np.int64(3), True, [1, 2.5], 'a "b"')] == [
         "0.5", "3", "true", "[1, 2.5]", '"a \\"b\\""'
     ]  # fmt: skip

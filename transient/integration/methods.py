@@ -139,20 +139,8 @@ for _name in ("Tsit5", "Dopri5", "Dopri8", "Bosh3"):
     register(DiffraxMethod(_name, "explicit"))
 register(VariableOrderBDF())
 
-METHODS = names()
-"""Every method's name (the choices of `solver.method`)."""
-EXPLICIT = names(lambda m: not m.stiff)
-MULTISTEP = names(lambda m: m.kind == "multistep")
-LINEARLY_IMPLICIT = names(lambda m: m.kind == "Rosenbrock")
-IMPLICIT = names(lambda m: m.kind == "implicit")
-
 __all__ = [
-    "EXPLICIT",
-    "IMPLICIT",
-    "LINEARLY_IMPLICIT",
     "LINEAR_SOLVERS",
-    "METHODS",
-    "MULTISTEP",
     "ROOT_FINDERS",
     "AbstractMethod",
     "DiffraxMethod",

@@ -115,6 +115,11 @@ class Scenario:
         ({"incline.angle_deg": 5.0}); `sections` take whole tables' changes (incline={"angle_deg": 5.0}). Naming an
         elastic constant of the layer drops the ones it replaces: given alone, it is paired with the layer's Poisson
         ratio (or, for the Poisson ratio, its shear modulus)."""
+        for name, keys in sections.items():
+            if not isinstance(keys, dict):
+                raise ScenarioError(f"{self.path}: {name} = {_brief(keys)}: expected a dict of that section's keys")
+        if changes is not None and not isinstance(changes, dict):
+            raise ScenarioError(f"{self.path}: changes = {_brief(changes)}: expected a dict of 'section.key' to values")
         over: dict = {name: dict(keys) for name, keys in sections.items()}
         for key, value in (changes or {}).items():
             section, dot, name = key.partition(".")

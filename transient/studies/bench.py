@@ -492,13 +492,6 @@ def performance_table(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_readme_table(result: dict, readme: str) -> None:
-    """Replace the block between `README_BEGIN` and `README_END` in the file `readme` by `performance_table`."""
-    from .readme import replace_block
-
-    replace_block(readme, README_BEGIN, README_END, performance_table(result))
-
-
 PEERS = {"scipy_best": ("scipy_bdf", "scipy_radau"), "sundials": ("sundials_cvode",)}
 """The peers the lead is measured against (a peer's time is its fastest method's), named as in `ratios`."""
 OTHER_PEERS = {"diffrax_plain": ("plain",), "kvaerno5_statechord": ("kvaerno5",)}

@@ -18,10 +18,4 @@ def replace_block(readme: str, begin: str, end: str, body: str) -> None:
         f.write(head + begin + "\n" + body + end + tail)
 
 
-def block(readme: str, begin: str, end: str) -> str:
-    """What lies between the marker lines (for the tests that check it is what the study writes)."""
-    with open(readme) as f:
-        return f.read().split(begin, 1)[1].split(end, 1)[0]
-
-
-__all__ = ["block", "replace_block"]
+__all__ = ["replace_block"]

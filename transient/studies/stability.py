@@ -38,7 +38,7 @@ from .. import (
 )
 from ..errors import NonConvergence, NoSteadyState
 from ..integration.integrate import integrate
-from ..integration.methods import EXPLICIT, MULTISTEP
+from ..integration.methods import get as registered_method
 from ..integration.options import SolverOptions, StopRules
 from ..integration.outcomes import Status
 from ..io.recorders import StateRecorder
@@ -495,16 +495,13 @@ def _chart(result, path):
         ax.axvline(0.5, color="0.6", lw=0.8)
         for j in range(1, len(cols)):
             ax.axvspan(j - 0.45, j + 0.45, color="0.93", zorder=0)
+        family = registered_method(solver).kind
         kind = (
-            " (explicit)"
-            if solver in EXPLICIT
-            else " (Rosenbrock)"
-            if solver.startswith("Rodas")
-            else " (variable-order multistep)"
-            if solver in MULTISTEP
-            else " + StateChord"
-            if rf == "state"
+            " + StateChord"
+            if family == "implicit" and rf == "state"
             else " + diffrax VeryChord"
+            if family == "implicit"
+            else {"multistep": " (variable-order multistep)"}.get(family, f" ({family})")
         )
         ax.set_title(f"{m}: {solver}{kind}", fontsize=10)
         ax.set_xlabel(

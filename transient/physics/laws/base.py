@@ -182,12 +182,13 @@ _REGISTRY: Registry[AbstractLaw] = Registry(
     "wall law", AbstractLaw, order=lambda law: (law.cost, law.name), reserved=("auto", "rigid")
 )
 """Every wall law, by name, cheapest first."""
-register, unregister, get, find = _REGISTRY.register, _REGISTRY.unregister, _REGISTRY.get, _REGISTRY.find
-
-
-def names() -> tuple[str, ...]:
-    """The registered laws' names, cheapest first."""
-    return _REGISTRY.names()
+register, unregister, get, find, names = (
+    _REGISTRY.register,
+    _REGISTRY.unregister,
+    _REGISTRY.get,
+    _REGISTRY.find,
+    _REGISTRY.names,
+)
 
 
 def reduced_model_laws() -> str:
