@@ -167,3 +167,30 @@ def test_a_relaxation_that_has_stopped_changing_is_steady_though_its_rate_criter
     for key, change in (("u_c", 1e-6 * state["u_c"]), ("omega", 1e-6 * state["omega"]), ("h_f", 1e-6 * 3.17e-7)):
         moved = _settled(first, _result("t_end", **{**state, key: state[key] + change}))
         assert moved.status == "t_end", key
+
+
+def test_an_interrupted_laboratory_map_keeps_its_points_and_a_retry_resumes_it(tmp_path, monkeypatch):
+    """The map writes its record after each point: interrupted at the second of two points (a stand-in solver, so
+    the bookkeeping alone is tested), laboratory.json holds the first, marked incomplete, and `retry` solves only
+    the point it lacks."""
+    from transient.studies import laboratory as lab
+
+    solved, interrupt = [], [True]
+
+    def stand_in(flat):
+        if len(solved) == 1 and interrupt[0]:
+            raise KeyboardInterrupt
+        solved.append(flat["youngs_modulus"])
+        return {**flat, "wall_law": "x", "method": "newton_x", "status": "steady", "wall_s": 0.0, "error": ""}
+
+    monkeypatch.setattr(lab, "solve_point", stand_in)
+    out = tmp_path / "lab"
+    with pytest.raises(KeyboardInterrupt):
+        lab.laboratory_map(quick=True, outdir=str(out))
+    partial = json.loads((out / "laboratory.json").read_text())
+    assert partial["complete"] is False and [r["index"] for r in partial["rows"]] == [0]
+    assert (out / "laboratory.md").read_text().startswith("Incomplete map (1 of 2 points")
+    interrupt[0] = False
+    whole = lab.laboratory_map(outdir=str(out), retry=partial)
+    assert whole["complete"] is True and [r["index"] for r in whole["rows"]] == [0, 1]
+    assert solved == [1e6, 1e7] and whole["retried"] == 1

@@ -99,46 +99,61 @@ def laboratory_map(
 ) -> dict:
     """Solve every point of the map (`QUICK` or `AXES`); write laboratory.json, laboratory.csv and laboratory.md
     under outdir. `retry`: an earlier map's result (laboratory.json) whose points with a steady state are kept and
-    the others solved again (`retried` counts them). Returns {"axes", "rows", "solved", "by_method", "by_law",
+    the others, and those it lacks (an interrupted map), solved (`retried` counts them). Returns {"axes", "rows", "solved", "by_method", "by_law",
     "wall_s"}: `solved` the fraction with a steady state (by either method)."""
     axes = QUICK if quick else AXES
     if retry is not None:
         axes = {k: tuple(v) for k, v in retry["axes"].items()}
     kept = {r["index"]: r for r in (retry or {}).get("rows", []) if r["status"] == "steady"}
-    rows = []
-    for i, flat in enumerate(points(axes)):
+    grid = points(axes)
+    rows: list[dict] = []
+    for i, flat in enumerate(grid):
         if i in kept:
             rows.append(kept[i])
             continue
         row = {"index": i, **solve_point(flat)}
         rows.append(row)
+        _write(_summary(axes, rows, len(grid), kept, retry), outdir)  # an interrupted map keeps its points
         if progress:
             progress(
-                f"[{i + 1}/{len(points(axes))}] nu = {flat['poisson_ratio']:g}, h_e = {flat['layer_thickness']:g} m, "
+                f"[{i + 1}/{len(grid)}] nu = {flat['poisson_ratio']:g}, h_e = {flat['layer_thickness']:g} m, "
                 f"E = {flat['youngs_modulus']:g} Pa, a = {flat['radius']:g} m, mu = {flat['viscosity']:g} Pa s: "
                 f"{row['wall_law']}, {row['method']}, {row['status']} ({row['wall_s']:.1f} s)"
             )
-    summary = {
+    summary = _summary(axes, rows, len(grid), kept, retry)
+    _write(summary, outdir)
+    return summary
+
+
+def _summary(axes: dict, rows: list[dict], n: int, kept: dict, retry) -> dict:
+    """The map's record so far: `complete` once every one of the `n` points has a row (a partial map, written
+    after each point, is resumed by `--retry`: its missing and unsolved points are solved)."""
+    return {
         "axes": {k: list(v) for k, v in axes.items()},
         "fixed": FIXED,
+        "complete": len(rows) == n,
         "rows": rows,
-        "solved": sum(r["status"] == "steady" for r in rows) / len(rows),
+        "solved": sum(r["status"] == "steady" for r in rows) / max(len(rows), 1),
         "by_method": _count(rows, "method"),
         "by_law": _count(rows, "wall_law"),
         "wall_s": {m: _median([r["wall_s"] for r in rows if r["method"] == m]) for m in _count(rows, "method")},
         "retried": len(rows) - len(kept) if retry is not None else 0,
     }
+
+
+def _write(summary: dict, outdir: str) -> None:
     os.makedirs(outdir, exist_ok=True)
-    with open(os.path.join(outdir, "laboratory.json"), "w") as f:
+    tmp = os.path.join(outdir, "laboratory.json.partial")
+    with open(tmp, "w") as f:
         json.dump(summary, f, indent=1)
+    os.replace(tmp, os.path.join(outdir, "laboratory.json"))
     with open(os.path.join(outdir, "laboratory.md"), "w") as f:
         f.write(table(summary))
     with open(os.path.join(outdir, "laboratory.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
-        for r in rows:
+        for r in summary["rows"]:
             w.writerow({k: r.get(k, "") for k in FIELDS})
-    return summary
 
 
 def _count(rows, key) -> dict:
@@ -162,8 +177,10 @@ def table(r: dict, unsolved: bool = True) -> str:
     table counts them only)."""
     rows = r["rows"]
     nus, thicknesses = r["axes"]["poisson_ratio"], r["axes"]["layer_thickness"]
+    n = math.prod(len(v) for v in r["axes"].values())
     lines = [
-        f"{len(rows)} coatings; {sum(x['status'] == 'steady' for x in rows)} with a steady state "
+        ("" if len(rows) == n else f"Incomplete map ({len(rows)} of {n} points; `--retry` resumes it): ")
+        + f"{len(rows)} coatings; {sum(x['status'] == 'steady' for x in rows)} with a steady state "
         f"({r['solved']:.0%}). Cells: solved/points (direct solves + relaxations) over modulus, radius and "
         "viscosity.",
         "",
