@@ -18,6 +18,7 @@ ALLOWED = {
     "planning": {"physics", "discretisation.grids", "integration.options", "io", "models.choice", "errors"},
     "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
     "sweeps": {"io", "planning", "simulation", "process", "errors"},
+    "fitting": {"physics", "discretisation", "models", "io", "errors"},
     "studies": {
         "physics",
         "discretisation",
@@ -42,6 +43,7 @@ ALLOWED = {
         "simulation",
         "studies",
         "sweeps",
+        "fitting",
         "process",
         "errors",
     },

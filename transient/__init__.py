@@ -9,6 +9,7 @@ The public API (imported on first use, so `import transient` loads neither JAX n
 - `load_sweep(path)` -> `SweepResult` (a sweep's table: `columns`, `to_xarray()`)
 - `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`
 - the result types `Scenario`, `RunResult`, `Trajectory`, `SweepResult`
+- `fit(data, scenario, free)` -> `FitResult`: free scenario keys fitted to measured steady states (`transient.fitting`)
 - `configure()`: this process's XLA threads and compilation cache (`transient.process`; the command calls it)
 """
 
@@ -76,6 +77,7 @@ def run(scenario, out_path: str | None = None, quiet: bool = True):
 
 __all__ = [
     "Cylinder",
+    "FitResult",
     "RunResult",
     "Scenario",
     "SweepResult",
@@ -96,6 +98,7 @@ __all__ = [
     "TransientError",
     "__version__",
     "closed_forms",
+    "fit",
     "load",
     "load_scenario",
     "load_sweep",
@@ -106,6 +109,8 @@ __all__ = [
 __getattr__, __dir__ = _exports(
     __name__,
     {
+        "FitResult": ".fitting",
+        "fit": ".fitting",
         "RunResult": ".simulation",
         "Scenario": ".io.scenario",
         "SweepResult": ".sweeps.table",

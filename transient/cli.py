@@ -613,6 +613,59 @@ def _stability(args) -> int:
     return code
 
 
+def _fit(args) -> int:
+    from .fitting import NUMERIC_KEYS, fit, read_data, report
+    from .io.storage import json_default
+
+    scenario = load_scenario_or_fail(args.scenario)
+    data = read_data(args.data, NUMERIC_KEYS)
+    r = fit(
+        data, scenario, args.free, starts=args.starts, seed=args.seed, progress=None if args.json else _progress_line
+    )
+    record = r.as_dict()
+    if args.output:
+        with open(args.output, "w") as f:
+            json.dump(record, f, indent=1, default=json_default)
+    if args.figure:
+        report.figure(r, args.figure)
+    if args.json:
+        print(json.dumps(record, default=json_default))
+    else:
+        print("\n".join(report.lines(r)))
+        written = [x for x in (args.output, args.figure) if x]
+        if written:
+            print("written: " + ", ".join(written))
+    return 0
+
+
+def _synthesize(args) -> int:
+    from .errors import SettingError
+    from .fitting.synthetic import synthesize
+
+    scenario = load_scenario_or_fail(args.scenario)
+    vary = {}
+    for spec in args.vary:
+        key, eq, values = spec.partition("=")
+        try:
+            vary[key.strip()] = [float(v) for v in values.split(",")]
+        except ValueError:
+            raise SettingError("--vary", spec, "KEY=V1,V2,... (numbers)") from None
+        if not eq or not vary[key.strip()]:
+            raise SettingError("--vary", spec, "KEY=V1,V2,... (numbers)")
+    if not 0 <= args.noise < 1:
+        raise SettingError("--noise", args.noise, "[0, 1) (relative)")
+    rows = synthesize(scenario, vary, args.columns, args.noise, args.seed, args.output)
+    print(f"{len(rows)} rows written to {args.output}")
+    return 0
+
+
+def load_scenario_or_fail(path: str):
+    """A scenario file for a verb that reads one (ScenarioError names what is wrong)."""
+    from .io.scenario import load
+
+    return load(path)
+
+
 def _laboratory(args) -> int:
     from .studies import laboratory as lab
     from .studies.readme import replace_block
@@ -791,6 +844,48 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_bench)
 
     p = sub.add_parser(
+        "fit",
+        help="fit free scenario keys (a coating's modulus, thickness, ...) to measured steady states",
+        description="Fit the free keys of a scenario to measurements (one CSV row per experiment: the scenario keys it "
+        "varies, the measured u_c_m_s, omega_rad_s, h_f_m, h_min_m, and optional sigma_ columns) by "
+        "Levenberg-Marquardt on exact gradients of the direct steady solve. Prints the estimates with their standard "
+        "errors, 95 %% intervals and correlations, and says which combination the data leave undetermined. Exit 0 "
+        "when fitted, 1 when the model failed at every start, 2 on bad input.",
+    )
+    p.add_argument("data", help="the measurements (CSV)")
+    p.add_argument("--scenario", required=True, help="the base scenario (TOML) every row changes")
+    p.add_argument("--free", nargs="+", required=True, metavar="KEY", help="the keys to fit: KEY or KEY=LO:HI (bounds)")
+    p.add_argument("--starts", type=int, default=1, help="solver starts (the first from the scenario; default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the further starts (default 0)")
+    p.add_argument(
+        "-o", "--output", metavar="JSON", help="write the fit's record (estimates, covariance, data, scenario)"
+    )
+    p.add_argument("--figure", metavar="PNG", help="write the figure: data and model, residuals, confidence region")
+    p.add_argument("--json", action="store_true", help="print the record as one JSON object")
+    p.set_defaults(func=_fit)
+
+    p = sub.add_parser(
+        "synthesize",
+        help="synthetic measurements: a scenario's steady states over rows, with seeded noise (CSV for `fit`)",
+        description="Solve the scenario's steady state at every combination of the --vary values and write the "
+        "measured columns, each with relative Gaussian noise (seeded) and its sigma_ column, as the CSV `transient "
+        "fit` reads. Exit 0 when written, 1 when a steady state fails, 2 on bad input.",
+    )
+    p.add_argument("scenario", help="the scenario (TOML)")
+    p.add_argument("--vary", nargs="+", required=True, metavar="KEY=V1,V2", help="scenario keys and their values")
+    p.add_argument(
+        "--columns",
+        nargs="+",
+        default=["u_c_m_s", "omega_rad_s"],
+        choices=["u_c_m_s", "omega_rad_s", "h_f_m", "h_min_m"],
+        help="the measured columns (default: u_c_m_s omega_rad_s)",
+    )
+    p.add_argument("--noise", type=float, default=0.01, help="relative standard deviation of the noise (default 0.01)")
+    p.add_argument("--seed", type=int, default=0, help="the noise's seed (default 0)")
+    p.add_argument("-o", "--output", required=True, help="the CSV to write")
+    p.set_defaults(func=_synthesize)
+
+    p = sub.add_parser(
         "laboratory",
         help="the laboratory map: the steady state of a grid of PDMS and hydrogel coatings",
         description="Solve the steady state of each coating of a grid (Poisson ratio, thickness, Young's modulus, "
@@ -919,13 +1014,13 @@ the request (a KeyboardInterrupt raised at once can be lost inside JAX's callbac
 
 def _verb(args) -> int:
     """The verb's exit code, its errors as messages (`EXIT_CODES`)."""
-    from .errors import NonConvergence, NoSteadyState, TransientError
+    from .errors import FitFailed, NonConvergence, NoSteadyState, TransientError
 
     if args.debug:
         return args.func(args)
     try:
         return args.func(args)
-    except (NonConvergence, NoSteadyState, ArithmeticError) as e:  # the computation failed
+    except (NonConvergence, NoSteadyState, FitFailed, ArithmeticError) as e:  # the computation failed
         return _fail(args, e, 1)
     except BrokenPipeError:  # an OSError, but not a file's: the reader of standard output has gone
         return _reader_gone()

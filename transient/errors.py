@@ -72,6 +72,18 @@ class NoSteadyState(TransientError, ValueError):
     """No buoyancy-driven steady state with h_f > 0 in the solver's compliance range."""
 
 
+class NotDifferentiable(TransientError, ValueError):
+    """A steady state whose solve kept no residual to differentiate (`fitting.sensitivity`)."""
+
+
+class FitError(TransientError, ValueError):
+    """A fit that cannot start: bad data (naming the row and column), a free key that is not a number."""
+
+
+class FitFailed(TransientError, RuntimeError):
+    """A fit whose model failed: a row with no steady state at an iterate, in every start."""
+
+
 def check_range(
     key: str,
     value,
@@ -96,6 +108,9 @@ def check_range(
 
 
 __all__ = [
+    "FitError",
+    "FitFailed",
+    "NotDifferentiable",
     "NoSteadyState",
     "NonConvergence",
     "NotSolved",

@@ -31,10 +31,32 @@ def layer_multiplier(kappa, tau: float, nu: float) -> np.ndarray:
     return out
 
 
+def layer_multiplier_derivatives(kappa, tau: float, nu: float) -> tuple[np.ndarray, np.ndarray]:
+    """(d/dtau, d/dnu) of `layer_multiplier`: K_t(|kappa| tau) and K_nu(|kappa| tau)/|kappa| (`kernel_derivatives`),
+    at kappa = 0 the limit's (1 - 2 nu)/(2 (1 - nu)^2) and -nu tau/(1 - nu)^3."""
+    from ..physics.laws.exact import kernel_derivatives
+
+    kappa = np.abs(np.asarray(kappa, dtype=float))
+    d_tau, d_nu = np.empty_like(kappa), np.empty_like(kappa)
+    small = kappa * tau < 1e-6
+    d_tau[small] = (1 - 2 * nu) / (2 * (1 - nu) ** 2)
+    d_nu[small] = -nu * tau / (1 - nu) ** 3
+    k = kappa[~small]
+    K_t, K_nu = kernel_derivatives(k * tau, nu)
+    d_tau[~small], d_nu[~small] = K_t, K_nu / k
+    return d_tau, d_nu
+
+
 def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacing: float = 0.02) -> np.ndarray:
     """A ((n+1) x (n+1)) with opening_i = sum_j A_ij P_j at the nodes of a `WholeLine` grid (P = 0 at X = +-inf, and
     the opening there 0), for `multiplier(kappa)` (kappa in 1/l). The box [-box/2, box/2) truncates the pressure
     where it is ~ 16/box^3 of its peak; `spacing` resolves the contact."""
+    return whole_line_operators(grid, lambda kappa: (multiplier(kappa),), box, spacing)[0]
+
+
+def whole_line_operators(grid: WholeLine, multipliers, box: float = 1000.0, spacing: float = 0.02) -> list:
+    """`whole_line_operator` for each multiplier `multipliers(kappa)` returns (a tuple), sharing the sampling: the
+    operator is linear in its multiplier, so a multiplier's derivative gives the operator's."""
     N = 2 * int(math.ceil(box / (2 * spacing)))
     x = (np.arange(N) - N // 2) * spacing
     I = spectral.interpolation_matrix(grid.n, grid.xi_of(x))
@@ -43,13 +65,18 @@ def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacin
     kappa = 2 * math.pi * np.fft.rfftfreq(N, d=spacing)
     weight = np.full(kappa.size, 2.0)
     weight[0] = weight[-1] = 1.0  # the mean and the Nyquist term (N is even) appear once
-    spec = np.fft.rfft(I, axis=0) * (multiplier(kappa) * weight * np.exp(-1j * x[0] * kappa) / N)[:, None]
+    F = np.fft.rfft(I, axis=0)
     X = grid.X
     inner = np.isfinite(X)
     phase = np.outer(X[inner], kappa)  # the samples start at x[0]: its phase is in spec
-    A = np.zeros((grid.n + 1, grid.n + 1))
-    A[inner] = np.cos(phase) @ spec.real - np.sin(phase) @ spec.imag  # Re(e^{i X kappa} spec): two real products
-    return A
+    cos, sin = np.cos(phase), np.sin(phase)
+    out = []
+    for multiplier in multipliers(kappa):
+        spec = F * (multiplier * weight * np.exp(-1j * x[0] * kappa) / N)[:, None]
+        A = np.zeros((grid.n + 1, grid.n + 1))
+        A[inner] = cos @ spec.real - sin @ spec.imag  # Re(e^{i X kappa} spec): two real products
+        out.append(A)
+    return out
 
 
 def truncated_operator(grid: Truncated, multiplier, reach: float, resolution: int = 4) -> np.ndarray:
@@ -82,4 +109,11 @@ def reach_for(tau: float) -> float:
     return 30.0 * max(1.0, tau)
 
 
-__all__ = ["layer_multiplier", "reach_for", "truncated_operator", "whole_line_operator"]
+__all__ = [
+    "layer_multiplier",
+    "layer_multiplier_derivatives",
+    "reach_for",
+    "truncated_operator",
+    "whole_line_operator",
+    "whole_line_operators",
+]

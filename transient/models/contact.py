@@ -54,21 +54,23 @@ class Scales:
     target: float
 
 
-def scales(p: Parameters, law: str) -> Scales:
-    """The contact scales of `p` under `law` (a registered law's name, `physics.laws`)."""
-    a, W = p.cylinder.radius, normal_load(p)
-    L = contact_half_width(p, law)
+def scales(p: Parameters, law: str, length: float | None = None, xp=math) -> Scales:
+    """The contact scales of `p` under `law` (a registered law's name, `physics.laws`); `length` the half-width L
+    held (default: the dry contact's), `xp` as in `closed_forms.load_balance_for` (the fit differentiates these)."""
+    a, W = p.cylinder.radius, normal_load(p, xp)
+    L = contact_half_width(p, law) if length is None else length
     k = laws.get(law)
     C, s = k.compliance_constant(p), k.length_power
     H_s, P_s = L**2 / (2 * a), W / L
-    return Scales(L, H_s, P_s, C * P_s * L ** (s - 1) / H_s, p.layer.thickness / L, a / L * math.tan(p.incline.alpha))
+    return Scales(L, H_s, P_s, C * P_s * L ** (s - 1) / H_s, p.layer.thickness / L, a / L * xp.tan(p.incline.alpha))
 
 
 @functools.cache
-def _compiled(n: int):
-    """Residual, Jacobian and observables at (z, Lam, c, target, Op, flag, geometry): z = (P, C, beta, H_f, log U);
-    the last row is the tangential balance (flag = 1) or H_f = target (flag = 0, the shallow start). The grid's
-    geometry (`_geometry`) is traced, so a clustered grid does not recompile."""
+def residual_functions(n: int):
+    """(residual, parts) of the contact-scaled steady problem on grid n as plain JAX functions of (z, Lam, c,
+    target, Op, flag, geometry): z = (P, C, beta, H_f, log U); the last row is the tangential balance (flag = 1) or
+    H_f = target (flag = 0, the shallow start); the grid's geometry (`grid_arrays`) is an argument, so a clustered grid
+    does not recompile."""
 
     def parts(z, Lam, c, Op, geometry):
         g, sn, sc, w, _ = geometry
@@ -92,6 +94,15 @@ def _compiled(n: int):
         rows = [P - S @ (g * Phi), (w @ (g * Phi))[None], o["shear"][None], (o["lift"] - 1.0)[None], last[None]]
         return jnp.concatenate(rows)
 
+    return residual, parts
+
+
+@functools.cache
+def _compiled(n: int):
+    """Residual, Jacobian and observables at (z, Lam, c, target, Op, flag, geometry) of `residual_functions`, one
+    program."""
+    residual, parts = residual_functions(n)
+
     def evaluate(z, Lam, c, target, Op, flag, geometry):
         J, r = jax.jacfwd(lambda v: (residual(v, Lam, c, target, Op, flag, geometry),) * 2, has_aux=True)(z)
         return r, J, parts(z, Lam, c, Op, geometry)[2]
@@ -99,7 +110,8 @@ def _compiled(n: int):
     return _jax.aot_later(f"contact_{n}", evaluate)
 
 
-def _geometry(grid: WholeLine) -> tuple:
+def grid_arrays(grid: WholeLine) -> tuple:
+    """The grid's arrays the residual takes: cos^2 s, sin s, sin s cos s, weights, integration matrix."""
     return tuple(jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos, grid.weights, grid.integration))
 
 
@@ -169,12 +181,16 @@ def _start(p: Parameters, law: str, sc: Scales, n: int) -> tuple[np.ndarray, Who
     return np.concatenate([P, [U * H_f * z_l[n + 1], 0.0, H_f, math.log(U)]]), grid
 
 
+def _shape(law: str, sc: Scales, p: Parameters) -> tuple | None:
+    return (sc.slenderness, p.layer.poisson_ratio) if laws.get(law).shape_dependent else None
+
+
 def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
     return st._operator(law, grid, (sc.slenderness, nu) if laws.get(law).shape_dependent else None)
 
 
 def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
-    evaluate, geometry = _compiled(n), _geometry(grid)
+    evaluate, geometry = _compiled(n), grid_arrays(grid)
     args = tuple(jnp.asarray(a) for a in (sc.compliance, grid.c, target, Op, flag))  # once, not per iteration
     return solve(lambda v: evaluate(v, *args, geometry), z, what=what, max_iter=max_iter)
 
@@ -219,11 +235,11 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
     return z, grid, Op, iterations
 
 
-def _state(p: Parameters, sc: Scales, z: np.ndarray, n: int) -> np.ndarray:
-    """(u_c [m/s], h_f [m], beta) of a solution."""
+def state(p: Parameters, sc: Scales, z, n: int, xp=math) -> tuple:
+    """(u_c [m/s], h_f [m], beta) of a solution z (`xp` as in `scales`)."""
     a, mu = p.cylinder.radius, p.liquid.viscosity
-    U = math.exp(z[n + 4])
-    return np.array([U * sc.length**2 * normal_load(p) / (4 * a**2 * mu), z[n + 3] * sc.gap, z[n + 2]])
+    U = xp.exp(z[n + 4])
+    return U * sc.length**2 * normal_load(p, xp) / (4 * a**2 * mu), z[n + 3] * sc.gap, z[n + 2]
 
 
 def contact_steady_state(params: Parameters, n: int | None = None) -> st.SteadyState:
@@ -251,9 +267,8 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
     z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
     previous, change = None, None
     while True:
-        now = _state(p, sc, z, n)
-        h_min, left, right = st.film_extent(z, grid, Op, sc.compliance, z[n + 3])
-        h_min, half = h_min * sc.gap, 0.5 * (right - left) * sc.length
+        now = np.array([float(v) for v in state(p, sc, z, n)])
+        h_min = st.film_extent(z, grid, Op, sc.compliance, z[n + 3])[0] * sc.gap
         if previous is not None:
             u, h, b, hm = previous
             change = max(abs(now[0] / u - 1), abs(now[2] / b - 1), abs(now[1] - h) / h_min, abs(h_min / hm - 1))
@@ -266,7 +281,15 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
         Op = _operator(law, grid, sc, p.layer.poisson_ratio)
         r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (n = {n})")
         z, iterations = r.z, iterations + r.iterations
-    u_c, h_f, beta = now
+    return _state_of(p, law, sc, z, grid, Op, iterations, change)
+
+
+def _state_of(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, Op, iterations: int, change) -> st.SteadyState:
+    """The SteadyState of a converged contact-scaled solve z on `grid`."""
+    n = grid.n
+    u_c, h_f, beta = (float(v) for v in state(p, sc, z, n))
+    h_min, left, right = st.film_extent(z, grid, Op, sc.compliance, z[n + 3])
+    h_min, half = h_min * sc.gap, 0.5 * (right - left) * sc.length
     return st.SteadyState(
         u_c=u_c,
         h_f=h_f,
@@ -286,7 +309,17 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
         half_width=half,
         x=grid.X[1:-1] * sc.length,
         p=z[1:n] * sc.pressure,
+        root=st.Root("contact", np.asarray(z), grid, Op, law, length=sc.length, shape=_shape(law, sc, p)),
     )
 
 
-__all__ = ["Scales", "contact_steady_state", "scales"]
+def resolve(root: st.Root, p: Parameters, spatial_error=None) -> st.SteadyState:
+    """`steady.resolve` of a contact-scaled root: Newton at p's scales with the root's half-width L held."""
+    sc = scales(p, root.law, root.length)
+    grid = root.grid
+    Op = _operator(root.law, grid, sc, p.layer.poisson_ratio) if root.shape is not None else root.Op
+    r = _solve(grid.n, root.z, grid, sc, Op, sc.target, 1.0, f"{root.law} contact steady state (resolved)")
+    return _state_of(p, root.law, sc, r.z, grid, Op, r.iterations, spatial_error)
+
+
+__all__ = ["Scales", "contact_steady_state", "grid_arrays", "residual_functions", "resolve", "scales", "state"]

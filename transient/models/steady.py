@@ -57,11 +57,11 @@ def _parts(P, opening, C, beta, Lam, g, sn, sc, c):
 
 
 @functools.cache
-def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
-    """One program giving the residual, its Jacobian and the observables at (z, Lambda, c, target, Op) (Newton's
-    `evaluate`: one program to load per grid and mode, not three); c and the opening operator Op
-    (`_operator`) are traced, so neither the map scale nor the wall law recompiles. mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy'
-    (Lambda lift^m/drag^k = target, (m, k) = powers)."""
+def residual_functions(n: int, mode: str, powers: tuple = (4, 3)):
+    """(residual, observables) of the gap-scaled steady problem on grid n as plain JAX functions:
+    residual(z, Lam, c, target, Op) and observables(z, Lam, c, Op) -> (parts, {"shear", "lift", "moment", "drag"}).
+    mode: 'free' (torque-free), 'held' (beta = 0), 'buoyancy' (Lambda lift^m/drag^k = target, (m, k) = powers, and
+    z's last entry log Lambda)."""
     grid = WholeLine(n)
     g, sn, sc = (jnp.asarray(a) for a in (grid.cos2, grid.sin, grid.sincos))
     w, S = jnp.asarray(grid.weights), jnp.asarray(grid.integration)
@@ -84,6 +84,16 @@ def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
             m, k = powers
             rows.append((z[n + 3] + m * jnp.log(o["lift"]) - k * jnp.log(o["drag"]) - jnp.log(target))[None])
         return jnp.concatenate(rows)
+
+    return residual, observables
+
+
+@functools.cache
+def _compiled(n: int, mode: str, powers: tuple = (4, 3)):
+    """One program giving the residual, its Jacobian and the observables at (z, Lambda, c, target, Op) (Newton's
+    `evaluate`: one program to load per grid and mode, not three) of `residual_functions`; c and the opening
+    operator Op (`_operator`) are traced, so neither the map scale nor the wall law recompiles."""
+    residual, observables = residual_functions(n, mode, powers)
 
     def evaluate(z, Lam, c, target, Op):
         J, r = jax.jacfwd(lambda v: (residual(v, Lam, c, target, Op),) * 2, has_aux=True)(z)
@@ -263,6 +273,24 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
 
 
 @dataclasses.dataclass(frozen=True)
+class Root:
+    """The discrete solution a direct steady solve converged to, with what its residual needs (the fit
+    differentiates it, `fitting.sensitivity`). `formulation`: "gap" (`residual_functions`' buoyancy residual,
+    z = (P, C, beta, log Lambda), powers (m, k)) or "contact" (`contact.residual_functions`, z = (P, C, beta, H_f,
+    log U), the half-width L it was scaled by in `length`); the grid, the opening operator Op and the law's name;
+    `shape` = (h_e/L, nu) where the law's operator depends on it."""
+
+    formulation: str
+    z: np.ndarray
+    grid: WholeLine
+    Op: object
+    law: str
+    powers: tuple = (4, 3)
+    length: float | None = None
+    shape: tuple | None = None
+
+
+@dataclasses.dataclass(frozen=True)
 class SteadyState:
     """Buoyancy-driven steady state (SI) beside the leading-order closed forms."""
 
@@ -284,6 +312,7 @@ class SteadyState:
     half_width: float | None = None  # m: half the length over which the film is thinner than 2 h_min
     x: np.ndarray | None = dataclasses.field(default=None, repr=False)  # m: the grid's finite nodes (contact scales)
     p: np.ndarray | None = dataclasses.field(default=None, repr=False)  # Pa: the film pressure there
+    root: Root | None = dataclasses.field(default=None, repr=False, compare=False)  # the solution, for the fit
 
     @property
     def relative_differences(self) -> dict:
@@ -383,7 +412,12 @@ def gap_steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     z0 = np.concatenate([z, [math.log(lam)]])
     Op = _operator(law, grid)
     r = solve(lambda v: evaluate(v, 0.0, c, target, Op), z0, what="buoyancy steady state")
-    z = r.z
+    return _gap_state(params, r, grid, Op, (m, k), closed)
+
+
+def _gap_state(params: Parameters, r, grid: WholeLine, Op, powers: tuple, closed=None, spatial_error=None):
+    """The SteadyState of a converged gap-scaled buoyancy solve (Newton's result r on `grid`)."""
+    z, n = r.z, grid.n
     Lam = math.exp(z[n + 3])
     o = {k: float(v) for k, v in r.aux.items()}
     u_c, h_f = cf.state_from_coefficients(params, o["drag"], o["lift"])
@@ -399,12 +433,37 @@ def gap_steady_state(params: Parameters, n: int | None = None) -> SteadyState:
         beta=beta,
         drag=o["drag"],
         lift=o["lift"],
-        closed=closed,
+        closed=cf.buoyancy_closed_form(params) if closed is None else closed,
         parameters=params,
         iterations=r.iterations,
         n=n,
+        spatial_error=spatial_error,
         half_width=half * cf.contact_length(params.cylinder.radius, h_f),
+        root=Root("gap", np.asarray(z), grid, Op, params.wall_law, powers),
     )
+
+
+def resolve(state: SteadyState, params: Parameters) -> SteadyState:
+    """The steady state at new parameters of the same wall law by Newton from `state`'s root on its grid, held
+    (its map scale and, in contact scales, its half-width L): no continuation and no refinement, for nearby
+    parameters (the fit's iterates). NonConvergence if Newton fails from there; NotDifferentiable (the fit's
+    error) where `state` kept no root."""
+    root = state.root
+    if root is None:
+        from ..errors import NotDifferentiable
+
+        raise NotDifferentiable(f"the steady state found by {state.method!r} kept no root to start from")
+    if params.wall_law != root.law:
+        raise ValueError(f"resolve keeps the wall law: {root.law} asked, the parameters choose {params.wall_law}")
+    if root.formulation == "contact":
+        from .contact import resolve as contact_resolve
+
+        return contact_resolve(root, params, state.spatial_error)
+    m, k, target = cf.load_balance(params)
+    grid, n = root.grid, root.grid.n
+    evaluate = _compiled(n, "buoyancy", (m, k))
+    r = solve(lambda v: evaluate(v, 0.0, grid.c, target, root.Op), root.z, what="buoyancy steady state (resolved)")
+    return _gap_state(params, r, grid, root.Op, (m, k), spatial_error=state.spatial_error)
 
 
 def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> tuple[float, float, float]:
@@ -422,8 +481,7 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
 
     nodes = H_f + X[1:-1] ** 2 + Lam * opening[1:-1]
     i = 1 + int(np.argmin(nodes))
-    x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
-    h_min = float(np.min(H(x)))
+    h_min = float(np.min(H(np.array([thinnest(z, grid, Op, Lam, H_f)]))))
     inside = np.flatnonzero(nodes <= 2 * h_min) + 1
 
     def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order: sampled, then linear between the samples
@@ -436,6 +494,16 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     left = crossing(X[j0], X[j0 - 1]) if j0 > 1 else X[1]
     right = crossing(X[j1], X[j1 + 1]) if j1 < n - 1 else X[n - 1]
     return h_min, float(left), float(right)
+
+
+def thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> float:
+    """Where H = H_f + X^2 + Lam (Op P) is least (grid units): the best of 401 samples between the thinnest node's
+    neighbours (`film_extent`'s H_min is H there)."""
+    n, X = grid.n, grid.X
+    opening = np.asarray(Op) @ np.asarray(z[: n + 1])
+    i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
+    x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
+    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate(opening, x))])
 
 
 def _at_target(evaluate, c, target, Op, v):
@@ -572,6 +640,7 @@ def _exact_layer_fixed_point(p: Parameters, law, n: int, grid: WholeLine, z: np.
 
 __all__ = [
     "DEFAULT_N",
+    "Root",
     "SlidingSolution",
     "SteadyState",
     "default_n",
@@ -579,6 +648,9 @@ __all__ = [
     "film_extent",
     "finer_grid",
     "gap_steady_state",
+    "residual_functions",
+    "resolve",
+    "thinnest",
     "sliding_coefficients",
     "steady_state",
 ]

@@ -176,27 +176,28 @@ def law_compliance(C: float, s: int, viscosity: float, u_c: float, radius: float
     return C * viscosity * u_c * contact_length(radius, h_f) ** s / h_f**3
 
 
-def load_balance(p: Parameters, law: str | None = None) -> tuple[int, int, float]:
+def load_balance(p: Parameters, law: str | None = None, xp=math) -> tuple[int, int, float]:
     """(m, n, T) of `load_balance_for` for a named wall law (default: the parameters')."""
     from .laws import get
 
     k = get(p.wall_law if law is None else law)
-    return load_balance_for(p, k.compliance_constant(p), k.length_power)
+    return load_balance_for(p, k.compliance_constant(p), k.length_power, xp)
 
 
-def load_balance_for(p: Parameters, C: float, s: int) -> tuple[int, int, float]:
+def load_balance_for(p: Parameters, C: float, s: int, xp=math) -> tuple[int, int, float]:
     """(m, n, T) with Lambda lift^m/drag^n = T the one equation left for the steady compliance once u_c and h_f are
     eliminated between the drag and lift balances (lift, drag normalised, weight rho* g pi a^2 per length):
-    m = 5 - s, n = 4 - s for Lambda = C mu u_c l^s/h_f^3; Winkler: Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha)."""
+    m = 5 - s, n = 4 - s for Lambda = C mu u_c l^s/h_f^3; Winkler: Lambda lift^4/drag^3 = 2 pi^4 eps/tan^3(alpha).
+    `xp`: the functions' namespace (`jax.numpy` for `Parameters.traced` values, which the fit differentiates)."""
     a, alpha = p.cylinder.radius, p.incline.alpha
-    tan = math.tan(alpha)
+    tan = xp.tan(alpha)
     K0 = (
         C
         * p.weight
-        * math.sin(alpha)
+        * xp.sin(alpha)
         * (2 * a) ** (s / 2)
         * (a * tan**2 / (2 * math.pi**2)) ** ((s - 5) / 2)
-        / (2 * math.sqrt(2) * math.pi * math.sqrt(a))
+        / (2 * math.sqrt(2) * math.pi * xp.sqrt(a))
     )
     return 5 - s, 4 - s, K0
 
@@ -210,11 +211,12 @@ def load_balance_target(p: Parameters) -> float:
     return 2.0 * math.pi**4 * epsilon(p) / math.tan(p.incline.alpha) ** 3
 
 
-def state_from_coefficients(p: Parameters, drag: float, lift: float) -> tuple[float, float]:
-    """(u_c, h_f) [m/s, m] that balance the weight given the normalised drag and lift coefficients."""
+def state_from_coefficients(p: Parameters, drag: float, lift: float, xp=math) -> tuple[float, float]:
+    """(u_c, h_f) [m/s, m] that balance the weight given the normalised drag and lift coefficients (`xp`: as in
+    `load_balance_for`)."""
     a, alpha, mu = p.cylinder.radius, p.incline.alpha, p.liquid.viscosity
-    h_f = a * lift**2 * math.tan(alpha) ** 2 / (2.0 * math.pi**2 * drag**2)
-    u_c = p.weight * math.sin(alpha) * math.sqrt(h_f) / (2.0 * math.sqrt(2.0) * math.pi * mu * math.sqrt(a) * drag)
+    h_f = a * lift**2 * xp.tan(alpha) ** 2 / (2.0 * math.pi**2 * drag**2)
+    u_c = p.weight * xp.sin(alpha) * xp.sqrt(h_f) / (2.0 * math.sqrt(2.0) * math.pi * mu * xp.sqrt(a) * drag)
     return u_c, h_f
 
 

@@ -42,9 +42,10 @@ class DryContact:
         return self.peak_pressure * inside**self.power
 
 
-def normal_load(p: Parameters) -> float:
-    """W_n = W cos(alpha) [N/m], the load pressing the cylinder into the layer."""
-    return p.weight * math.cos(p.incline.alpha)
+def normal_load(p: Parameters, xp=math) -> float:
+    """W_n = W cos(alpha) [N/m], the load pressing the cylinder into the layer (`xp`: as in
+    `closed_forms.load_balance_for`)."""
+    return p.weight * xp.cos(p.incline.alpha)
 
 
 def hertz(p: Parameters) -> DryContact:

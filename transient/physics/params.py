@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -163,7 +164,7 @@ class Incline:
     @property
     def alpha(self) -> float:
         """Angle [rad]."""
-        return math.radians(self.angle_deg)
+        return self.angle_deg * (math.pi / 180.0)  # math.radians's own product, in arithmetic a traced value takes
 
 
 @dataclasses.dataclass(frozen=True)
@@ -217,6 +218,34 @@ class Parameters:
             incline=Incline(values["angle_deg"]),
             gravity=values.get("gravity", 9.81),
         )
+
+    def traced(self, **fields) -> Parameters:
+        """A copy with some numeric fields set to values unchecked (JAX tracers: the fit differentiates the scale
+        formulas through them), the wall law kept: `radius`, `cylinder_density`, `liquid_density`, `viscosity`,
+        `layer_thickness`, `shear_modulus`, `poisson_ratio`, `angle_deg`, `gravity`. Not for solving: nothing is
+        validated."""
+        parts = {"cylinder": self.cylinder, "liquid": self.liquid, "layer": self.layer, "incline": self.incline}
+        where = {
+            "radius": ("cylinder", "radius"),
+            "cylinder_density": ("cylinder", "density"),
+            "liquid_density": ("liquid", "density"),
+            "viscosity": ("liquid", "viscosity"),
+            "layer_thickness": ("layer", "thickness"),
+            "shear_modulus": ("layer", "shear_modulus"),
+            "poisson_ratio": ("layer", "poisson_ratio"),
+            "angle_deg": ("incline", "angle_deg"),
+        }
+        out = copy.copy(self)
+        for name, value in fields.items():
+            if name == "gravity":
+                object.__setattr__(out, "gravity", value)
+                continue
+            part, attr = where[name]
+            parts[part] = copy.copy(parts[part])
+            object.__setattr__(parts[part], attr, value)
+        for part, obj in parts.items():
+            object.__setattr__(out, part, obj)
+        return out
 
     def flat(self) -> dict:
         """The inputs under their flat SI names."""

@@ -172,6 +172,13 @@ class AbstractLaw(abc.ABC):
         """The opening per unit Lambda as a matrix on a `WholeLine` grid's nodes (a JAX array); `shape` = (h_e/l,
         nu) where `shape_dependent`."""
 
+    def steady_operator_derivatives(self, grid, shape: tuple) -> tuple | None:
+        """(d/d(h_e/l), d/d nu) of `steady_operator` at `shape` (JAX arrays; the fit's sensitivities), where the law
+        is `shape_dependent`; None where its operator depends on nothing but the grid."""
+        if self.shape_dependent:
+            raise NotImplementedError(f"the {self.name} law gives no derivatives of its steady operator")
+        return None
+
     @abc.abstractmethod
     def film_operator(self, Lambda_r: float, grid, slenderness: float, poisson_ratio: float):
         """The film's wall law on a run's grid (`physics.wall.AbstractWallLaw`) at the reference compliance

@@ -77,6 +77,12 @@ class ElasticLayerLaw(AbstractLaw):
         tau, nu = shape
         return jnp.asarray(_influence(grid, float(tau), float(nu)))
 
+    def steady_operator_derivatives(self, grid, shape):
+        import jax.numpy as jnp
+
+        tau, nu = shape
+        return tuple(jnp.asarray(A) for A in _influence_derivatives(grid, float(tau), float(nu)))
+
     def film_operator(self, Lambda_r, grid, slenderness, poisson_ratio):
         from ...discretisation.grids import Truncated
         from ...discretisation.influence import layer_multiplier, reach_for, truncated_operator
@@ -100,10 +106,22 @@ def _influence(grid, tau: float, nu: float):
     quarter of a clustered grid's boundary-layer width where that is finer, over at most SAMPLES_MAX samples."""
     from ...discretisation.influence import layer_multiplier, whole_line_operator
 
+    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), *_sampling(grid))
+
+
+@functools.lru_cache(maxsize=4)
+def _influence_derivatives(grid, tau: float, nu: float):
+    """(d/dtau, d/dnu) of `_influence`, on its sampling."""
+    from ...discretisation.influence import layer_multiplier_derivatives, whole_line_operators
+
+    return whole_line_operators(grid, lambda k: layer_multiplier_derivatives(k, tau, nu), *_sampling(grid))
+
+
+def _sampling(grid) -> tuple[float, float]:
+    """(box, spacing) of `_influence`."""
     c = max(grid.c, 1.0)
     spacing = min(0.02 * c, grid.cluster[2] / 4) if grid.cluster else 0.02 * c
-    box = min(1000.0 * c, SAMPLES_MAX * spacing)
-    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box=box, spacing=spacing)
+    return min(1000.0 * c, SAMPLES_MAX * spacing), spacing
 
 
 ELASTIC_LAYER = register(ElasticLayerLaw())

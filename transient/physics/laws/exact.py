@@ -44,10 +44,32 @@ def kernel(t, nu):
     return np.where(t < 0.5, small, large)
 
 
+def kernel_derivatives(t, nu):
+    """(dK/dt, dK/dnu) of `kernel` at t = k h_e >= 0, in closed form from K = N/D (N, D as in `kernel`): below
+    t = 1/2 as written there (the numerator's t-derivative 4 a sinh^2 t + 2 (a - 1) and nu-derivative
+    -4 (sinh 2t - 2t) - 8t keep their precision), above it through by cosh 2t."""
+    t = np.asarray(t, dtype=float)
+    a, c = 3.0 - 4.0 * nu, 5 - 12 * nu + 8 * nu**2
+    with np.errstate(over="ignore", invalid="ignore"):
+        tt = np.minimum(t, 0.5)
+        N = a * _sinh_minus_x(2 * tt) + (a - 1.0) * 2 * tt
+        D = a * np.cosh(2 * tt) + 2 * tt**2 + c
+        N_t, D_t = 4 * a * np.sinh(tt) ** 2 + 2 * (a - 1.0), 2 * a * np.sinh(2 * tt) + 4 * tt
+        N_nu, D_nu = -4 * _sinh_minus_x(2 * tt) - 8 * tt, -4 * np.cosh(2 * tt) - 12 + 16 * nu
+        small = ((N_t * D - N * D_t) / D**2, (N_nu * D - N * D_nu) / D**2)
+        sech = np.where(t < 300, 1.0 / np.cosh(np.minimum(2 * t, 700)), 0.0)
+        th = np.tanh(2 * t)
+        N, D = a * th - 2 * t * sech, a + (2 * t**2 + c) * sech
+        N_t, D_t = 2 * a * (1 - sech) + 2 * (a - 1.0) * sech, 2 * a * th + 4 * t * sech
+        N_nu, D_nu = -4 * th, -4 + (-12 + 16 * nu) * sech
+        large = ((N_t * D - N * D_t) / D**2, (N_nu * D - N * D_nu) / D**2)
+    return tuple(np.where(t < 0.5, s, l) for s, l in zip(small, large))
+
+
 def exact_multiplier(k, thickness, shear_modulus, nu):
     """m(k) [m/Pa] of the exact layer at wavenumbers k > 0 [1/m]."""
     k = np.asarray(k, dtype=float)
     return (1.0 - nu) / (shear_modulus * k) * kernel(k * thickness, nu)
 
 
-__all__ = ["exact_multiplier", "kernel"]
+__all__ = ["exact_multiplier", "kernel", "kernel_derivatives"]

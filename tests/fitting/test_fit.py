@@ -1,0 +1,134 @@
+"""Fitting a coating (`transient.fit`): synthetic data from the simulator with known noise, recovered with
+intervals that cover the truth as often as they say; the Winkler layer's thickness-modulus degeneracy named; bad
+data refused by row and column; the command's report, record and figure."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import transient
+from transient.cli import main
+from transient.errors import FitError
+from transient.fitting import Data, Free, read_data
+from transient.fitting.parameters import NUMERIC_KEYS
+from transient.io.scenario import load
+from transient.models.steady import steady_state
+
+from ..helpers import SCENARIOS
+
+ANGLES = (4.0, 10.0, 16.0)
+COLUMNS = ("u_c_m_s", "omega_rad_s")
+NOISE = 0.01
+
+
+@pytest.fixture(scope="module")
+def winkler():
+    """The default scenario (a Winkler layer) and its noiseless u_c and Omega at three angles."""
+    sc = load(f"{SCENARIOS}/moderate_compliance.toml")
+    states = [steady_state(sc.replace({"incline.angle_deg": a}).parameters) for a in ANGLES]
+    return sc, np.array([[s.u_c, s.omega] for s in states])
+
+
+def _data(exact, values):
+    return Data("synthetic", ("incline.angle_deg",), np.array(ANGLES)[:, None], COLUMNS, values, NOISE * exact)
+
+
+def _binomial_region(n: int, p: float, level: float = 0.01) -> tuple[int, int]:
+    """The counts k with P(X < k) > level/2 and P(X > k) > level/2 for X ~ Binomial(n, p): where an estimator whose
+    intervals cover with probability p lands but for a chance of `level`."""
+    pmf = [math.comb(n, k) * p**k * (1 - p) ** (n - k) for k in range(n + 1)]
+    cdf = np.cumsum(pmf)
+    lo = next(k for k in range(n + 1) if cdf[k] > level / 2)
+    hi = next(k for k in range(n + 1) if 1 - (cdf[k - 1] if k else 0) <= level / 2 or k == n)
+    return lo, hi
+
+
+def test_fitted_intervals_cover_the_truth_as_often_as_they_say(winkler):
+    """30 seeded trials of 1 % Gaussian noise on u_c and Omega at three angles; the shear modulus fitted (from a start
+    twice too stiff) with its sigma-weighted 95 % interval. The standardised errors z = (log G_fit - log G)/sd must
+    fall inside 1.96 as often as a 95 % interval and inside 1 as often as a 68.3 % one, each count inside its
+    binomial acceptance region at level 1 % (the two levels together catch intervals too wide as well as too
+    narrow). The truth is the scenario's own modulus; the data the simulator's own steady states."""
+    sc, exact = winkler
+    G = sc.parameters.layer.shear_modulus
+    start = sc.replace({"layer.shear_modulus_Pa": 2 * G, "layer.poisson_ratio": sc.parameters.layer.poisson_ratio})
+    rng = np.random.default_rng(20261222)
+    z = []
+    trials = 30
+    for _ in range(trials):
+        values = exact * (1 + NOISE * rng.standard_normal(exact.shape))
+        r = transient.fit(_data(exact, values), start, [Free("layer.shear_modulus_Pa")])
+        sd = r.std_error["layer.shear_modulus_Pa"] / r.estimate["layer.shear_modulus_Pa"]  # of log G
+        z.append((math.log(r.estimate["layer.shear_modulus_Pa"]) - math.log(G)) / sd)
+        lo, hi = r.interval["layer.shear_modulus_Pa"]
+        assert (lo < G < hi) == (abs(z[-1]) < 1.959963984540054)
+    z = np.abs(np.array(z))
+    for level, q in ((0.95, 1.959963984540054), (0.682689492137086, 1.0)):
+        lo, hi = _binomial_region(trials, level)
+        assert lo <= int(np.sum(z < q)) <= hi, (level, np.sum(z < q), (lo, hi))
+
+
+def test_the_winkler_thickness_modulus_degeneracy_is_named(winkler):
+    """Under the Winkler law the layer enters only through kappa = h_e (1 - 2 nu)/(2 G (1 - nu)): fitting the
+    thickness and the shear modulus together, the fit reports the direction G x t, h_e x t as undetermined (its
+    singular value at round-off), gives those two no error bars, and says h_e/G is what the data determine, while
+    the viscosity, free beside them, keeps its interval."""
+    sc, exact = winkler
+    free = [Free("layer.shear_modulus_Pa"), Free("layer.thickness_m"), Free("liquid.viscosity_Pa_s")]
+    r = transient.fit(_data(exact, exact.copy()), sc, free)
+    assert len(r.undetermined) == 1
+    u = r.undetermined[0]
+    assert u["relative_singular_value"] < 1e-12
+    d = u["direction"]
+    assert (
+        set(d) == {"layer.shear_modulus_Pa", "layer.thickness_m"}
+        and abs(d["layer.thickness_m"] / d["layer.shear_modulus_Pa"] - 1) < 1e-6
+    )
+    assert "determine layer.shear_modulus_Pa^1 * layer.thickness_m^-1" in u["in_words"]
+    assert math.isnan(r.std_error["layer.thickness_m"]) and math.isnan(r.std_error["layer.shear_modulus_Pa"])
+    assert math.isfinite(r.std_error["liquid.viscosity_Pa_s"])
+    kappa = r.estimate["layer.thickness_m"] / r.estimate["layer.shear_modulus_Pa"]
+    truth = sc.parameters.layer.thickness / sc.parameters.layer.shear_modulus
+    assert abs(kappa / truth - 1) < 1e-6  # noiseless data: the determined combination is the truth's
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("incline.angle_deg,u_c_m_s\n4,nan\n", "row 1, column 'u_c_m_s': 'nan' is not a finite number"),
+        ("incline.angle_deg,u_c_m_s,sigma_u_c_m_s\n4,1e-4,0\n", "row 1, column 'sigma_u_c_m_s': 0 is invalid"),
+        ("incline.angle_deg,u_c_m_s\n4,1e-4\n5,x\n", "row 2, column 'u_c_m_s': 'x' is not a finite number"),
+        ("incline.angle_deg\n4\n", "no measured column"),
+        ("incline.colour,u_c_m_s\n4,1e-4\n", "column 'incline.colour' is neither"),
+        ("incline.angle_deg,u_c_m_s\n4,1e-4,3\n", "row 1 has 3 cells, the header 2"),
+        ("incline.angle_deg,u_c_m_s,omega_rad_s\n4,,\n", "row 1 measures nothing"),
+        ("u_c_m_s,sigma_omega_rad_s\n1e-4,1\n", "column 'sigma_omega_rad_s' has no measured column"),
+    ],
+)
+def test_bad_data_is_refused_naming_row_and_column(tmp_path, text, message):
+    path = tmp_path / "d.csv"
+    path.write_text(text)
+    with pytest.raises(FitError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        read_data(str(path), NUMERIC_KEYS)
+
+
+def test_the_fit_command_reports_writes_its_record_and_figure(tmp_path, capsys):
+    """`transient synthesize` then `transient fit` on it: exit 0, the estimate inside its interval, the record
+    (estimates, covariance, data, the scenario text) and the figure written; a key that is not numeric is exit 2."""
+    csv = tmp_path / "d.csv"
+    scenario = f"{SCENARIOS}/moderate_compliance.toml"
+    assert main(["synthesize", scenario, "--vary", "incline.angle_deg=5,12", "--seed", "3", "-o", str(csv)]) == 0
+    out, fig = tmp_path / "fit.json", tmp_path / "fit.png"
+    args = ["fit", str(csv), "--scenario", scenario, "--free", "liquid.viscosity_Pa_s", "-o", str(out)]
+    assert main([*args, "--figure", str(fig)]) == 0
+    text = capsys.readouterr().out
+    assert "liquid.viscosity_Pa_s  = " in text or "liquid.viscosity_Pa_s = " in text
+    record = json.loads(out.read_text())
+    lo, hi = record["interval_95"]["liquid.viscosity_Pa_s"]
+    assert lo < record["estimate"]["liquid.viscosity_Pa_s"] < hi
+    assert record["covariance"]["keys"] == ["liquid.viscosity_Pa_s"] and "[cylinder]" in record["scenario"]
+    assert fig.stat().st_size > 10_000
+    assert main(["fit", str(csv), "--scenario", scenario, "--free", "layer.model"]) == 2
+    assert "is not a numeric scenario key" in capsys.readouterr().err

@@ -1,0 +1,365 @@
+"""Fit free scenario keys to measured steady states: Levenberg-Marquardt (optimistix) on exact gradients
+(`fitting.sensitivity`), several starts, and the linearised uncertainty at the optimum (docs/fitting.md).
+
+Each row of the data is one experiment: the base scenario with the row's keys set and the free keys at the
+iterate. Its steady state is solved directly (the first time from scratch, then by Newton from the row's last
+state on its grid, `models.steady.resolve`), and at the optimum once more from scratch, so that what is reported
+is the simulator's own steady state there. Residuals are (model - data)/sigma, or, without sigma columns,
+(model - data)/|data| (equal relative errors, their size estimated from the residuals).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState
+from ..io.scenario import Scenario
+from .data import MEASURED, Data
+from .parameters import Free, field_jacobian, value_of
+from .sensitivity import QUANTITIES, sensitivities
+
+RTOL, ATOL = 1e-8, 1e-12
+"""The solver stops when a step changes the coordinates and the cost by less than ATOL + RTOL x their size
+(optimistix's Cauchy termination of Levenberg-Marquardt)."""
+MAX_STEPS = 100
+"""Levenberg-Marquardt steps allowed per start."""
+SINGULAR = 1e-7
+"""A Jacobian whose smallest singular value is below this share of its largest leaves a combination of the free
+parameters undetermined (exact degeneracies sit at round-off, ~1e-15; a resolved one well above)."""
+RESOLVE_AGREEMENT = 1e-6
+"""The optimum's predictions re-solved from scratch must agree with the iterates' (warm, grid held) to this,
+relative, or the solver goes on from there."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Start:
+    """One start of the solver: its values (free keys), the cost it reached and how it ended."""
+
+    values: dict
+    cost: float
+    steps: int
+    outcome: str
+
+
+@dataclasses.dataclass(frozen=True)
+class FitResult:
+    """A fit: the estimates of the free keys, their standard errors and 95 % intervals, the covariance and
+    correlation (in the order of `free`), the predictions and weighted residuals (rows x data columns, NaN where
+    a row measures nothing), the identifiability verdict, the starts, and what the fit used."""
+
+    free: tuple
+    estimate: dict
+    std_error: dict
+    interval: dict
+    covariance: np.ndarray
+    correlation: np.ndarray
+    predictions: np.ndarray
+    residuals: np.ndarray
+    cost: float
+    dof: int
+    scale: float
+    singular_values: np.ndarray
+    undetermined: list
+    starts: list
+    laws: list
+    data: Data
+    scenario: Scenario
+    resolved_change: float
+    weighting: str
+
+    def as_dict(self) -> dict:
+        """JSON-ready record (SI; intervals as [low, high])."""
+        keys = [f.key for f in self.free]
+        return {
+            "free": [dataclasses.asdict(f) for f in self.free],
+            "estimate": self.estimate,
+            "std_error": self.std_error,
+            "interval_95": {k: list(v) for k, v in self.interval.items()},
+            "covariance": {"keys": keys, "matrix": self.covariance.tolist()},
+            "correlation": {"keys": keys, "matrix": self.correlation.tolist()},
+            "data": {
+                "path": self.data.path,
+                "keys": list(self.data.keys),
+                "settings": self.data.settings.tolist(),
+                "columns": list(self.data.columns),
+                "values": _nan_to_none(self.data.values),
+                "predictions": _nan_to_none(self.predictions),
+                "residuals": _nan_to_none(self.residuals),
+            },
+            "cost": self.cost,
+            "dof": self.dof,
+            "residual_scale": self.scale,
+            "weighting": self.weighting,
+            "singular_values": self.singular_values.tolist(),
+            "undetermined": self.undetermined,
+            "starts": [dataclasses.asdict(s) for s in self.starts],
+            "wall_laws": self.laws,
+            "resolved_change": self.resolved_change,
+            "scenario": self.scenario.resolved_toml(),
+        }
+
+
+def _nan_to_none(a: np.ndarray) -> list:
+    return [[None if not math.isfinite(x) else float(x) for x in row] for row in np.asarray(a)]
+
+
+class _Model:
+    """The data's rows as steady states of the scenario at the free keys' values: weighted residuals and their
+    Jacobian in the solver's coordinates."""
+
+    def __init__(self, scenario: Scenario, data: Data, free: tuple):
+        self.scenario, self.data, self.free = scenario, data, free
+        self.rows = [dict(zip(data.keys, (float(v) for v in row))) for row in data.settings]
+        self.states: list = [None] * len(self.rows)
+        start = {f.key: value_of(scenario, f.key) for f in free}
+        self.laws = [self._scenario(i, start, None).parameters.wall_law for i in range(len(self.rows))]
+        self.mask = data.measured
+        self.index = [QUANTITIES.index(MEASURED[c]) for c in data.columns]
+        if data.sigma is not None:
+            self.weight, self.weighting = data.sigma, "sigma"
+        else:
+            self.weight, self.weighting = np.abs(data.values), "relative"
+        if np.any(self.weight[self.mask] == 0):
+            raise FitError(f"{data.path}: a measurement of 0 cannot be weighted by its own size; give sigma_ columns")
+        self.evaluations = 0
+
+    def _scenario(self, i: int, values: dict, law: str | None) -> Scenario:
+        changes = {**self.rows[i], **values}
+        if law is not None:
+            changes["layer.model"] = law
+        return self.scenario.replace(changes)
+
+    def values(self, phi) -> dict:
+        return {f.key: f.theta(float(x)) for f, x in zip(self.free, phi)}
+
+    def evaluate(self, phi, fresh: bool = False):
+        """(residuals over the measured entries, their Jacobian d r/d phi, predictions rows x columns)."""
+        self.evaluations += 1
+        values = self.values(phi)
+        slopes = np.array([f.slope(float(x)) for f, x in zip(self.free, phi)])
+        keys = [f.key for f in self.free]
+        predictions = np.full(self.data.values.shape, np.nan)
+        J = np.zeros(self.data.values.shape + (len(self.free),))
+        for i in range(len(self.rows)):
+            sc = self._scenario(i, values, self.laws[i])
+            state = self._solve(i, sc, fresh)
+            s = sensitivities(state)
+            dy = s.jacobian @ field_jacobian(sc, keys) * slopes
+            predictions[i] = s.values[self.index]
+            J[i] = dy[self.index]
+        r = (predictions - self.data.values) / np.where(self.mask, self.weight, 1.0)
+        Jr = J / np.where(self.mask, self.weight, 1.0)[..., None]
+        return r[self.mask], Jr[self.mask], predictions
+
+    def _solve(self, i: int, sc: Scenario, fresh: bool):
+        from ..models.steady import resolve, steady_state
+
+        p, previous = sc.parameters, self.states[i]
+        state = None
+        if previous is not None and not fresh:
+            try:
+                state = resolve(previous, p)
+            except NonConvergence:
+                state = None
+        if state is None:
+            try:
+                state = steady_state(p)
+            except (NonConvergence, NoSteadyState) as e:
+                raise FitFailed(
+                    f"row {i + 1} of {self.data.path}: no steady state at {self.values_text(sc)}: {e}"
+                ) from None
+        self.states[i] = state
+        return state
+
+    def values_text(self, sc: Scenario) -> str:
+        return ", ".join(f"{f.key} = {value_of(sc, f.key):.6g}" for f in self.free)
+
+
+def fit(
+    scenario: Scenario,
+    data: Data,
+    free,
+    starts: int = 1,
+    seed: int = 0,
+    progress=None,
+) -> FitResult:
+    """Fit the free keys (`Free`s) of `scenario` to `data` (module docstring): `starts` solver starts, the first
+    from the scenario's values, the others spread about it (a factor up to 3 either way in log coordinates, a
+    quarter of the bounds' span otherwise; seeded), the lowest cost kept."""
+    import jax
+    import jax.numpy as jnp
+    import optimistix as optx
+
+    free = tuple(free)
+    if not free:
+        raise FitError("no free key: name at least one (--free KEY)")
+    if len({f.key for f in free}) != len(free):
+        raise FitError(f"a free key is named twice: {[f.key for f in free]}")
+    overlap = sorted({f.key for f in free} & set(data.keys))
+    if overlap:
+        raise FitError(f"{overlap} are both free and set by the data's columns")
+    model = _Model(scenario, data, free)
+    n_meas = int(model.mask.sum())
+    if n_meas < len(free):
+        raise FitError(f"{n_meas} measurements cannot determine {len(free)} free keys")
+    shape = (jax.ShapeDtypeStruct((n_meas,), jnp.float64), jax.ShapeDtypeStruct((n_meas, len(free)), jnp.float64))
+
+    def host(phi):
+        r, J, _ = model.evaluate(np.asarray(phi))
+        return r, J
+
+    @jax.custom_jvp
+    def residuals(phi):
+        return jax.pure_callback(host, shape, phi)[0]
+
+    @residuals.defjvp
+    def _jvp(primals, tangents):
+        r, J = jax.pure_callback(host, shape, primals[0])
+        return r, J @ tangents[0]
+
+    solver: optx.LevenbergMarquardt = optx.LevenbergMarquardt(rtol=RTOL, atol=ATOL)
+    phi0 = np.array([f.phi(value_of(scenario, f.key)) for f in free])
+    rng = np.random.default_rng(seed)
+    origins = [phi0] + [phi0 + _spread(free, rng) for _ in range(max(starts, 1) - 1)]
+    tried, best = [], None
+    for k, origin in enumerate(origins):
+        model.states = [None] * len(model.rows)
+        try:
+            phi, steps, outcome = _solve(residuals, solver, origin)
+            r, _, _ = model.evaluate(phi)
+        except FitFailed as e:
+            tried.append(Start(model.values(origin), math.inf, 0, f"failed: {e}"))
+            continue
+        cost = 0.5 * float(r @ r)
+        tried.append(Start(model.values(origin), cost, steps, outcome))
+        if progress:
+            progress(f"start {k + 1}/{len(origins)}: cost {cost:.6g} after {steps} steps ({outcome})")
+        if best is None or cost < best[1]:
+            best = (phi, cost, list(model.states))
+    if best is None:
+        raise FitFailed("every start failed: " + "; ".join(s.outcome for s in tried))
+    phi, _, states = best
+    model.states = states
+    change = math.inf
+    for _ in range(3):  # the optimum re-solved from scratch; on from there if the warm iterates had drifted
+        _, _, warm = model.evaluate(phi)
+        r, J, predictions = model.evaluate(phi, fresh=True)
+        change = float(np.nanmax(np.abs(predictions / warm - 1.0)))
+        if change <= RESOLVE_AGREEMENT:
+            break
+        phi, _, _ = _solve(residuals, solver, phi)
+    return _result(model, free, phi, r, J, predictions, tried, change)
+
+
+def _solve(residuals, solver, origin):
+    import jax.numpy as jnp
+    import optimistix as optx
+
+    sol = optx.least_squares(
+        lambda y, args: residuals(y), solver, jnp.asarray(origin), max_steps=MAX_STEPS, throw=False
+    )
+    steps = int(sol.stats["num_steps"])
+    outcome = "converged" if sol.result == optx.RESULTS.successful else f"stopped: {optx.RESULTS[sol.result]}"
+    return np.asarray(sol.value), steps, outcome
+
+
+def _spread(free: tuple, rng) -> np.ndarray:
+    out = []
+    for f in free:
+        if f.lower is not None:
+            out.append(rng.uniform(-1.0, 1.0))  # the logistic coordinate: about a quarter of the span
+        elif f.log:
+            out.append(rng.uniform(-math.log(3.0), math.log(3.0)))
+        else:
+            out.append(0.0)
+    return np.array(out)
+
+
+def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> FitResult:
+    data = model.data
+    n, k = r.size, len(free)
+    dof = n - k
+    slopes = np.array([f.slope(float(x)) for f, x in zip(free, phi)])
+    J = J_phi / slopes  # d r/d theta
+    ssr = float(r @ r)
+    scale = 1.0 if model.weighting == "sigma" else (ssr / dof if dof > 0 else math.nan)
+    _, s, Vt = np.linalg.svd(J_phi, full_matrices=False)
+    null = [v for v, sv in zip(Vt, s) if sv < SINGULAR * s[0]]
+    undetermined = [_combination(free, v, s[0], sv) for v, sv in zip(Vt, s) if sv < SINGULAR * s[0]]
+    cov_phi = scale * np.linalg.pinv(J_phi.T @ J_phi, rcond=SINGULAR**2, hermitian=True)
+    for v in null:  # a key that moves along an undetermined direction has no error bar
+        for j in np.flatnonzero(np.abs(v) > 1e-6):
+            cov_phi[j, :] = cov_phi[:, j] = np.nan
+    cov = cov_phi * np.outer(slopes, slopes)
+    sd_phi = np.sqrt(np.diag(cov_phi))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov_phi / np.outer(sd_phi, sd_phi)
+    q = 1.959963984540054 if model.weighting == "sigma" else _t_quantile(0.975, dof)
+    values = model.values(phi)
+    interval = {
+        f.key: tuple(sorted((f.theta(float(x) - q * sd), f.theta(float(x) + q * sd))))
+        for f, x, sd in zip(free, phi, sd_phi)
+    }
+    residuals = np.full(data.values.shape, np.nan)
+    residuals[model.mask] = r
+    del J
+    return FitResult(
+        free=free,
+        estimate=values,
+        std_error={
+            f.key: float(math.sqrt(cov[j, j])) if math.isfinite(cov[j, j]) else math.nan for j, f in enumerate(free)
+        },
+        interval=interval,
+        covariance=cov,
+        correlation=corr,
+        predictions=predictions,
+        residuals=residuals,
+        cost=0.5 * ssr,
+        dof=dof,
+        scale=scale,
+        singular_values=s,
+        undetermined=undetermined,
+        starts=starts,
+        laws=model.laws,
+        data=data,
+        scenario=model.scenario.replace(values),
+        resolved_change=change,
+        weighting=model.weighting,
+    )
+
+
+def _combination(free, v, s_max, s) -> dict:
+    """An undetermined direction v (in the solver's coordinates, log where the key is) in words: how the keys may
+    change together without changing any prediction."""
+    v = v / v[np.argmax(np.abs(v))]
+    terms = [(f, float(c)) for f, c in zip(free, v) if abs(c) > 1e-6]
+    moves = ", ".join(f"{f.key} x t^{c:.3g}" if f.log else f"{f.key} + {c:.3g} t" for f, c in terms)
+    words = f"the predictions do not change as {moves} (any t): the data cannot separate these keys"
+    if len(terms) == 2 and all(f.log for f, _ in terms):
+        (f0, c0), (f1, c1) = terms
+        words += f"; they determine {f0.key}^{c1:.3g} * {f1.key}^{-c0:.3g}"
+    return {"direction": {f.key: c for f, c in terms}, "relative_singular_value": float(s / s_max), "in_words": words}
+
+
+def _t_quantile(p: float, dof: int) -> float:
+    """Student's t quantile (bisection on its distribution function, the regularised incomplete beta)."""
+    if not dof > 0:
+        return math.nan
+    from jax.scipy.special import betainc
+
+    def cdf(t):
+        x = dof / (dof + t * t)
+        tail = 0.5 * float(betainc(dof / 2.0, 0.5, x))
+        return 1.0 - tail if t > 0 else tail
+
+    lo, hi = 0.0, 1e3
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+__all__ = ["ATOL", "MAX_STEPS", "RTOL", "SINGULAR", "FitResult", "Free", "Start", "fit"]

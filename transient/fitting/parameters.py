@@ -1,0 +1,147 @@
+"""The free parameters of a fit: scenario keys, their bounds and the coordinates the solver moves in.
+
+A free key is fitted in an unbounded coordinate phi: log theta for a positive quantity (the default), theta itself
+otherwise, and within bounds (lo, hi) a logistic map of phi onto them (on log theta where log). The Poisson ratio is
+bounded by (0, 1/2) unless told otherwise.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..errors import FitError
+from ..io.scenario import SCHEMA, Scenario
+from .sensitivity import FIELDS
+
+NUMERIC_KEYS = {
+    f"{section}.{key}": name
+    for section, keys in SCHEMA.items()
+    for key, (name, typ, _) in keys.items()
+    if name is not None and typ is float
+}
+"""Scenario keys a fit may free or a data row may set, and their flat names (`Parameters.from_flat`)."""
+POISSON_BOUNDS = (0.0, 0.5)
+
+
+@dataclasses.dataclass(frozen=True)
+class Free:
+    """A free scenario key: bounds (lower, upper) or None, and whether it is fitted in log."""
+
+    key: str
+    lower: float | None = None
+    upper: float | None = None
+    log: bool = True
+
+    def theta(self, phi: float) -> float:
+        """The key's value at the solver's coordinate phi."""
+        if self.lower is None:
+            return math.exp(phi) if self.log else phi
+        lo, hi = (math.log(self.lower), math.log(self.upper)) if self.log else (self.lower, self.upper)
+        t = lo + (hi - lo) / (1.0 + math.exp(-phi))
+        return math.exp(t) if self.log else t
+
+    def phi(self, theta: float) -> float:
+        """The solver's coordinate of the value theta."""
+        t = math.log(theta) if self.log else theta
+        if self.lower is None:
+            return t
+        lo, hi = (math.log(self.lower), math.log(self.upper)) if self.log else (self.lower, self.upper)
+        s = (t - lo) / (hi - lo)
+        return math.log(s / (1.0 - s))
+
+    def slope(self, phi: float) -> float:
+        """d theta/d phi."""
+        h = self.theta(phi)
+        if self.lower is None:
+            return h if self.log else 1.0
+        lo, hi = (math.log(self.lower), math.log(self.upper)) if self.log else (self.lower, self.upper)
+        s = 1.0 / (1.0 + math.exp(-phi))
+        dt = (hi - lo) * s * (1.0 - s)
+        return h * dt if self.log else dt
+
+
+def parse_free(spec: str, scenario: Scenario) -> Free:
+    """`KEY` or `KEY=LO:HI` (bounds), checked against the scenario: a numeric key it gives (or an elastic constant),
+    within the bounds."""
+    key, _, bounds = spec.partition("=")
+    key = key.strip()
+    if key not in NUMERIC_KEYS:
+        raise FitError(f"--free {spec!r}: {key!r} is not a numeric scenario key; allowed: {sorted(NUMERIC_KEYS)}")
+    value = value_of(scenario, key)
+    lower = upper = None
+    if bounds:
+        try:
+            lower, upper = (float(b) for b in bounds.split(":"))
+        except ValueError:
+            raise FitError(f"--free {spec!r}: bounds must read LO:HI (two numbers)") from None
+        if not (math.isfinite(lower) and math.isfinite(upper) and lower < value < upper):
+            raise FitError(f"--free {spec!r}: the start {key} = {value:g} must lie inside finite bounds LO < HI")
+    elif key.endswith("poisson_ratio"):
+        lower, upper = POISSON_BOUNDS
+        if not lower < value < upper:
+            raise FitError(
+                f"--free {spec!r}: the start poisson_ratio = {value:g} must lie inside (0, 0.5) to be fitted "
+                "(give bounds KEY=LO:HI)"
+            )
+    log = value > 0 and not key.endswith("poisson_ratio") and (lower is None or lower > 0)
+    if lower is None and not log:
+        raise FitError(f"--free {spec!r}: {key} = {value:g} is not positive; give bounds KEY=LO:HI")
+    return Free(key, lower, upper, log)
+
+
+def value_of(scenario: Scenario, key: str) -> float:
+    """A numeric key's value in the scenario (elastic constants derived from its pair where not written)."""
+    flat = scenario.parameters.flat()
+    name = NUMERIC_KEYS[key]
+    if name in flat:
+        return float(flat[name])
+    return float(getattr(scenario.parameters.layer, name))
+
+
+ELASTIC_PAIRS = {
+    frozenset({"youngs_modulus", "poisson_ratio"}): lambda v: (
+        v["youngs_modulus"] / (2 * (1 + v["poisson_ratio"])),
+        v["poisson_ratio"],
+    ),
+    frozenset({"shear_modulus", "lame_lambda"}): lambda v: (
+        v["shear_modulus"],
+        v["lame_lambda"] / (2 * (v["lame_lambda"] + v["shear_modulus"])),
+    ),
+    frozenset({"shear_modulus", "poisson_ratio"}): lambda v: (v["shear_modulus"], v["poisson_ratio"]),
+}
+"""(G, nu) from each pair of elastic constants a scenario may give (`Layer.from_moduli`'s conversions)."""
+
+
+def field_jacobian(scenario: Scenario, keys) -> np.ndarray:
+    """d (the sensitivity's `FIELDS`)/d (the scenario keys `keys`), at the scenario: the identity for keys that are
+    fields, the elastic pair's conversion to (G, nu) for the layer's constants."""
+    layer = scenario.table.get("layer", {})
+    pair = frozenset(NUMERIC_KEYS[f"layer.{k}"] for k in layer if f"layer.{k}" in NUMERIC_KEYS) & {
+        "youngs_modulus",
+        "poisson_ratio",
+        "shear_modulus",
+        "lame_lambda",
+    }
+    out = np.zeros((len(FIELDS), len(keys)))
+    for j, key in enumerate(keys):
+        name = NUMERIC_KEYS[key]
+        if name in ("youngs_modulus", "lame_lambda", "shear_modulus", "poisson_ratio") and pair in ELASTIC_PAIRS:
+            if name not in pair:
+                raise FitError(f"{key} is not among the layer's elastic constants {sorted(pair)}")
+            values = {
+                k: jnp.asarray(value_of(scenario, f"layer.{k}_Pa" if k != "poisson_ratio" else "layer.poisson_ratio"))
+                for k in pair
+            }
+            d = jax.jacfwd(lambda x, v=values, k=name: jnp.stack(ELASTIC_PAIRS[pair]({**v, k: x})))(values[name])
+            out[FIELDS.index("shear_modulus"), j], out[FIELDS.index("poisson_ratio"), j] = (float(v) for v in d)
+        else:
+            out[FIELDS.index(name), j] = 1.0
+    return out
+
+
+__all__ = ["NUMERIC_KEYS", "Free", "field_jacobian", "parse_free", "value_of"]
