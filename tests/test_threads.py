@@ -28,12 +28,14 @@ from transient.cli import main
 code = main(["check", sys.argv[1]])
 import jax
 import transient._jax  # the numerics, loaded after the command configured its process, take its cache
-print(code, os.environ.get("PJRT_NPROC", "unset"), jax.config.jax_compilation_cache_dir)
+print(code, os.environ.get("PJRT_NPROC", "unset"), os.environ.get("OPENBLAS_NUM_THREADS", "unset"),
+      jax.config.jax_compilation_cache_dir)
 """
 
 
 def _probe(script: str, *args, **env) -> str:
-    base = {k: v for k, v in os.environ.items() if k not in ("PJRT_NPROC", "TRANSIENT_JAX_CACHE")}
+    unset = ("PJRT_NPROC", "TRANSIENT_JAX_CACHE", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")
+    base = {k: v for k, v in os.environ.items() if k not in unset}
     out = subprocess.run(
         [sys.executable, "-c", script, *args], env={**base, **env}, capture_output=True, text=True, timeout=300
     )
@@ -51,13 +53,16 @@ def test_calling_the_library_changes_no_environment_variable_and_sets_no_cache()
 
 
 def test_the_command_takes_one_thread_and_the_cache_for_its_process(tmp_path):
+    """One XLA thread and one BLAS thread (NumPy is not loaded when the command configures its process)."""
     out = _probe(_COMMAND, os.path.join(SCENARIOS, "moderate_compliance.toml"), TRANSIENT_JAX_CACHE=str(tmp_path))
-    assert out.split() == ["0", "1", str(tmp_path)]
+    assert out.split() == ["0", "1", "1", str(tmp_path)]
 
 
 def test_a_thread_count_the_user_set_is_left_as_it_is(tmp_path):
-    out = _probe(_COMMAND, os.path.join(SCENARIOS, "moderate_compliance.toml"), PJRT_NPROC="2")
-    assert out.split()[:2] == ["0", "2"]
+    out = _probe(
+        _COMMAND, os.path.join(SCENARIOS, "moderate_compliance.toml"), PJRT_NPROC="2", OPENBLAS_NUM_THREADS="2"
+    )
+    assert out.split()[:3] == ["0", "2", "2"]
 
 
 def test_bad_settings_are_named():

@@ -1,4 +1,4 @@
-"""Fit free scenario keys to measured steady states: Levenberg-Marquardt (optimistix) on exact gradients
+"""Fit free scenario keys to measured steady states: Levenberg-Marquardt (MINPACK, through SciPy) on exact gradients
 (`fitting.sensitivity`), several starts, and the linearised uncertainty at the optimum (docs/fitting.md).
 
 Each row of the data is one experiment: the base scenario with the row's keys set and the free keys at the
@@ -15,20 +15,24 @@ import math
 
 import numpy as np
 
-from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState
+from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState, ScenarioError
 from ..io.scenario import Scenario
 from .data import MEASURED, Data
 from .parameters import Free, field_jacobian, value_of
 from .sensitivity import QUANTITIES, sensitivities
 
-RTOL, ATOL = 1e-8, 1e-12
-"""The solver stops when a step changes the coordinates and the cost by less than ATOL + RTOL x their size
-(optimistix's Cauchy termination of Levenberg-Marquardt)."""
-MAX_STEPS = 100
-"""Levenberg-Marquardt steps allowed per start."""
+TOL = 1e-10
+"""Levenberg-Marquardt (MINPACK) stops when a step reduces the cost by less than this share of it, or changes the
+scaled coordinates by less than this share of them, or the gradient is below it against the residuals (SciPy's
+ftol, xtol, gtol)."""
+MAX_EVALUATIONS = 200
+"""Model evaluations allowed per start."""
 SINGULAR = 1e-7
 """A Jacobian whose smallest singular value is below this share of its largest leaves a combination of the free
 parameters undetermined (exact degeneracies sit at round-off, ~1e-15; a resolved one well above)."""
+PENALTY = 1e8
+"""The weighted residual of every measurement at an iterate where the model has no value (outside the scenario's
+ranges, or no steady state): the solver rejects the step and shortens the next."""
 RESOLVE_AGREEMENT = 1e-6
 """The optimum's predictions re-solved from scratch must agree with the iterates' (warm, grid held) to this,
 relative, or the solver goes on from there."""
@@ -125,15 +129,22 @@ class _Model:
         if np.any(self.weight[self.mask] == 0):
             raise FitError(f"{data.path}: a measurement of 0 cannot be weighted by its own size; give sigma_ columns")
         self.evaluations = 0
+        self.rejected: list = []
 
     def _scenario(self, i: int, values: dict, law: str | None) -> Scenario:
         changes = {**self.rows[i], **values}
         if law is not None:
             changes["layer.model"] = law
-        return self.scenario.replace(changes)
+        try:
+            return self.scenario.replace(changes)
+        except ScenarioError as e:
+            raise FitFailed(f"row {i + 1} of {self.data.path}: {e}") from None
 
     def values(self, phi) -> dict:
-        return {f.key: f.theta(float(x)) for f, x in zip(self.free, phi)}
+        try:
+            return {f.key: f.theta(float(x)) for f, x in zip(self.free, phi)}
+        except OverflowError:
+            raise FitFailed(f"the iterate phi = {list(np.round(phi, 3))} is beyond float64's range") from None
 
     def evaluate(self, phi, fresh: bool = False):
         """(residuals over the measured entries, their Jacobian d r/d phi, predictions rows x columns)."""
@@ -189,10 +200,6 @@ def fit(
     """Fit the free keys (`Free`s) of `scenario` to `data` (module docstring): `starts` solver starts, the first
     from the scenario's values, the others spread about it (a factor up to 3 either way in log coordinates, a
     quarter of the bounds' span otherwise; seeded), the lowest cost kept."""
-    import jax
-    import jax.numpy as jnp
-    import optimistix as optx
-
     free = tuple(free)
     if not free:
         raise FitError("no free key: name at least one (--free KEY)")
@@ -205,34 +212,34 @@ def fit(
     n_meas = int(model.mask.sum())
     if n_meas < len(free):
         raise FitError(f"{n_meas} measurements cannot determine {len(free)} free keys")
-    shape = (jax.ShapeDtypeStruct((n_meas,), jnp.float64), jax.ShapeDtypeStruct((n_meas, len(free)), jnp.float64))
+    last: dict = {}
 
-    def host(phi):
-        r, J, _ = model.evaluate(np.asarray(phi))
-        return r, J
+    def evaluate(phi):  # once per iterate: the solver asks for the residuals, then the Jacobian, at one phi
+        phi = np.asarray(phi, dtype=float)
+        if last.get("phi") is None or not np.array_equal(last["phi"], phi):
+            try:
+                r, J, _ = model.evaluate(phi)
+            except FitFailed as e:  # an iterate the model cannot take: a step the solver rejects
+                model.rejected.append(str(e))
+                r, J = np.full(n_meas, PENALTY), np.zeros((n_meas, len(free)))
+            last.update(phi=phi.copy(), r=r, J=J)
+        return last["r"], last["J"]
 
-    @jax.custom_jvp
-    def residuals(phi):
-        return jax.pure_callback(host, shape, phi)[0]
-
-    @residuals.defjvp
-    def _jvp(primals, tangents):
-        r, J = jax.pure_callback(host, shape, primals[0])
-        return r, J @ tangents[0]
-
-    solver: optx.LevenbergMarquardt = optx.LevenbergMarquardt(rtol=RTOL, atol=ATOL)
     phi0 = np.array([f.phi(value_of(scenario, f.key)) for f in free])
     rng = np.random.default_rng(seed)
     origins = [phi0] + [phi0 + _spread(free, rng) for _ in range(max(starts, 1) - 1)]
     tried, best = [], None
     for k, origin in enumerate(origins):
-        model.states = [None] * len(model.rows)
+        model.states, model.rejected = [None] * len(model.rows), []
         try:
-            phi, steps, outcome = _solve(residuals, solver, origin)
+            model.evaluate(origin)  # the start must be a state of the model
+            phi, steps, outcome = _solve(evaluate, origin)
             r, _, _ = model.evaluate(phi)
         except FitFailed as e:
             tried.append(Start(model.values(origin), math.inf, 0, f"failed: {e}"))
             continue
+        if model.rejected:
+            outcome += f"; {len(model.rejected)} iterate(s) rejected (the last: {model.rejected[-1][:200]})"
         cost = 0.5 * float(r @ r)
         tried.append(Start(model.values(origin), cost, steps, outcome))
         if progress:
@@ -250,20 +257,27 @@ def fit(
         change = float(np.nanmax(np.abs(predictions / warm - 1.0)))
         if change <= RESOLVE_AGREEMENT:
             break
-        phi, _, _ = _solve(residuals, solver, phi)
+        phi, _, _ = _solve(evaluate, phi)
     return _result(model, free, phi, r, J, predictions, tried, change)
 
 
-def _solve(residuals, solver, origin):
-    import jax.numpy as jnp
-    import optimistix as optx
+def _solve(evaluate, origin):
+    """Levenberg-Marquardt (MINPACK's, through SciPy) from `origin`: (phi, evaluations, outcome)."""
+    from scipy.optimize import least_squares
 
-    sol = optx.least_squares(
-        lambda y, args: residuals(y), solver, jnp.asarray(origin), max_steps=MAX_STEPS, throw=False
+    origin = np.asarray(origin, dtype=float)
+    sol = least_squares(  # in coordinates from the origin: MINPACK's first step bound is then 100, not 100 |phi|
+        lambda x: evaluate(origin + x)[0],
+        np.zeros_like(origin),
+        jac=lambda x: evaluate(origin + x)[1],
+        method="lm",
+        ftol=TOL,
+        xtol=TOL,
+        gtol=TOL,
+        max_nfev=MAX_EVALUATIONS,
     )
-    steps = int(sol.stats["num_steps"])
-    outcome = "converged" if sol.result == optx.RESULTS.successful else f"stopped: {optx.RESULTS[sol.result]}"
-    return np.asarray(sol.value), steps, outcome
+    outcome = "converged" if sol.status > 0 else f"stopped: {sol.message}"
+    return origin + np.asarray(sol.x), int(sol.nfev), outcome
 
 
 def _spread(free: tuple, rng) -> np.ndarray:
@@ -345,21 +359,10 @@ def _combination(free, v, s_max, s) -> dict:
 
 
 def _t_quantile(p: float, dof: int) -> float:
-    """Student's t quantile (bisection on its distribution function, the regularised incomplete beta)."""
-    if not dof > 0:
-        return math.nan
-    from jax.scipy.special import betainc
+    """Student's t quantile with `dof` degrees of freedom."""
+    from scipy.stats import t
 
-    def cdf(t):
-        x = dof / (dof + t * t)
-        tail = 0.5 * float(betainc(dof / 2.0, 0.5, x))
-        return 1.0 - tail if t > 0 else tail
-
-    lo, hi = 0.0, 1e3
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
-    return 0.5 * (lo + hi)
+    return float(t.ppf(p, dof)) if dof > 0 else math.nan
 
 
-__all__ = ["ATOL", "MAX_STEPS", "RTOL", "SINGULAR", "FitResult", "Free", "Start", "fit"]
+__all__ = ["MAX_EVALUATIONS", "SINGULAR", "TOL", "FitResult", "Free", "Start", "fit"]
