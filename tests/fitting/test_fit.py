@@ -132,3 +132,39 @@ def test_the_fit_command_reports_writes_its_record_and_figure(tmp_path, capsys):
     assert fig.stat().st_size > 10_000
     assert main(["fit", str(csv), "--scenario", scenario, "--free", "layer.model"]) == 2
     assert "is not a numeric scenario key" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["missing.csv", "--free", "liquid.viscosity_Pa_s"], "cannot read the data"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s=1:x"], "bounds must read LO:HI"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s=2:3"], "must lie inside finite bounds"),
+        (["DATA", "--free", "incline.angle_deg"], "are both free and set by the data's columns"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s", "liquid.viscosity_Pa_s"], "named twice"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s", "--starts", "0"], "starts = 0 is invalid"),
+        (["ZERO", "--free", "liquid.viscosity_Pa_s"], "a measurement of 0 cannot be weighted"),
+    ],
+)
+def test_the_fit_command_refuses_bad_input_naming_it(tmp_path, capsys, args, message):
+    """Exit 2 with the reason, before anything is solved."""
+    data, zero = tmp_path / "d.csv", tmp_path / "z.csv"
+    data.write_text("incline.angle_deg,u_c_m_s\n5,5e-4\n10,1e-3\n")
+    zero.write_text("incline.angle_deg,u_c_m_s\n5,0\n")
+    args = [str(data) if a == "DATA" else str(zero) if a == "ZERO" else a for a in args]
+    assert main(["fit", *args, "--scenario", f"{SCENARIOS}/moderate_compliance.toml"]) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--vary", "incline.angle_deg=5,x"], "--vary"),
+        (["--vary", "incline.angle_deg"], "--vary"),
+        (["--vary", "incline.angle_deg=5", "--noise", "2"], "--noise"),
+    ],
+)
+def test_the_synthesize_command_refuses_bad_input_naming_it(tmp_path, capsys, args, message):
+    out = tmp_path / "d.csv"
+    assert main(["synthesize", f"{SCENARIOS}/moderate_compliance.toml", *args, "-o", str(out)]) == 2
+    assert message in capsys.readouterr().err and not out.exists()

@@ -73,6 +73,7 @@ class FitResult:
     scenario: Scenario
     resolved_change: float
     weighting: str
+    warnings: list = dataclasses.field(default_factory=list)
 
     def as_dict(self) -> dict:
         """JSON-ready record (SI; intervals as [low, high])."""
@@ -102,6 +103,7 @@ class FitResult:
             "starts": [dataclasses.asdict(s) for s in self.starts],
             "wall_laws": self.laws,
             "resolved_change": self.resolved_change,
+            "warnings": self.warnings,
             "scenario": self.scenario.resolved_toml(),
         }
 
@@ -130,6 +132,7 @@ class _Model:
             raise FitError(f"{data.path}: a measurement of 0 cannot be weighted by its own size; give sigma_ columns")
         self.evaluations = 0
         self.rejected: list = []
+        self.warnings: list = []
 
     def _scenario(self, i: int, values: dict, law: str | None) -> Scenario:
         changes = {**self.rows[i], **values}
@@ -179,9 +182,11 @@ class _Model:
             try:
                 state = steady_state(p)
             except (NonConvergence, NoSteadyState) as e:
-                raise FitFailed(
-                    f"row {i + 1} of {self.data.path}: no steady state at {self.values_text(sc)}: {e}"
-                ) from None
+                failure = f"row {i + 1} of {self.data.path}: no steady state at {self.values_text(sc)}: {e}"
+                if not (fresh and previous is not None):
+                    raise FitFailed(failure) from None
+                state = resolve(previous, p)  # the check failed: a warning beside the warm solve's value
+                self.warnings.append(f"{failure}; its prediction is the warm solve's, on the grid it started from")
         self.states[i] = state
         return state
 
@@ -201,6 +206,8 @@ def fit(
     from the scenario's values, the others spread about it (a factor up to 3 either way in log coordinates, a
     quarter of the bounds' span otherwise; seeded), the lowest cost kept."""
     free = tuple(free)
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < 1:
+        raise FitError(f"starts = {starts!r} is invalid: allowed an integer >= 1")
     if not free:
         raise FitError("no free key: name at least one (--free KEY)")
     if len({f.key for f in free}) != len(free):
@@ -227,7 +234,7 @@ def fit(
 
     phi0 = np.array([f.phi(value_of(scenario, f.key)) for f in free])
     rng = np.random.default_rng(seed)
-    origins = [phi0] + [phi0 + _spread(free, rng) for _ in range(max(starts, 1) - 1)]
+    origins = [phi0] + [phi0 + _spread(free, rng) for _ in range(starts - 1)]
     tried, best = [], None
     for k, origin in enumerate(origins):
         model.states, model.rejected = [None] * len(model.rows), []
@@ -342,6 +349,7 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
         scenario=model.scenario.replace(values),
         resolved_change=change,
         weighting=model.weighting,
+        warnings=list(dict.fromkeys(model.warnings)),
     )
 
 

@@ -38,6 +38,8 @@ def lines(r: FitResult) -> list[str]:
         f"residual scale {math.sqrt(r.scale) if math.isfinite(r.scale) else math.nan:.3g}"
     )
     out.append(f"  the optimum re-solved from scratch changes the predictions by {r.resolved_change:.2g} (relative)")
+    for w in r.warnings:
+        out.append(f"  warning: {w}")
     for u in r.undetermined:
         out.append(
             f"  NOT IDENTIFIABLE: {u['in_words']} (singular value {u['relative_singular_value']:.1e} of the largest)"
