@@ -74,8 +74,19 @@ def structure_key(args) -> tuple:
 
     leaves, treedef = jax.tree_util.tree_flatten(args)
     static = tuple(None if eqx.is_array(x) else _leaf_key(x) for x in leaves)
-    shapes = tuple((tuple(x.shape), str(x.dtype)) for x in leaves if eqx.is_array(x))
+    shapes = tuple((tuple(x.shape), _dtype_name(x.dtype)) for x in leaves if eqx.is_array(x))
     return str(treedef), static, shapes
+
+
+_DTYPE_NAMES: dict = {}
+
+
+def _dtype_name(dtype) -> str:
+    """str(dtype), remembered (NumPy builds the name anew on every call: a Newton iterate's key asked it ten times)."""
+    name = _DTYPE_NAMES.get(dtype)
+    if name is None:
+        name = _DTYPE_NAMES[dtype] = str(dtype)
+    return name
 
 
 def _leaf_key(x) -> str:
@@ -145,8 +156,8 @@ def aot_later(name: str, fn):
     """`fn` as a callable compiled by `aot` on its first call (and again for new shapes); like `jax.jit`, every
     argument is traced (Python numbers become arrays)."""
 
-    def call(*args):
-        args = jax.tree_util.tree_map(jax.numpy.asarray, args)
+    def call(*args):  # an argument already on the device is passed as it is (asarray of it costs ~40 us)
+        args = jax.tree_util.tree_map(lambda x: x if isinstance(x, jax.Array) else jax.numpy.asarray(x), args)
         return aot(name, fn, *args)[0](*args)
 
     return call
