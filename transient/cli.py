@@ -615,9 +615,10 @@ def _stability(args) -> int:
 
 def _fit(args) -> int:
     from .fitting import NUMERIC_KEYS, fit, read_data, report
+    from .io.scenario import load
     from .io.storage import json_default
 
-    scenario = load_scenario_or_fail(args.scenario)
+    scenario = load(args.scenario)
     data = read_data(args.data, NUMERIC_KEYS)
     r = fit(
         data, scenario, args.free, starts=args.starts, seed=args.seed, progress=None if args.json else _progress_line
@@ -641,8 +642,9 @@ def _fit(args) -> int:
 def _synthesize(args) -> int:
     from .errors import SettingError
     from .fitting.synthetic import synthesize
+    from .io.scenario import load
 
-    scenario = load_scenario_or_fail(args.scenario)
+    scenario = load(args.scenario)
     vary = {}
     for spec in args.vary:
         key, eq, values = spec.partition("=")
@@ -657,13 +659,6 @@ def _synthesize(args) -> int:
     rows = synthesize(scenario, vary, args.columns, args.noise, args.seed, args.output)
     print(f"{len(rows)} rows written to {args.output}")
     return 0
-
-
-def load_scenario_or_fail(path: str):
-    """A scenario file for a verb that reads one (ScenarioError names what is wrong)."""
-    from .io.scenario import load
-
-    return load(path)
 
 
 def _laboratory(args) -> int:

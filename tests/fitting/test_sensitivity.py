@@ -65,3 +65,27 @@ def test_the_kernels_derivatives_equal_finite_differences():
             assert abs(K_t - (kernel(t + h, nu) - kernel(t - h, nu)) / (2 * h)) < 1e-7 * max(1.0, abs(K_t))
             d = (kernel(t, nu + 1e-6) - kernel(t, nu - 1e-6)) / 2e-6
             assert abs(K_nu - d) < 1e-7 * max(1.0, abs(K_nu))
+
+
+@pytest.mark.parametrize(
+    "pair",
+    [
+        {"layer.youngs_modulus_Pa": 2.5e5, "layer.poisson_ratio": 0.3},
+        {"layer.shear_modulus_Pa": 9e4, "layer.lame_lambda_Pa": 9e4},
+        {"layer.shear_modulus_Pa": 9e4, "layer.poisson_ratio": 0.45},
+    ],
+)
+def test_a_free_elastic_constant_maps_to_the_shear_modulus_and_poisson_ratio(pair):
+    """`field_jacobian` against central differences of the scenario's own conversion (`Layer.from_moduli`, through
+    `Scenario.replace`), relative step 1e-6: agreement to 1e-8 of the column's scale."""
+    from transient.fitting.parameters import field_jacobian
+
+    sc = load(f"{SCENARIOS}/moderate_compliance.toml").replace(pair)
+    J = field_jacobian(sc, list(pair))
+    for j, (key, value) in enumerate(pair.items()):
+        h = 1e-6 * value
+        up, down = (sc.replace({**pair, key: value + s}).parameters.flat() for s in (h, -h))
+        for f in ("shear_modulus", "poisson_ratio"):
+            fd = (up[f] - down[f]) / (2 * h)
+            scale = max(abs(fd), abs(J[FIELDS.index(f), j]), 1e-300 if f == "poisson_ratio" else 1.0)
+            assert abs(J[FIELDS.index(f), j] - fd) <= 1e-8 * max(scale, 1e-12), (key, f)

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState, ScenarioError
+from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState, NotDifferentiable, ScenarioError
 from ..io.scenario import Scenario
 from .data import MEASURED, Data
 from .parameters import Free, field_jacobian, value_of
@@ -160,7 +160,10 @@ class _Model:
         for i in range(len(self.rows)):
             sc = self._scenario(i, values, self.laws[i])
             state = self._solve(i, sc, fresh)
-            s = sensitivities(state)
+            try:
+                s = sensitivities(state)
+            except NotDifferentiable as e:
+                raise FitFailed(f"row {i + 1} of {self.data.path}: {e}") from None
             dy = s.jacobian @ field_jacobian(sc, keys) * slopes
             predictions[i] = s.values[self.index]
             J[i] = dy[self.index]
@@ -304,7 +307,6 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
     n, k = r.size, len(free)
     dof = n - k
     slopes = np.array([f.slope(float(x)) for f, x in zip(free, phi)])
-    J = J_phi / slopes  # d r/d theta
     ssr = float(r @ r)
     scale = 1.0 if model.weighting == "sigma" else (ssr / dof if dof > 0 else math.nan)
     _, s, Vt = np.linalg.svd(J_phi, full_matrices=False)
@@ -326,7 +328,6 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
     }
     residuals = np.full(data.values.shape, np.nan)
     residuals[model.mask] = r
-    del J
     return FitResult(
         free=free,
         estimate=values,

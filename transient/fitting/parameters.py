@@ -10,8 +10,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
 from ..errors import FitError
@@ -103,42 +101,35 @@ def value_of(scenario: Scenario, key: str) -> float:
     return float(getattr(scenario.parameters.layer, name))
 
 
-ELASTIC_PAIRS = {
-    frozenset({"youngs_modulus", "poisson_ratio"}): lambda v: (
-        v["youngs_modulus"] / (2 * (1 + v["poisson_ratio"])),
-        v["poisson_ratio"],
-    ),
-    frozenset({"shear_modulus", "lame_lambda"}): lambda v: (
-        v["shear_modulus"],
-        v["lame_lambda"] / (2 * (v["lame_lambda"] + v["shear_modulus"])),
-    ),
-    frozenset({"shear_modulus", "poisson_ratio"}): lambda v: (v["shear_modulus"], v["poisson_ratio"]),
-}
-"""(G, nu) from each pair of elastic constants a scenario may give (`Layer.from_moduli`'s conversions)."""
+def _elastic_derivatives(pair: frozenset, v: dict) -> dict:
+    """d(G, nu)/d(each constant of the pair) at the values v, from `Layer.from_moduli`'s conversions:
+    G = E/(2 (1 + nu)) for (E, nu); nu = lambda/(2 (lambda + G)) for (G, lambda); (G, nu) themselves."""
+    if pair == {"youngs_modulus", "poisson_ratio"}:
+        E, nu = v["youngs_modulus"], v["poisson_ratio"]
+        return {"youngs_modulus": (1 / (2 * (1 + nu)), 0.0), "poisson_ratio": (-E / (2 * (1 + nu) ** 2), 1.0)}
+    if pair == {"shear_modulus", "lame_lambda"}:
+        G, lam = v["shear_modulus"], v["lame_lambda"]
+        return {"shear_modulus": (1.0, -lam / (2 * (lam + G) ** 2)), "lame_lambda": (0.0, G / (2 * (lam + G) ** 2))}
+    return {"shear_modulus": (1.0, 0.0), "poisson_ratio": (0.0, 1.0)}
+
+
+ELASTIC = ("youngs_modulus", "poisson_ratio", "shear_modulus", "lame_lambda")
 
 
 def field_jacobian(scenario: Scenario, keys) -> np.ndarray:
     """d (the sensitivity's `FIELDS`)/d (the scenario keys `keys`), at the scenario: the identity for keys that are
     fields, the elastic pair's conversion to (G, nu) for the layer's constants."""
     layer = scenario.table.get("layer", {})
-    pair = frozenset(NUMERIC_KEYS[f"layer.{k}"] for k in layer if f"layer.{k}" in NUMERIC_KEYS) & {
-        "youngs_modulus",
-        "poisson_ratio",
-        "shear_modulus",
-        "lame_lambda",
-    }
+    pair = frozenset(NUMERIC_KEYS[f"layer.{k}"] for k in layer if f"layer.{k}" in NUMERIC_KEYS) & set(ELASTIC)
     out = np.zeros((len(FIELDS), len(keys)))
     for j, key in enumerate(keys):
         name = NUMERIC_KEYS[key]
-        if name in ("youngs_modulus", "lame_lambda", "shear_modulus", "poisson_ratio") and pair in ELASTIC_PAIRS:
+        if name in ELASTIC:
             if name not in pair:
                 raise FitError(f"{key} is not among the layer's elastic constants {sorted(pair)}")
-            values = {
-                k: jnp.asarray(value_of(scenario, f"layer.{k}_Pa" if k != "poisson_ratio" else "layer.poisson_ratio"))
-                for k in pair
-            }
-            d = jax.jacfwd(lambda x, v=values, k=name: jnp.stack(ELASTIC_PAIRS[pair]({**v, k: x})))(values[name])
-            out[FIELDS.index("shear_modulus"), j], out[FIELDS.index("poisson_ratio"), j] = (float(v) for v in d)
+            values = {k: value_of(scenario, f"layer.{k}" + ("" if k == "poisson_ratio" else "_Pa")) for k in pair}
+            dG, dnu = _elastic_derivatives(pair, values)[name]
+            out[FIELDS.index("shear_modulus"), j], out[FIELDS.index("poisson_ratio"), j] = dG, dnu
         else:
             out[FIELDS.index(name), j] = 1.0
     return out

@@ -25,7 +25,7 @@ def lines(r: FitResult) -> list[str]:
         lo, hi = r.interval[f.key]
         out.append(
             f"  {f.key:<{width}} = {r.estimate[f.key]:.6g} +- {r.std_error[f.key]:.3g}   "
-            f"95 % interval [{lo:.6g}, {hi:.6g}]{' (log)' if f.log else ''}"
+            f"95 % interval [{lo:.6g}, {hi:.6g}]{' (fitted in log)' if f.log else ''}"
         )
     if len(r.free) > 1:
         out.append("  correlation:")
