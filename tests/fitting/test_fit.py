@@ -168,3 +168,11 @@ def test_the_synthesize_command_refuses_bad_input_naming_it(tmp_path, capsys, ar
     out = tmp_path / "d.csv"
     assert main(["synthesize", f"{SCENARIOS}/moderate_compliance.toml", *args, "-o", str(out)]) == 2
     assert message in capsys.readouterr().err and not out.exists()
+
+
+def test_a_spreadsheets_byte_order_mark_is_not_part_of_the_first_column(tmp_path):
+    path = tmp_path / "d.csv"
+    path.write_bytes(b"\xef\xbb\xbfincline.angle_deg,u_c_m_s,sigma_u_c_m_s\n5,5e-4,1e-5\n10,,\n")
+    d = read_data(str(path), NUMERIC_KEYS)
+    assert d.keys == ("incline.angle_deg",) and d.columns == ("u_c_m_s",)
+    assert d.measured.tolist() == [[True], [False]] and d.sigma[0, 0] == 1e-5

@@ -51,7 +51,7 @@ def read_data(path: str, numeric_keys) -> Data:
     """Read and check a measurement CSV (module docstring): `numeric_keys` the scenario keys a row may set. Errors
     name the row (1 is the first after the header) and the column."""
     try:
-        with open(path, newline="") as f:
+        with open(path, newline="", encoding="utf-8-sig") as f:  # a spreadsheet's byte-order mark is not a column
             rows = list(csv.reader(f))
     except OSError as e:
         raise FitError(f"{path}: cannot read the data ({e.strerror or e})") from None

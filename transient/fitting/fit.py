@@ -144,10 +144,10 @@ class _Model:
             raise FitFailed(f"row {i + 1} of {self.data.path}: {e}") from None
 
     def values(self, phi) -> dict:
-        try:
-            return {f.key: f.theta(float(x)) for f, x in zip(self.free, phi)}
-        except OverflowError:
-            raise FitFailed(f"the iterate phi = {list(np.round(phi, 3))} is beyond float64's range") from None
+        values = {f.key: f.theta(float(x)) for f, x in zip(self.free, phi)}
+        if not all(math.isfinite(v) for v in values.values()):
+            raise FitFailed(f"the iterate {values} is beyond float64's range")
+        return values
 
     def evaluate(self, phi, fresh: bool = False):
         """(residuals over the measured entries, their Jacobian d r/d phi, predictions rows x columns)."""
@@ -328,6 +328,13 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
     }
     residuals = np.full(data.values.shape, np.nan)
     residuals[model.mask] = r
+    for f, x in zip(free, phi):
+        if f.lower is not None and abs(float(x)) > 12.0:  # within ~6e-6 of the span's end
+            end = f.lower if x < 0 else f.upper
+            model.warnings.append(
+                f"{f.key} = {values[f.key]:.6g} ended at its bound {end:g}: the data push it there, and its error bar "
+                "(linearised through the bound's map) means nothing"
+            )
     return FitResult(
         free=free,
         estimate=values,

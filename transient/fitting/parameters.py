@@ -36,11 +36,11 @@ class Free:
     log: bool = True
 
     def theta(self, phi: float) -> float:
-        """The key's value at the solver's coordinate phi."""
+        """The key's value at the solver's coordinate phi (inf past float64's range: an interval's end)."""
         if self.lower is None:
-            return math.exp(phi) if self.log else phi
+            return _exp(phi) if self.log else phi
         lo, hi = (math.log(self.lower), math.log(self.upper)) if self.log else (self.lower, self.upper)
-        t = lo + (hi - lo) / (1.0 + math.exp(-phi))
+        t = lo + (hi - lo) * _sigmoid(phi)
         return math.exp(t) if self.log else t
 
     def phi(self, theta: float) -> float:
@@ -58,9 +58,21 @@ class Free:
         if self.lower is None:
             return h if self.log else 1.0
         lo, hi = (math.log(self.lower), math.log(self.upper)) if self.log else (self.lower, self.upper)
-        s = 1.0 / (1.0 + math.exp(-phi))
+        s = _sigmoid(phi)
         dt = (hi - lo) * s * (1.0 - s)
         return h * dt if self.log else dt
+
+
+def _exp(x: float) -> float:
+    return math.exp(x) if x < 709.0 else math.inf
+
+
+def _sigmoid(x: float) -> float:
+    """1/(1 + e^-x) without overflow at either end."""
+    if x >= 0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(x)
+    return e / (1.0 + e)
 
 
 def parse_free(spec: str, scenario: Scenario) -> Free:
