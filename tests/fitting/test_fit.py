@@ -172,7 +172,7 @@ def test_the_synthesize_command_refuses_bad_input_naming_it(tmp_path, capsys, ar
 
 def test_a_spreadsheets_byte_order_mark_is_not_part_of_the_first_column(tmp_path):
     path = tmp_path / "d.csv"
-    path.write_bytes(b"\xef\xbb\xbfincline.angle_deg,u_c_m_s,sigma_u_c_m_s\n5,5e-4,1e-5\n10,,\n")
+    path.write_bytes(b"\xef\xbb\xbfincline.angle_deg,u_c_m_s,omega_rad_s\n5,5e-4,\n10,,2e-3\n")
     d = read_data(str(path), NUMERIC_KEYS)
-    assert d.keys == ("incline.angle_deg",) and d.columns == ("u_c_m_s",)
-    assert d.measured.tolist() == [[True], [False]] and d.sigma[0, 0] == 1e-5
+    assert d.keys == ("incline.angle_deg",) and d.columns == ("u_c_m_s", "omega_rad_s")
+    assert d.measured.tolist() == [[True, False], [False, True]] and d.sigma is None
