@@ -30,19 +30,9 @@ from ..models import contact
 from ..models import steady as st
 from ..physics import closed_forms as cf
 from ..physics import laws
-from ..physics.params import Parameters
+from ..physics.params import NUMERIC_FIELDS, Parameters
 
-FIELDS = (
-    "radius",
-    "cylinder_density",
-    "liquid_density",
-    "viscosity",
-    "layer_thickness",
-    "shear_modulus",
-    "poisson_ratio",
-    "angle_deg",
-    "gravity",
-)
+FIELDS = tuple(NUMERIC_FIELDS)
 """The parameters differentiated, under their flat SI names (`Parameters.traced`)."""
 QUANTITIES = ("u_c", "omega", "h_f", "h_min")
 """The observables: u_c [m/s], Omega [rad/s], h_f [m], h_min [m]."""

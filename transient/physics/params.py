@@ -220,27 +220,15 @@ class Parameters:
         )
 
     def traced(self, **fields) -> Parameters:
-        """A copy with some numeric fields set to values unchecked (JAX tracers: the fit differentiates the scale
-        formulas through them), the wall law kept: `radius`, `cylinder_density`, `liquid_density`, `viscosity`,
-        `layer_thickness`, `shear_modulus`, `poisson_ratio`, `angle_deg`, `gravity`. Not for solving: nothing is
-        validated."""
+        """A copy with some of the `NUMERIC_FIELDS` set to values unchecked (JAX tracers: the fit differentiates the
+        scale formulas through them), the wall law kept. Not for solving: nothing is validated."""
         parts = {"cylinder": self.cylinder, "liquid": self.liquid, "layer": self.layer, "incline": self.incline}
-        where = {
-            "radius": ("cylinder", "radius"),
-            "cylinder_density": ("cylinder", "density"),
-            "liquid_density": ("liquid", "density"),
-            "viscosity": ("liquid", "viscosity"),
-            "layer_thickness": ("layer", "thickness"),
-            "shear_modulus": ("layer", "shear_modulus"),
-            "poisson_ratio": ("layer", "poisson_ratio"),
-            "angle_deg": ("incline", "angle_deg"),
-        }
         out = copy.copy(self)
         for name, value in fields.items():
             if name == "gravity":
                 object.__setattr__(out, "gravity", value)
                 continue
-            part, attr = where[name]
+            part, attr = NUMERIC_FIELDS[name]
             parts[part] = copy.copy(parts[part])
             object.__setattr__(parts[part], attr, value)
         for part, obj in parts.items():
@@ -284,6 +272,19 @@ class Parameters:
         """Net (buoyant) weight per unit length, rho* g pi a^2 [N/m]."""
         return self.rho_star * self.gravity * math.pi * self.cylinder.radius**2
 
+
+NUMERIC_FIELDS = {
+    "radius": ("cylinder", "radius"),
+    "cylinder_density": ("cylinder", "density"),
+    "liquid_density": ("liquid", "density"),
+    "viscosity": ("liquid", "viscosity"),
+    "layer_thickness": ("layer", "thickness"),
+    "shear_modulus": ("layer", "shear_modulus"),
+    "poisson_ratio": ("layer", "poisson_ratio"),
+    "angle_deg": ("incline", "angle_deg"),
+    "gravity": (None, "gravity"),
+}
+"""The numbers that define the parameters, by flat name: (part, attribute) where each is held (`traced`)."""
 
 FLAT_FIELDS = {
     "radius": "m",
