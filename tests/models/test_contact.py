@@ -89,3 +89,20 @@ def test_dry_contact_carries_its_load_and_closes_the_gap(law):
         e = 1e-4 * d.half_width
         pxx = (d.pressure(x + e) - 2 * d.pressure(x) + d.pressure(x - e)) / e**2
         assert -p.layer.bending * pxx == pytest.approx(gap_closed, rel=1e-6)
+
+
+def test_a_near_miss_at_the_finest_grid_earns_one_grid_more():
+    """A 1 mm exact layer (thick_coating.toml's, G = 101 kPa, h_e = 1.048 mm) at 3 degrees: the grids n = 216 and 324
+    differ by 2.3e-6, within NEAR_MISS x EXACT_AGREEMENT, so the solve goes on to n = 486 (`steady.EXACT_N_NEAR`)
+    instead of failing; there the two finest grids agree to 1e-8, the solver's own convergence study."""
+    from transient.io.scenario import load
+    from transient.models import steady as st
+
+    from ..helpers import SCENARIOS
+
+    sc = load(f"{SCENARIOS}/thick_coating.toml")
+    changes = {"incline.angle_deg": 3.0, "layer.shear_modulus_Pa": 101428.0, "layer.thickness_m": 1.04818e-3}
+    s = contact_steady_state(sc.replace(changes).parameters)
+    assert s.n == st.EXACT_N_NEAR and s.spatial_error < 1e-7
+    with pytest.raises(transient.errors.Unresolved):
+        st.finer_grid(st.EXACT_N_MAX, 20 * st.EXACT_AGREEMENT, "a far miss")

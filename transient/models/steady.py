@@ -519,14 +519,20 @@ EXACT_AGREEMENT = 1e-6
 u_c, h_f and a Omega/u_c (a convergence study in every solve: the pressure's Chebyshev tail did not bound the gap's
 error where the deformation is many gaps deep, 5e-7 beside an h_f off by 4e-3)."""
 EXACT_N_MAX = 324
-"""The finest grid the exact layer's steady solve refines to (96, 144, 216, 324)."""
+"""The finest grid the exact layer's steady solve refines to (96, 144, 216, 324), but for a near miss."""
+EXACT_N_NEAR = 486
+NEAR_MISS = 10.0
+"""Past EXACT_N_MAX, one grid more (EXACT_N_NEAR) where the last two grids already agree to NEAR_MISS x
+EXACT_AGREEMENT: a solve converging with the grid that ran out of grids just short of the tolerance (a 1 mm exact
+layer at 3 degrees: 2.3e-6 apart at n = 324); one further apart is not spent on."""
 
 
 def finer_grid(n: int, change: float, what: str) -> int:
     """The next grid of a refining steady solve (x 1.5, even), or `Unresolved` past EXACT_N_MAX (`change`: the last
-    two grids' difference)."""
+    two grids' difference), unless a near miss earns it EXACT_N_NEAR."""
     finer = int(1.5 * n) // 2 * 2
-    if finer > EXACT_N_MAX:
+    near = finer <= EXACT_N_NEAR and change is not None and change <= NEAR_MISS * EXACT_AGREEMENT
+    if finer > EXACT_N_MAX and not near:
         raise Unresolved(what, n, change, EXACT_AGREEMENT)
     return finer
 
