@@ -156,7 +156,7 @@ def aot_later(name: str, fn):
     """`fn` as a callable compiled by `aot` on its first call (and again for new shapes); like `jax.jit`, every
     argument is traced (Python numbers become arrays)."""
 
-    def call(*args):  # an argument already on the device is passed as it is (asarray of it costs ~40 us)
+    def call(*args):  # an argument already on the device is passed as it is (asarray of it is not free)
         args = jax.tree_util.tree_map(lambda x: x if isinstance(x, jax.Array) else jax.numpy.asarray(x), args)
         return aot(name, fn, *args)[0](*args)
 
