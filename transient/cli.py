@@ -620,9 +620,8 @@ def _fit(args) -> int:
 
     scenario = load(args.scenario)
     data = read_data(args.data, NUMERIC_KEYS)
-    r = fit(
-        data, scenario, args.free, starts=args.starts, seed=args.seed, progress=None if args.json else _progress_line
-    )
+    progress = None if args.json else _progress_line
+    r = fit(data, scenario, args.free, starts=args.starts, seed=args.seed, linear=args.linear, progress=progress)
     record = r.as_dict()
     if args.output:
         with open(args.output, "w") as f:
@@ -850,6 +849,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("data", help="the measurements (CSV)")
     p.add_argument("--scenario", required=True, help="the base scenario (TOML) every row changes")
     p.add_argument("--free", nargs="+", required=True, metavar="KEY", help="the keys to fit: KEY or KEY=LO:HI (bounds)")
+    p.add_argument(
+        "--linear", nargs="+", default=[], metavar="KEY", help="free keys fitted in their own units (default: in log)"
+    )
     p.add_argument("--starts", type=int, default=1, help="solver starts (the first from the scenario; default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the further starts (default 0)")
     p.add_argument(

@@ -127,9 +127,15 @@ def test_the_fit_command_reports_writes_its_record_and_figure(tmp_path, capsys):
     assert "liquid.viscosity_Pa_s  = " in text or "liquid.viscosity_Pa_s = " in text
     record = json.loads(out.read_text())
     lo, hi = record["interval_95"]["liquid.viscosity_Pa_s"]
-    assert lo < record["estimate"]["liquid.viscosity_Pa_s"] < hi
+    mid = record["estimate"]["liquid.viscosity_Pa_s"]
+    assert lo < mid < hi
     assert record["covariance"]["keys"] == ["liquid.viscosity_Pa_s"] and "[cylinder]" in record["scenario"]
     assert fig.stat().st_size > 10_000
+    # in its own units (--linear) the interval is symmetric about the estimate; in log it is not
+    assert main([*args, "--linear", "liquid.viscosity_Pa_s", "--json"]) == 0
+    linear = json.loads(capsys.readouterr().out)
+    (lo_l, hi_l), mid = linear["interval_95"]["liquid.viscosity_Pa_s"], linear["estimate"]["liquid.viscosity_Pa_s"]
+    assert abs((hi_l - mid) - (mid - lo_l)) < 1e-9 * mid and abs((hi - mid) - (mid - lo)) > 1e-6 * mid
     assert main(["fit", str(csv), "--scenario", scenario, "--free", "layer.model"]) == 2
     assert "is not a numeric scenario key" in capsys.readouterr().err
 

@@ -75,9 +75,9 @@ def _sigmoid(x: float) -> float:
     return e / (1.0 + e)
 
 
-def parse_free(spec: str, scenario: Scenario) -> Free:
+def parse_free(spec: str, scenario: Scenario, linear: bool = False) -> Free:
     """`KEY` or `KEY=LO:HI` (bounds), checked against the scenario: a numeric key it gives (or an elastic constant),
-    within the bounds."""
+    within the bounds; fitted in log where positive unless `linear`."""
     key, _, bounds = spec.partition("=")
     key = key.strip()
     if key not in NUMERIC_KEYS:
@@ -98,8 +98,8 @@ def parse_free(spec: str, scenario: Scenario) -> Free:
                 f"--free {spec!r}: the start poisson_ratio = {value:g} must lie inside (0, 0.5) to be fitted "
                 "(give bounds KEY=LO:HI)"
             )
-    log = value > 0 and not key.endswith("poisson_ratio") and (lower is None or lower > 0)
-    if lower is None and not log:
+    log = not linear and value > 0 and not key.endswith("poisson_ratio") and (lower is None or lower > 0)
+    if lower is None and not log and not linear:
         raise FitError(f"--free {spec!r}: {key} = {value:g} is not positive; give bounds KEY=LO:HI")
     return Free(key, lower, upper, log)
 
