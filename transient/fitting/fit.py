@@ -188,7 +188,10 @@ class _Model:
                 failure = f"row {i + 1} of {self.data.path}: no steady state at {self.values_text(sc)}: {e}"
                 if not (fresh and previous is not None):
                     raise FitFailed(failure) from None
-                state = resolve(previous, p)  # the check failed: a warning beside the warm solve's value
+                try:  # the check failed: a warning beside the warm solve's value
+                    state = resolve(previous, p)
+                except NonConvergence as warm:
+                    raise FitFailed(f"{failure}; and from its last state: {warm}") from None
                 self.warnings.append(f"{failure}; its prediction is the warm solve's, on the grid it started from")
         self.states[i] = state
         return state
