@@ -130,7 +130,6 @@ class _Model:
             self.weight, self.weighting = np.abs(data.values), "relative"
         if np.any(self.weight[self.mask] == 0):
             raise FitError(f"{data.path}: a measurement of 0 cannot be weighted by its own size; give sigma_ columns")
-        self.evaluations = 0
         self.rejected: list = []
         self.warnings: list = []
 
@@ -151,7 +150,6 @@ class _Model:
 
     def evaluate(self, phi, fresh: bool = False):
         """(residuals over the measured entries, their Jacobian d r/d phi, predictions rows x columns)."""
-        self.evaluations += 1
         values = self.values(phi)
         slopes = np.array([f.slope(float(x)) for f, x in zip(self.free, phi)])
         keys = [f.key for f in self.free]
@@ -225,18 +223,22 @@ def fit(
     n_meas = int(model.mask.sum())
     if n_meas < len(free):
         raise FitError(f"{n_meas} measurements cannot determine {len(free)} free keys")
-    last: dict = {}
+    last: dict = {}  # the model's last evaluation with its rows' present states: (phi, (r, J, predictions))
 
-    def evaluate(phi):  # once per iterate: the solver asks for the residuals, then the Jacobian, at one phi
+    def evaluate(phi, fresh: bool = False):
+        """`_Model.evaluate`, once per phi: the solver asks for the residuals, then the Jacobian, at one phi, and the
+        start's check and the optimum's cost ask again where it has been."""
         phi = np.asarray(phi, dtype=float)
-        if last.get("phi") is None or not np.array_equal(last["phi"], phi):
-            try:
-                r, J, _ = model.evaluate(phi)
-            except FitFailed as e:  # an iterate the model cannot take: a step the solver rejects
-                model.rejected.append(str(e))
-                r, J = np.full(n_meas, PENALTY), np.zeros((n_meas, len(free)))
-            last.update(phi=phi.copy(), r=r, J=J)
-        return last["r"], last["J"]
+        if fresh or last.get("phi") is None or not np.array_equal(last["phi"], phi):
+            last.update(phi=phi.copy(), value=model.evaluate(phi, fresh))
+        return last["value"]
+
+    def lenient(phi):  # for the solver: an iterate the model cannot take is a step it rejects
+        try:
+            return evaluate(phi)[:2]
+        except FitFailed as e:
+            model.rejected.append(str(e))
+            return np.full(n_meas, PENALTY), np.zeros((n_meas, len(free)))
 
     phi0 = np.array([f.phi(value_of(scenario, f.key)) for f in free])
     rng = np.random.default_rng(seed)
@@ -244,10 +246,11 @@ def fit(
     tried, best = [], None
     for k, origin in enumerate(origins):
         model.states, model.rejected = [None] * len(model.rows), []
+        last.clear()
         try:
-            model.evaluate(origin)  # the start must be a state of the model
-            phi, steps, outcome = _solve(evaluate, origin)
-            r, _, _ = model.evaluate(phi)
+            evaluate(origin)  # the start must be a state of the model
+            phi, steps, outcome = _solve(lenient, origin)
+            r = evaluate(phi)[0]
         except FitFailed as e:
             tried.append(Start(model.values(origin), math.inf, 0, f"failed: {e}"))
             continue
@@ -263,14 +266,15 @@ def fit(
         raise FitFailed("every start failed: " + "; ".join(s.outcome for s in tried))
     phi, _, states = best
     model.states = states
+    last.clear()
     change = math.inf
     for _ in range(3):  # the optimum re-solved from scratch; on from there if the warm iterates had drifted
-        _, _, warm = model.evaluate(phi)
-        r, J, predictions = model.evaluate(phi, fresh=True)
+        warm = evaluate(phi)[2]
+        r, J, predictions = evaluate(phi, fresh=True)
         change = float(np.nanmax(np.abs(predictions / warm - 1.0)))
         if change <= RESOLVE_AGREEMENT:
             break
-        phi, _, _ = _solve(evaluate, phi)
+        phi, _, _ = _solve(lenient, phi)
     return _result(model, free, phi, r, J, predictions, tried, change)
 
 
@@ -313,10 +317,10 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
     ssr = float(r @ r)
     scale = 1.0 if model.weighting == "sigma" else (ssr / dof if dof > 0 else math.nan)
     _, s, Vt = np.linalg.svd(J_phi, full_matrices=False)
-    null = [v for v, sv in zip(Vt, s) if sv < SINGULAR * s[0]]
-    undetermined = [_combination(free, v, s[0], sv) for v, sv in zip(Vt, s) if sv < SINGULAR * s[0]]
+    null = [(v, sv) for v, sv in zip(Vt, s) if sv < SINGULAR * s[0]]
+    undetermined = [_combination(free, v, s[0], sv) for v, sv in null]
     cov_phi = scale * np.linalg.pinv(J_phi.T @ J_phi, rcond=SINGULAR**2, hermitian=True)
-    for v in null:  # a key that moves along an undetermined direction has no error bar
+    for v, _ in null:  # a key that moves along an undetermined direction has no error bar
         for j in np.flatnonzero(np.abs(v) > 1e-6):
             cov_phi[j, :] = cov_phi[:, j] = np.nan
     cov = cov_phi * np.outer(slopes, slopes)

@@ -78,17 +78,13 @@ def sensitivities(state: st.SteadyState) -> Sensitivity:
     return Sensitivity(values=np.asarray(values), jacobian=np.asarray(jacobian), state=state)
 
 
-def _template_key(p: Parameters) -> tuple:
-    return (p.wall_law, p.layer.model)
-
-
 _PROGRAMS: dict = {}
 
 
 def _program(formulation: str, n: int, powers: tuple, p: Parameters):
     """The compiled sensitivity of one formulation on grid n for p's wall law (p's numbers are all traced: one
     program serves every parameter set of that law)."""
-    key = (formulation, n, tuple(powers), _template_key(p))
+    key = (formulation, n, tuple(powers), p.wall_law)
     if key not in _PROGRAMS:
         _PROGRAMS[key] = jax.jit(_sensitivity_function(formulation, n, tuple(powers), p))
     return _PROGRAMS[key]

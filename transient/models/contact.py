@@ -181,12 +181,13 @@ def _start(p: Parameters, law: str, sc: Scales, n: int) -> tuple[np.ndarray, Who
     return np.concatenate([P, [U * H_f * z_l[n + 1], 0.0, H_f, math.log(U)]]), grid
 
 
-def _shape(law: str, sc: Scales, p: Parameters) -> tuple | None:
-    return (sc.slenderness, p.layer.poisson_ratio) if laws.get(law).shape_dependent else None
+def _shape(law: str, sc: Scales, nu: float) -> tuple | None:
+    """The operator's (h_e/L, nu) where the law's depends on them."""
+    return (sc.slenderness, nu) if laws.get(law).shape_dependent else None
 
 
 def _operator(law: str, grid: WholeLine, sc: Scales, nu: float):
-    return st._operator(law, grid, (sc.slenderness, nu) if laws.get(law).shape_dependent else None)
+    return st._operator(law, grid, _shape(law, sc, nu))
 
 
 def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
@@ -267,21 +268,19 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
     z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
     previous, change = None, None
     while True:
-        now = np.array([float(v) for v in state(p, sc, z, n)])
-        h_min = st.film_extent(z, grid, Op, sc.compliance, z[n + 3])[0] * sc.gap
+        s = _state_of(p, law, sc, z, grid, Op, iterations, change)
         if previous is not None:
             u, h, b, hm = previous
-            change = max(abs(now[0] / u - 1), abs(now[2] / b - 1), abs(now[1] - h) / h_min, abs(h_min / hm - 1))
+            change = max(abs(s.u_c / u - 1), abs(s.beta / b - 1), abs(s.h_f - h) / s.h_min, abs(s.h_min / hm - 1))
         if fixed or (change is not None and change <= st.EXACT_AGREEMENT):
-            break
-        previous = (*now, h_min)
+            return dataclasses.replace(s, spatial_error=change)
+        previous = (s.u_c, s.h_f, s.beta, s.h_min)
         finer = st.finer_grid(n, change, f"{law} contact steady state")
         new_grid = WholeLine(finer, grid.c, grid.cluster)
         z, n, grid = st._regrid(z, grid, new_grid), finer, new_grid
         Op = _operator(law, grid, sc, p.layer.poisson_ratio)
         r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (n = {n})")
         z, iterations = r.z, iterations + r.iterations
-    return _state_of(p, law, sc, z, grid, Op, iterations, change)
 
 
 def _state_of(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, Op, iterations: int, change) -> st.SteadyState:
@@ -309,7 +308,9 @@ def _state_of(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, Op, itera
         half_width=half,
         x=grid.X[1:-1] * sc.length,
         p=z[1:n] * sc.pressure,
-        root=st.Root("contact", np.asarray(z), grid, Op, law, length=sc.length, shape=_shape(law, sc, p)),
+        root=st.Root(
+            "contact", np.asarray(z), grid, Op, law, length=sc.length, shape=_shape(law, sc, p.layer.poisson_ratio)
+        ),
     )
 
 

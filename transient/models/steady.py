@@ -480,8 +480,8 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
         return H_f + x**2 + Lam * grid.interpolate(opening, x)
 
     nodes = H_f + X[1:-1] ** 2 + Lam * opening[1:-1]
-    i = 1 + int(np.argmin(nodes))
-    h_min = float(np.min(H(np.array([thinnest(z, grid, Op, Lam, H_f)]))))
+    x_min, i = _thinnest(opening, grid, Lam, H_f)
+    h_min = float(np.min(H(np.array([x_min]))))
     inside = np.flatnonzero(nodes <= 2 * h_min) + 1
 
     def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order: sampled, then linear between the samples
@@ -499,11 +499,15 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
 def thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> float:
     """Where H = H_f + X^2 + Lam (Op P) is least (grid units): the best of 401 samples between the thinnest node's
     neighbours (`film_extent`'s H_min is H there)."""
+    return _thinnest(np.asarray(Op) @ np.asarray(z[: grid.n + 1]), grid, Lam, H_f)[0]
+
+
+def _thinnest(opening: np.ndarray, grid: WholeLine, Lam: float, H_f: float) -> tuple[float, int]:
+    """`thinnest` from the opening at the nodes: (X there, the thinnest node's index)."""
     n, X = grid.n, grid.X
-    opening = np.asarray(Op) @ np.asarray(z[: n + 1])
     i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
     x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
-    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate(opening, x))])
+    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate(opening, x))]), i
 
 
 def _at_target(evaluate, c, target, Op, v):

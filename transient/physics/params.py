@@ -225,10 +225,10 @@ class Parameters:
         parts = {"cylinder": self.cylinder, "liquid": self.liquid, "layer": self.layer, "incline": self.incline}
         out = copy.copy(self)
         for name, value in fields.items():
-            if name == "gravity":
-                object.__setattr__(out, "gravity", value)
-                continue
             part, attr = NUMERIC_FIELDS[name]
+            if part is None:  # held by the parameters themselves
+                object.__setattr__(out, attr, value)
+                continue
             parts[part] = copy.copy(parts[part])
             object.__setattr__(parts[part], attr, value)
         for part, obj in parts.items():
@@ -284,7 +284,8 @@ NUMERIC_FIELDS = {
     "angle_deg": ("incline", "angle_deg"),
     "gravity": (None, "gravity"),
 }
-"""The numbers that define the parameters, by flat name: (part, attribute) where each is held (`traced`)."""
+"""The numbers that define the parameters, by flat name: (part, attribute) where each is held (`traced`; part None:
+`Parameters` itself)."""
 
 FLAT_FIELDS = {
     "radius": "m",
