@@ -49,5 +49,9 @@ class Registry(Generic[T]):
         """The plug-in registered as `name`, or None."""
         return self.items.get(name)
 
+    def functions(self) -> tuple:
+        """(register, unregister, get, find, names): what a plug-in package exports under those names."""
+        return self.register, self.unregister, self.get, self.find, self.names
+
 
 __all__ = ["Registry"]

@@ -122,13 +122,7 @@ class VariableOrderBDF(AbstractMethod):
 
 _REGISTRY: Registry[AbstractMethod] = Registry("method", AbstractMethod)
 """Every method, by name, in registration order."""
-register, unregister, get, find, names = (
-    _REGISTRY.register,
-    _REGISTRY.unregister,
-    _REGISTRY.get,
-    _REGISTRY.find,
-    _REGISTRY.names,
-)
+register, unregister, get, find, names = _REGISTRY.functions()
 
 
 for _name in ("Rodas5", "Rodas4"):  # Rosenbrock: exact Jacobian, no nonlinear iteration (`rosenbrock`)

@@ -189,13 +189,7 @@ _REGISTRY: Registry[AbstractLaw] = Registry(
     "wall law", AbstractLaw, order=lambda law: (law.cost, law.name), reserved=("auto", "rigid")
 )
 """Every wall law, by name, cheapest first."""
-register, unregister, get, find, names = (
-    _REGISTRY.register,
-    _REGISTRY.unregister,
-    _REGISTRY.get,
-    _REGISTRY.find,
-    _REGISTRY.names,
-)
+register, unregister, get, find, names = _REGISTRY.functions()
 
 
 def reduced_model_laws() -> str:
