@@ -1004,9 +1004,10 @@ def main(argv=None) -> int:
     return _verb(args)
 
 
-DEFERRED = ("run", "steady")
-"""The verbs under `interrupts.deferred_sigint`: a run's integrator and the steady solves' Newton iterations honour
-the request (a KeyboardInterrupt raised at once can be lost inside JAX's callbacks)."""
+DEFERRED = ("run", "steady", "fit", "synthesize")
+"""The verbs under `interrupts.deferred_sigint`: a run's integrator and the steady solves' Newton iterations (those of
+`fit` and `synthesize` too) honour the request (a KeyboardInterrupt raised at once can be lost inside JAX's
+callbacks: a fit ran on to its end, exit 0, after a SIGINT)."""
 
 
 def _verb(args) -> int:

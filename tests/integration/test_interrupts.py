@@ -12,7 +12,7 @@ import pytest
 from transient.integration.interrupts import HOOK_VARIABLE
 from transient.io import storage
 
-from ..helpers import write_scenario
+from ..helpers import SCENARIOS, write_scenario
 
 
 def test_sigint_leaves_valid_file(tmp_path):
@@ -113,3 +113,37 @@ def test_a_signal_during_a_steady_solve_ends_it_with_its_name(tmp_path, stage):
     assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
     assert f"transient steady: interrupted by {signal_name}" in proc.stderr and "Traceback" not in proc.stderr
     assert "buoyancy-driven steady state" not in proc.stdout
+
+
+@pytest.mark.parametrize("stage", ["newton", "newton:SIGTERM"])
+def test_a_signal_during_a_fit_ends_it_with_its_name_and_writes_nothing(tmp_path, stage):
+    """`transient fit` defers SIGINT and SIGTERM as `steady` does: the signal at a Newton iterate of a row's solve ends
+    the fit there, exit 1 or 143, naming it, with no record written. Before, a SIGINT was lost and the fit went on to
+    write its record and exit 0."""
+    data = tmp_path / "d.csv"
+    data.write_text("incline.angle_deg,u_c_m_s\n5,5e-4\n10,1e-3\n")
+    out = tmp_path / "fit.json"
+    scenario = os.path.join(SCENARIOS, "moderate_compliance.toml")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "transient.cli",
+            "fit",
+            str(data),
+            "--scenario",
+            scenario,
+            "--free",
+            "liquid.viscosity_Pa_s",
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        env={**os.environ, HOOK_VARIABLE: stage},
+        text=True,
+        timeout=600,
+    )
+    signal_name = stage.partition(":")[2] or "SIGINT"
+    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
+    assert f"transient fit: interrupted by {signal_name}" in proc.stderr and "Traceback" not in proc.stderr
+    assert not out.exists() and proc.stdout == ""
