@@ -591,6 +591,29 @@ def _not_a_folder(args) -> bool:
     return False
 
 
+def _check_files(outputs: dict, inputs: tuple) -> None:
+    """Before any work: each output file other than a trajectory (flag -> path, None where not asked) must be a file
+    name in a folder that can be written, and none of the command's inputs (SettingError naming the flag, the path
+    and why)."""
+    from .errors import SettingError
+    from .io.output import unwritable
+
+    for flag, path in outputs.items():
+        if path is None:
+            continue
+        target = os.path.abspath(path)
+        if os.path.isdir(target):
+            raise SettingError(flag, path, "a file name, not a folder")
+        if any(os.path.exists(p) and os.path.exists(target) and os.path.samefile(p, target) for p in inputs):
+            raise SettingError(flag, path, "a file other than the command's inputs (it would overwrite one)")
+        folder = os.path.dirname(target)
+        if not os.path.isdir(folder):
+            raise SettingError(flag, path, f"a file in an existing folder ({folder!r} is not one)")
+        why = unwritable(folder)
+        if why:
+            raise SettingError(flag, path, f"a file in a folder that can be written ({why})")
+
+
 def _progress_line(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
@@ -618,6 +641,7 @@ def _fit(args) -> int:
     from .io.scenario import load
     from .io.storage import json_default
 
+    _check_files({"-o/--output": args.output, "--figure": args.figure}, (args.data, args.scenario))
     scenario = load(args.scenario)
     data = read_data(args.data, NUMERIC_KEYS)
     progress = None if args.json else _progress_line
@@ -643,6 +667,7 @@ def _synthesize(args) -> int:
     from .fitting.synthetic import synthesize
     from .io.scenario import load
 
+    _check_files({"-o/--output": args.output}, (args.scenario,))
     scenario = load(args.scenario)
     vary = {}
     for spec in args.vary:

@@ -16,7 +16,7 @@ from transient.fitting.parameters import NUMERIC_KEYS
 from transient.io.scenario import load
 from transient.models.steady import steady_state
 
-from ..helpers import SCENARIOS
+from ..helpers import SCENARIOS, write_scenario
 
 ANGLES = (4.0, 10.0, 16.0)
 COLUMNS = ("u_c_m_s", "omega_rad_s")
@@ -150,6 +150,9 @@ def test_the_fit_command_reports_writes_its_record_and_figure(tmp_path, capsys):
         (["DATA", "--free", "liquid.viscosity_Pa_s", "liquid.viscosity_Pa_s"], "named twice"),
         (["DATA", "--free", "liquid.viscosity_Pa_s", "--starts", "0"], "starts = 0 is invalid"),
         (["ZERO", "--free", "liquid.viscosity_Pa_s"], "a measurement of 0 cannot be weighted"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s", "-o", "DATA"], "a file other than the command's inputs"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s", "--figure", "/nonexistent/f.png"], "in an existing folder"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s", "-o", "/tmp"], "a file name, not a folder"),
     ],
 )
 def test_the_fit_command_refuses_bad_input_naming_it(tmp_path, capsys, args, message):
@@ -157,9 +160,11 @@ def test_the_fit_command_refuses_bad_input_naming_it(tmp_path, capsys, args, mes
     data, zero = tmp_path / "d.csv", tmp_path / "z.csv"
     data.write_text("incline.angle_deg,u_c_m_s\n5,5e-4\n10,1e-3\n")
     zero.write_text("incline.angle_deg,u_c_m_s\n5,0\n")
+    text = data.read_text()
     args = [str(data) if a == "DATA" else str(zero) if a == "ZERO" else a for a in args]
     assert main(["fit", *args, "--scenario", f"{SCENARIOS}/moderate_compliance.toml"]) == 2
     assert message in capsys.readouterr().err
+    assert data.read_text() == text  # the data are never written over
 
 
 @pytest.mark.parametrize(
@@ -168,12 +173,18 @@ def test_the_fit_command_refuses_bad_input_naming_it(tmp_path, capsys, args, mes
         (["--vary", "incline.angle_deg=5,x"], "--vary"),
         (["--vary", "incline.angle_deg"], "--vary"),
         (["--vary", "incline.angle_deg=5", "--noise", "2"], "--noise"),
+        (["--vary", "incline.angle_deg=5", "-o", "SCENARIO"], "a file other than the command's inputs"),
     ],
 )
 def test_the_synthesize_command_refuses_bad_input_naming_it(tmp_path, capsys, args, message):
-    out = tmp_path / "d.csv"
-    assert main(["synthesize", f"{SCENARIOS}/moderate_compliance.toml", *args, "-o", str(out)]) == 2
-    assert message in capsys.readouterr().err and not out.exists()
+    """Exit 2 before anything is solved; nothing written, the scenario untouched."""
+    out, scenario = tmp_path / "d.csv", write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
+    text = open(scenario).read()
+    args = [scenario if a == "SCENARIO" else a for a in args]
+    if "-o" not in args:
+        args += ["-o", str(out)]
+    assert main(["synthesize", scenario, *args]) == 2
+    assert message in capsys.readouterr().err and not out.exists() and open(scenario).read() == text
 
 
 def test_a_spreadsheets_byte_order_mark_is_not_part_of_the_first_column(tmp_path):

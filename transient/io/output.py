@@ -74,18 +74,27 @@ def check_output_path(path: str, protected=()) -> str:
         existing = os.path.dirname(existing)
     if not os.path.isdir(existing):
         raise OutputError(f"output path {path!r} lies under {existing!r}, which is a file, not a folder")
-    try:  # writable is what a file created there says, not what the permission bits suggest (root, /proc)
-        fd, probe = tempfile.mkstemp(dir=existing, prefix=".transient-probe-")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as e:
-        raise OutputError(f"output path {path!r}: folder {existing!r} cannot be written ({e.strerror})") from None
+    why = unwritable(existing)
+    if why:
+        raise OutputError(f"output path {path!r}: folder {existing!r} cannot be written ({why})")
     if os.path.exists(target) and not _is_hdf5(target):
         raise OutputError(
             f"output path {path!r} exists and is not an HDF5 file: refusing to replace it "
             f"(allowed a new name or an earlier trajectory)"
         )
     return path
+
+
+def unwritable(folder: str) -> str | None:
+    """Why a file cannot be created in `folder` (the system's reason), or None: what a file created there says, not
+    what the permission bits suggest (root, /proc)."""
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".transient-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        return e.strerror or str(e)
+    return None
 
 
 def _is_hdf5(path: str) -> bool:
