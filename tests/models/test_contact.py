@@ -65,6 +65,31 @@ def test_the_film_tends_to_the_dry_winkler_contact_as_it_slows():
     assert np.all(np.diff(rows, axis=0) < 0), rows
 
 
+def test_the_film_tends_to_the_hertz_contact_of_a_thick_layer_as_it_slows():
+    """A 5 cm exact layer under the 5 mm cylinder (G = 100 kPa, nu = 0.3: h_e/b ~ 310, a half-space to the contact)
+    as the incline flattens (10, 3, 1 degrees): the pressure, the film's extent and the thinnest film tend to the
+    Hertz contact of a cylinder on a half-space (`physics.contact.hertz`), p = p_0 (1 - x^2/b^2)^(1/2),
+    b^2 = 4 a W_n/(pi E*) with E* = 2G/(1 - nu), p_0 = 2 W_n/(pi b): each measure of the difference falls at every
+    step (measured: the half-width 0.82, 0.30, 0.12 too wide; the pressure's largest difference 0.73, 0.55, 0.41 of
+    p_0; h_min/b 0.041, 0.013, 0.005)."""
+    flat = {**BASE, "wall_law": "elastic_layer", "layer_thickness": 0.05, "shear_modulus": 1e5, "poisson_ratio": 0.3}
+    flat.pop("lame_lambda")
+    rows = []
+    for angle in (10.0, 3.0, 1.0):
+        p = transient.Parameters.from_flat(**{**flat, "angle_deg": angle})
+        d, s = dry_contact(p, "half_space"), contact_steady_state(p)
+        assert s.spatial_error <= 1e-6
+        rows.append(
+            (
+                np.max(np.abs(s.p - d.pressure(s.x))) / d.peak_pressure,
+                abs(s.half_width / d.half_width - 1),
+                s.h_min / d.half_width,
+            )
+        )
+    rows = np.array(rows)
+    assert np.all(np.diff(rows, axis=0) < 0), rows
+
+
 @pytest.mark.parametrize("law", ["winkler", "incompressible", "half_space"])
 def test_dry_contact_carries_its_load_and_closes_the_gap(law):
     """Each dry pressure integrates to the load W_n (in x = b sin t, where every profile is smooth: Gauss-Legendre
@@ -92,17 +117,30 @@ def test_dry_contact_carries_its_load_and_closes_the_gap(law):
 
 
 def test_a_near_miss_at_the_finest_grid_earns_one_grid_more():
-    """A 1 mm exact layer (thick_coating.toml's, G = 101 kPa, h_e = 1.048 mm) at 3 degrees: the grids n = 216 and 324
-    differ by 2.3e-6, within NEAR_MISS x EXACT_AGREEMENT, so the solve goes on to n = 486 (`steady.EXACT_N_NEAR`)
-    instead of failing; there the two finest grids agree to 1e-8, the solver's own convergence study."""
-    from transient.io.scenario import load
+    """`steady.finer_grid`: past EXACT_N_MAX only a change within NEAR_MISS x EXACT_AGREEMENT gets EXACT_N_NEAR; a far
+    miss, and any change at EXACT_N_NEAR, is `Unresolved`."""
     from transient.models import steady as st
 
-    from ..helpers import SCENARIOS
+    assert st.finer_grid(216, 1e-3, "a solve") == 324
+    assert st.finer_grid(st.EXACT_N_MAX, 0.5 * st.NEAR_MISS * st.EXACT_AGREEMENT, "a near miss") == st.EXACT_N_NEAR
+    for n, change in ((st.EXACT_N_MAX, 2 * st.NEAR_MISS * st.EXACT_AGREEMENT), (st.EXACT_N_NEAR, 1e-7)):
+        with pytest.raises(transient.errors.Unresolved):
+            st.finer_grid(n, change, "a miss")
+
+
+def test_a_thick_layers_thinnest_film_converges_with_the_grid():
+    """A 1 mm exact layer (thick_coating.toml's, G = 101 kPa, h_e = 1.048 mm) at 3 degrees. Its thinnest film is read
+    off the opening's interpolant between the nodes; the plain interpolant carried the far nodes' errors into it
+    (grids 216 and 324 differed by 2.3e-6 in h_min, by 4e-14 in u_c). Weighted (`WholeLine.opening_interpolation`) two
+    grids agree by n = 216, and a fixed finer grid (n = 486, the solver's own convergence study) gives the same u_c,
+    h_f, Omega and h_min to 1e-7."""
+    from transient.io.scenario import load
 
     sc = load(f"{SCENARIOS}/thick_coating.toml")
     changes = {"incline.angle_deg": 3.0, "layer.shear_modulus_Pa": 101428.0, "layer.thickness_m": 1.04818e-3}
-    s = contact_steady_state(sc.replace(changes).parameters)
-    assert s.n == st.EXACT_N_NEAR and s.spatial_error < 1e-7
-    with pytest.raises(transient.errors.Unresolved):
-        st.finer_grid(st.EXACT_N_MAX, 20 * st.EXACT_AGREEMENT, "a far miss")
+    p = sc.replace(changes).parameters
+    s = contact_steady_state(p)
+    assert s.n <= 216 and s.spatial_error < 1e-6
+    finer = contact_steady_state(p, n=486)
+    for k in ("u_c", "h_f", "omega", "h_min"):
+        assert getattr(finer, k) == pytest.approx(getattr(s, k), rel=1e-7), k

@@ -142,6 +142,19 @@ class WholeLine:
         """Evaluate the polynomial interpolant (in xi) of nodal values at points X (barycentric formula)."""
         return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(self.xi_of(X)))
 
+    def opening_interpolation(self, X: np.ndarray) -> np.ndarray:
+        """Rows (len(X) x (n + 1)) interpolating, at points X, a layer's opening at the nodes: the polynomial
+        interpolant of cos^2 s times it, divided by cos^2 s at X. The exact layer's opening is least accurate at the far
+        nodes, where the film is X^2 and does not feel it; the plain interpolant spreads those errors over the
+        contact (1e-3 of the thinnest film of a 3 mm layer, at every n), the weight cos^2 s ~ X^-2 damps them."""
+        X = np.atleast_1d(np.asarray(X, dtype=float))
+        rows = spectral.interpolation_matrix(self.n, self.xi_of(X)) * self.cos2[None, :]
+        return rows * (1.0 + (X / self.c) ** 2)[:, None]
+
+    def interpolate_opening(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """Nodal values at points X by `opening_interpolation`."""
+        return self.opening_interpolation(X) @ np.asarray(values, dtype=float)
+
 
 @dataclasses.dataclass(frozen=True)
 class _Mapped:

@@ -24,7 +24,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..discretisation import spectral
 from ..errors import NotDifferentiable
 from ..models import contact
 from ..models import steady as st
@@ -71,7 +70,7 @@ def sensitivities(state: st.SteadyState) -> Sensitivity:
         Lam, H_f = contact.scales(p, root.law, root.length).compliance, float(root.z[n + 3])
         arrays, length = contact.grid_arrays(grid), root.length
     x_min = st.thinnest(root.z, grid, root.Op, Lam, H_f)
-    w_min = spectral.interpolation_matrix(n, np.atleast_1d(grid.xi_of(np.array([x_min]))))[0]
+    w_min = grid.opening_interpolation(np.array([x_min]))[0]
     dOps = law.steady_operator_derivatives(grid, root.shape) if root.shape is not None else None
     program = _program(root.formulation, n, root.powers, p)
     values, jacobian = program(root.z, field_values(p), root.Op, grid.c, length, arrays, w_min, x_min, dOps)

@@ -120,20 +120,24 @@ CLUSTER_FROM = 0.3
 film's half-width."""
 
 
-def _grid_for(z: np.ndarray, grid: WholeLine, Op, sc: Scales, n: int, clustered: bool) -> WholeLine:
+def _grid_for(
+    z: np.ndarray, grid: WholeLine, Op, sc: Scales, n: int, clustered: bool, law: str, nu: float
+) -> WholeLine:
     """The grid for the state z: map scale the shallow film's width sqrt(H_f), never below the dry contact's (1);
-    nodes gathered over the boundary layers' width delta = H_min^3/(6 U (1 + beta) Lam) at the outlet's pressure
+    nodes gathered over the boundary layers' width (the law's `boundary_layer_width`) at the outlet's pressure
     minimum (the constriction, where the film's slope breaks) and at the far edge of the film thinner than 2 H_min
-    (`steady.film_extent`), once delta is below CLUSTER_FROM of that film's half-width (delta: the length over which
-    the Reynolds equation, H^3 (H' - 2X) = Lam (C - 6 U (1 + beta) H) on a Winkler layer, relaxes a film H_min
-    thin; docs/wall_laws.md section 7)."""
+    (`steady.film_extent`), once that width is below CLUSTER_FROM of that film's half-width."""
     c = max(1.0, math.sqrt(max(float(z[n + 3]), 0.0)))
     if not clustered:
         return WholeLine(n, c)
     H_min, left, right = st.film_extent(z, grid, Op, sc.compliance, float(z[n + 3]))
     half = 0.5 * (right - left)
-    delta = H_min**3 / (6 * math.exp(z[n + 4]) * (1 + float(z[n + 2])) * sc.compliance)
-    if not (H_min > 0 and half > 0 and delta < CLUSTER_FROM * half):
+    if not (H_min > 0 and half > 0):  # a film through the layer: no edges to gather nodes at
+        return WholeLine(n, c)
+    delta = laws.get(law).boundary_layer_width(
+        H_min, math.exp(z[n + 4]), float(z[n + 2]), sc.compliance, _shape(law, sc, nu)
+    )
+    if not delta < CLUSTER_FROM * half:
         return WholeLine(n, c)
     x = np.linspace(left - half, right + half, 4001)
     outlet = float(x[np.argmin(grid.interpolate(z[: n + 1], x))])
@@ -210,7 +214,7 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
         to = goal - logT
         trial = logT + math.copysign(min(step, abs(to)), to)
         done_now = abs(trial - goal) < 1e-14
-        new_grid, zt, Opt = _grid_for(z, grid, Op, sc, n, clustered), z, Op
+        new_grid, zt, Opt = _grid_for(z, grid, Op, sc, n, clustered, law, nu), z, Op
         if not _similar(new_grid, grid):
             zt, Opt = st._regrid(z, grid, new_grid), _operator(law, new_grid, sc, nu)
         else:

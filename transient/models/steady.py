@@ -468,7 +468,7 @@ def resolve(state: SteadyState, params: Parameters) -> SteadyState:
 
 def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> tuple[float, float, float]:
     """(thinnest film, first and last X where the film is thinner than twice it) of H = H_f + X^2 + Lam (Op P), in
-    the grid's units, from the opening's interpolant: the minimum sampled finely between the thinnest node's neighbours (H_f
+    the grid's units, from the opening's interpolant (`WholeLine.opening_interpolation`): the minimum sampled finely between the thinnest node's neighbours (H_f
     when nothing deforms; above it where the pressure pushes the layer in at the lowest point, below it where the
     deformation constricts the film downstream), the crossings of 2 H_min sampled finely between nodes. Their
     half-distance is l's 1 when nothing deforms and tends to the dry contact's half-width as the deformation deepens."""
@@ -477,7 +477,7 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     X = grid.X
 
     def H(x):
-        return H_f + x**2 + Lam * grid.interpolate(opening, x)
+        return H_f + x**2 + Lam * grid.interpolate_opening(opening, x)
 
     nodes = H_f + X[1:-1] ** 2 + Lam * opening[1:-1]
     x_min, i = _thinnest(opening, grid, Lam, H_f)
@@ -507,7 +507,7 @@ def _thinnest(opening: np.ndarray, grid: WholeLine, Lam: float, H_f: float) -> t
     n, X = grid.n, grid.X
     i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
     x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
-    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate(opening, x))]), i
+    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate_opening(opening, x))]), i
 
 
 def _at_target(evaluate, c, target, Op, v):

@@ -155,6 +155,13 @@ class AbstractLaw(abc.ABC):
 
     # -- numerics ------------------------------------------------------------------------------------------------
 
+    def boundary_layer_width(self, H_min: float, U: float, beta: float, Lam: float, shape: tuple | None) -> float:
+        """The width, in the dry contact's units, of the film's boundary layers at a deep contact's edges (the
+        contact-scaled solve gathers nodes over it), at thinnest film H_min, speed U, spin beta, compliance Lam: on a
+        local layer a departure from the film H_min relaxes over H_min^3/(6 U (1 + beta) Lam) (docs/wall_laws.md
+        section 7)."""
+        return H_min**3 / (6 * U * (1 + beta) * Lam)
+
     def steady_n(self, Lambda: float) -> int:
         """Grid intervals of the gap-scaled steady solve at compliance Lambda (tests/models/test_steady.py)."""
         for bound, n in ((1.5, 96), (5.0, 128), (20.0, 160)):

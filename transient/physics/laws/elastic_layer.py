@@ -71,6 +71,12 @@ class ElasticLayerLaw(AbstractLaw):
             thin.append(WINKLER.dry_contact(p).half_width)
         return min(hertz(p).half_width, max(thin))
 
+    def boundary_layer_width(self, H_min, U, beta, Lam, shape):
+        """A half-space's where the layer is thicker than it, (H_min/Lam)^(2/3) (a pressure change over the width
+        moves the surface by Lam width^(3/2) near the dry edge, docs/wall_laws.md section 7); else a local layer's."""
+        width = (H_min / Lam) ** (2 / 3)
+        return width if shape[0] > width else super().boundary_layer_width(H_min, U, beta, Lam, shape)
+
     def steady_operator(self, grid, shape=None):
         import jax.numpy as jnp
 
