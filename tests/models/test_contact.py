@@ -117,15 +117,24 @@ def test_dry_contact_carries_its_load_and_closes_the_gap(law):
 
 
 def test_a_near_miss_at_the_finest_grid_earns_one_grid_more():
-    """`steady.finer_grid`: past EXACT_N_MAX only a change within NEAR_MISS x EXACT_AGREEMENT gets EXACT_N_NEAR; a far
-    miss, and any change at EXACT_N_NEAR, is `Unresolved`."""
+    """`steady.finer_grid`: past EXACT_N_MAX only a change within NEAR_MISS x EXACT_AGREEMENT, or one whose geometric
+    fall from the change before predicts the next within it, gets EXACT_N_NEAR; a far miss, and any change at
+    EXACT_N_NEAR, is `Unresolved`."""
     from transient.models import steady as st
 
+    reach = st.NEAR_MISS * st.EXACT_AGREEMENT
     assert st.finer_grid(216, 1e-3, "a solve") == 324
-    assert st.finer_grid(st.EXACT_N_MAX, 0.5 * st.NEAR_MISS * st.EXACT_AGREEMENT, "a near miss") == st.EXACT_N_NEAR
-    for n, change in ((st.EXACT_N_MAX, 2 * st.NEAR_MISS * st.EXACT_AGREEMENT), (st.EXACT_N_NEAR, 1e-7)):
+    assert st.finer_grid(st.EXACT_N_MAX, 0.5 * reach, "a near miss") == st.EXACT_N_NEAR
+    # a deep Winkler contact's changes, 3.4e-4 then 3.0e-5: a fall by 11 predicts 2.7e-6 next, within reach
+    assert st.finer_grid(st.EXACT_N_MAX, 3.0e-5, "a converging miss", 3.4e-4) == st.EXACT_N_NEAR
+    for n, change, before in (
+        (st.EXACT_N_MAX, 2 * reach, None),
+        (st.EXACT_N_MAX, 3.0e-5, 6e-5),  # a fall by 2 predicts 1.5e-5: not spent on
+        (st.EXACT_N_MAX, 3.0e-5, 1e-5),  # growing: no prediction
+        (st.EXACT_N_NEAR, 1e-7, 1e-5),
+    ):
         with pytest.raises(transient.errors.Unresolved):
-            st.finer_grid(n, change, "a miss")
+            st.finer_grid(n, change, "a miss", before)
 
 
 def test_a_thick_layers_thinnest_film_converges_with_the_grid():

@@ -270,7 +270,7 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
     fixed = n is not None
     n = st.DEFAULT_N if n is None else n
     z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
-    previous, change = None, None
+    previous, change, before = None, None, None
     while True:
         s = _state_of(p, law, sc, z, grid, Op, iterations, change)
         if previous is not None:
@@ -279,7 +279,8 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> s
         if fixed or (change is not None and change <= st.EXACT_AGREEMENT):
             return dataclasses.replace(s, spatial_error=change)
         previous = (s.u_c, s.h_f, s.beta, s.h_min)
-        finer = st.finer_grid(n, change, f"{law} contact steady state")
+        finer = st.finer_grid(n, change, f"{law} contact steady state", before)
+        before = change
         new_grid = WholeLine(finer, grid.c, grid.cluster)
         z, n, grid = st._regrid(z, grid, new_grid), finer, new_grid
         Op = _operator(law, grid, sc, p.layer.poisson_ratio)

@@ -526,16 +526,19 @@ EXACT_N_MAX = 324
 """The finest grid the exact layer's steady solve refines to (96, 144, 216, 324), but for a near miss."""
 EXACT_N_NEAR = 486
 NEAR_MISS = 10.0
-"""Past EXACT_N_MAX, one grid more (EXACT_N_NEAR) where the last two grids already agree to NEAR_MISS x
-EXACT_AGREEMENT: a solve converging with the grid that ran out of grids just short of the tolerance (a 1 mm exact
-layer at 3 degrees: 2.3e-6 apart at n = 324); one further apart is not spent on."""
+"""Past EXACT_N_MAX, one grid more (EXACT_N_NEAR) for a near miss: where the last two grids already agree to
+NEAR_MISS x EXACT_AGREEMENT, or where the changes' geometric fall (the last over the one before) predicts the next
+within it: a solve converging with the grid that ran out of grids short of the tolerance (a deep Winkler contact:
+3.8e-3, 3.4e-4, 3.0e-5 from n = 144 to 324, then 2.5e-7 at 486); one predicted further apart is not spent on."""
 
 
-def finer_grid(n: int, change: float, what: str) -> int:
+def finer_grid(n: int, change: float | None, what: str, before: float | None = None) -> int:
     """The next grid of a refining steady solve (x 1.5, even), or `Unresolved` past EXACT_N_MAX (`change`: the last
-    two grids' difference), unless a near miss earns it EXACT_N_NEAR."""
+    two grids' difference, `before`: the one before it), unless a near miss earns it EXACT_N_NEAR."""
     finer = int(1.5 * n) // 2 * 2
-    near = finer <= EXACT_N_NEAR and change is not None and change <= NEAR_MISS * EXACT_AGREEMENT
+    reach = NEAR_MISS * EXACT_AGREEMENT
+    predicted = change * change / before if change is not None and before and change < before else None
+    near = finer <= EXACT_N_NEAR and change is not None and (change <= reach or (predicted or math.inf) <= reach)
     if finer > EXACT_N_MAX and not near:
         raise Unresolved(what, n, change, EXACT_AGREEMENT)
     return finer
@@ -569,7 +572,7 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     path = [x / scale for x in _continuation_path(Lam0 * scale, law.name)]
     *_, (lam, z, grid, _, _) = _walk(n, "free", path, law.name, (tau, nu), scale)
     z = np.concatenate([z, [math.log(lam)]])
-    iterations, previous, change = 0, None, None
+    iterations, previous, change, before = 0, None, None, None
     while True:
         z, tau, o, passes = _exact_layer_fixed_point(p, law, n, grid, z, tau, tol)
         iterations += passes
@@ -581,7 +584,8 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
         if fixed or (change is not None and change <= EXACT_AGREEMENT):
             break
         previous = now
-        finer = finer_grid(n, change, "exact-layer steady state")
+        finer = finer_grid(n, change, "exact-layer steady state", before)
+        before = change
         new_grid = WholeLine(finer, grid.c)
         z = np.concatenate([_regrid(z[: n + 3], grid, new_grid), z[n + 3 :]])
         n, grid = finer, new_grid
