@@ -25,11 +25,11 @@ BASE = dict(radius=5e-3, cylinder_density=2500.0, liquid_density=1000.0, viscosi
 CASES: dict[str, dict] = {
     "winkler": dict(wall_law="winkler", layer_thickness=3e-5, poisson_ratio=0.25, width_power=3),
     "incompressible": dict(wall_law="incompressible", layer_thickness=3e-5, poisson_ratio=0.5, width_power=5),
-    "thick exact layer": dict(wall_law="elastic_layer", layer_thickness=1e-2, poisson_ratio=0.3, width_power=2),
+    "thick exact layer": dict(wall_law="elastic_layer", layer_thickness=0.1, poisson_ratio=0.3, width_power=2),
 }
 """Each law's layer; width_power k: the dry half-width goes as G^(-1/k), so T = (a/L) tan(alpha) as G^(1/k)."""
-TARGETS = np.geomspace(1.0, 1000.0, 10)
-"""The tangential loads (a/L) tan(alpha) mapped: from a deep contact (1) to a shallow film (1000)."""
+TARGETS = np.geomspace(0.1, 1000.0, 13)
+"""The tangential loads (a/L) tan(alpha) mapped: from a deep contact (0.1) to a shallow film (1000)."""
 SLOPES = {"winkler": 0.5, "thick exact layer": 0.6}
 """Large-deformation exponents of H_min in U (docs/wall_laws.md section 7)."""
 
