@@ -638,6 +638,7 @@ def _stability(args) -> int:
 
 def _fit(args) -> int:
     from .fitting import NUMERIC_KEYS, fit, read_data, report
+    from .io.output import write_json
     from .io.scenario import load
     from .io.storage import json_default
 
@@ -648,8 +649,7 @@ def _fit(args) -> int:
     r = fit(data, scenario, args.free, starts=args.starts, seed=args.seed, linear=args.linear, progress=progress)
     record = r.as_dict()
     if args.output:
-        with open(args.output, "w") as f:
-            json.dump(record, f, indent=1, default=json_default)
+        write_json(args.output, record, indent=1, default=json_default)
     if args.figure:
         report.figure(r, args.figure)
     if args.json:

@@ -204,3 +204,17 @@ def test_lock_is_exclusive_within_a_process(tmp_path):
     with h5py.File(target, "w"):
         pass
     assert check_output_path(target) == target  # an existing HDF5 file may be replaced (by a good run)
+
+
+def test_a_json_record_is_replaced_whole_or_not_at_all(tmp_path):
+    """`write_json`: the record appears whole; a value that cannot be written (mid-dump) leaves the earlier record
+    as it was and no temporary file beside it."""
+    from transient.io.output import write_json
+
+    path = tmp_path / "fit.json"
+    write_json(str(path), {"a": [1, 2]}, indent=1)
+    assert json.loads(path.read_text()) == {"a": [1, 2]}
+    with pytest.raises(TypeError):
+        write_json(str(path), {"a": [1, 2], "b": object()})
+    assert json.loads(path.read_text()) == {"a": [1, 2]}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fit.json"]

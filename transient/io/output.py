@@ -199,6 +199,20 @@ def place(target: str, status: str, replace: bool = False) -> tuple[str, str]:
     )
 
 
+def write_json(path: str, obj, **dump) -> None:
+    """Write obj as JSON to path atomically: into a temporary file beside it, then renamed over it, so that a reader,
+    a second writer or an interrupt never sees half a record."""
+    folder = os.path.dirname(os.path.abspath(path))
+    with tempfile.NamedTemporaryFile("w", dir=folder, prefix=os.path.basename(path) + ".", delete=False) as f:
+        try:
+            json.dump(obj, f, **dump)
+        except BaseException:
+            f.close()
+            os.unlink(f.name)
+            raise
+    os.replace(f.name, path)
+
+
 def _successful(path: str) -> bool:
     """Whether a file is a complete trajectory of a successful run (then only a successful run may replace it)."""
     try:
@@ -210,4 +224,13 @@ def _successful(path: str) -> bool:
         return False
 
 
-__all__ = ["OutputBusy", "OutputError", "OutputLock", "check_output_path", "kept_path", "partial_path", "place"]
+__all__ = [
+    "OutputBusy",
+    "OutputError",
+    "OutputLock",
+    "check_output_path",
+    "kept_path",
+    "partial_path",
+    "place",
+    "write_json",
+]

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import itertools
-import json
 import math
 import os
 import time
@@ -17,6 +16,7 @@ import time
 import numpy as np
 
 from ..errors import NonConvergence, NoSteadyState
+from ..io.output import write_json
 from ..physics.params import Parameters
 
 FIXED = {"cylinder_density": 7800.0, "liquid_density": 970.0, "angle_deg": 5.0, "gravity": 9.81}
@@ -143,10 +143,7 @@ def _summary(axes: dict, rows: list[dict], n: int, kept: dict, retry) -> dict:
 
 def _write(summary: dict, outdir: str) -> None:
     os.makedirs(outdir, exist_ok=True)
-    tmp = os.path.join(outdir, "laboratory.json.partial")
-    with open(tmp, "w") as f:
-        json.dump(summary, f, indent=1)
-    os.replace(tmp, os.path.join(outdir, "laboratory.json"))
+    write_json(os.path.join(outdir, "laboratory.json"), summary, indent=1)
     with open(os.path.join(outdir, "laboratory.md"), "w") as f:
         f.write(table(summary))
     with open(os.path.join(outdir, "laboratory.csv"), "w", newline="") as f:
