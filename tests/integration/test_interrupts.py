@@ -15,6 +15,23 @@ from transient.io import storage
 from ..helpers import SCENARIOS, write_scenario
 
 
+def _signalled(args: list[str], stage: str) -> tuple[subprocess.CompletedProcess, str]:
+    """`transient ARGS` with the process signalling itself at `stage` (`interrupts.HOOK_VARIABLE`: "name" sends
+    SIGINT, "name:SIGTERM" SIGTERM): the finished process and the signal's name, once its exit code (1, or 143 for
+    SIGTERM) and the absence of a traceback are asserted."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "transient.cli", *args],
+        capture_output=True,
+        env={**os.environ, HOOK_VARIABLE: stage},
+        text=True,
+        timeout=600,
+    )
+    signal_name = stage.partition(":")[2] or "SIGINT"
+    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr
+    return proc, signal_name
+
+
 def test_sigint_leaves_valid_file(tmp_path):
     path = write_scenario(
         tmp_path / "s.toml",
@@ -69,17 +86,7 @@ def test_a_signal_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, sta
     first block recorded, integration finished. SIGTERM as SIGINT, with exit 143; the lock released."""
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 40})
     out = tmp_path / "o.h5"
-    env = {**os.environ, HOOK_VARIABLE: stage}
-    proc = subprocess.run(
-        [sys.executable, "-m", "transient.cli", "run", path, "-o", str(out), "--quiet"],
-        capture_output=True,
-        env=env,
-        text=True,
-        timeout=600,
-    )
-    signal_name = stage.partition(":")[2] or "SIGINT"
-    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
-    assert "Traceback" not in proc.stderr
+    proc, signal_name = _signalled(["run", path, "-o", str(out), "--quiet"], stage)
     if samples == 0:  # before the run began: it ends there, and writes nothing
         assert f"transient run: interrupted by {signal_name}" in proc.stderr
         assert os.listdir(tmp_path) == ["s.toml"]
@@ -102,16 +109,8 @@ def test_a_signal_during_a_steady_solve_ends_it_with_its_name(tmp_path, stage):
     (SIGTERM), printing no steady state. Before, a SIGINT during the solve (or inside a JAX callback) was lost and the
     command went on to exit 0."""
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
-    proc = subprocess.run(
-        [sys.executable, "-m", "transient.cli", "steady", path],
-        capture_output=True,
-        env={**os.environ, HOOK_VARIABLE: stage},
-        text=True,
-        timeout=600,
-    )
-    signal_name = stage.partition(":")[2] or "SIGINT"
-    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
-    assert f"transient steady: interrupted by {signal_name}" in proc.stderr and "Traceback" not in proc.stderr
+    proc, signal_name = _signalled(["steady", path], stage)
+    assert f"transient steady: interrupted by {signal_name}" in proc.stderr
     assert "buoyancy-driven steady state" not in proc.stdout
 
 
@@ -124,26 +123,7 @@ def test_a_signal_during_a_fit_ends_it_with_its_name_and_writes_nothing(tmp_path
     data.write_text("incline.angle_deg,u_c_m_s\n5,5e-4\n10,1e-3\n")
     out = tmp_path / "fit.json"
     scenario = os.path.join(SCENARIOS, "moderate_compliance.toml")
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "transient.cli",
-            "fit",
-            str(data),
-            "--scenario",
-            scenario,
-            "--free",
-            "liquid.viscosity_Pa_s",
-            "-o",
-            str(out),
-        ],
-        capture_output=True,
-        env={**os.environ, HOOK_VARIABLE: stage},
-        text=True,
-        timeout=600,
-    )
-    signal_name = stage.partition(":")[2] or "SIGINT"
-    assert proc.returncode == (143 if signal_name == "SIGTERM" else 1), proc.stdout + proc.stderr
-    assert f"transient fit: interrupted by {signal_name}" in proc.stderr and "Traceback" not in proc.stderr
+    args = ["fit", str(data), "--scenario", scenario, "--free", "liquid.viscosity_Pa_s", "-o", str(out)]
+    proc, signal_name = _signalled(args, stage)
+    assert f"transient fit: interrupted by {signal_name}" in proc.stderr
     assert not out.exists() and proc.stdout == ""
