@@ -468,10 +468,11 @@ def resolve(state: SteadyState, params: Parameters) -> SteadyState:
 
 def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> tuple[float, float, float]:
     """(thinnest film, first and last X where the film is thinner than twice it) of H = H_f + X^2 + Lam (Op P), in
-    the grid's units, from the opening's interpolant (`WholeLine.opening_interpolation`): the minimum sampled finely between the thinnest node's neighbours (H_f
-    when nothing deforms; above it where the pressure pushes the layer in at the lowest point, below it where the
-    deformation constricts the film downstream), the crossings of 2 H_min sampled finely between nodes. Their
-    half-distance is l's 1 when nothing deforms and tends to the dry contact's half-width as the deformation deepens."""
+    the grid's units, from the opening's interpolant (`WholeLine.opening_interpolation`): the minimum sampled finely
+    between the thinnest node's neighbours (H_f when nothing deforms; above it where the pressure pushes the layer in
+    at the lowest point, below it where the deformation constricts the film downstream), the crossings of 2 H_min
+    sampled finely between nodes. Their half-distance is l's 1 when nothing deforms and tends to the dry contact's
+    half-width as the deformation deepens."""
     n = grid.n
     opening = np.asarray(Op) @ np.asarray(z[: n + 1])
     X = grid.X
@@ -537,9 +538,9 @@ def finer_grid(n: int, change: float | None, what: str, before: float | None = N
     two grids' difference, `before`: the one before it), unless a near miss earns it EXACT_N_NEAR."""
     finer = int(1.5 * n) // 2 * 2
     reach = NEAR_MISS * EXACT_AGREEMENT
-    predicted = change * change / before if change is not None and before and change < before else None
-    near = finer <= EXACT_N_NEAR and change is not None and (change <= reach or (predicted or math.inf) <= reach)
-    if finer > EXACT_N_MAX and not near:
+    falling = change is not None and before is not None and change < before
+    near = change is not None and (change <= reach or (falling and change * change / before <= reach))
+    if finer > EXACT_N_MAX and not (near and finer <= EXACT_N_NEAR):
         raise Unresolved(what, n, change, EXACT_AGREEMENT)
     return finer
 
