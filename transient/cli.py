@@ -17,6 +17,7 @@ def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
     from .integration import interrupts
     from .io.scenario import load, unused_settings
+    from .models import scenes
     from .models.steady import steady_state
     from .physics import laws
     from .planning import plan
@@ -29,7 +30,7 @@ def _steady(args) -> int:
             plan(scenario)  # the run settings too: a bad file is reported by every verb
         s = steady_state(scenario.parameters)
     except (NoSteadyState, NonConvergence) as e:
-        if not scenario.parameters.layer.compliant or scenario.scene.kind != "torque_free":
+        if not scenario.parameters.layer.compliant or not scenes.get(scenario.scene.kind).buoyancy_steady:
             print(f"transient steady: {e}", file=sys.stderr)
             return 1
         return _relaxed(args, scenario, e, t0)

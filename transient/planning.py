@@ -17,6 +17,7 @@ from .integration.options import SolverOptions, StopRules
 from .io import storage
 from .io.scenario import Scenario
 from .models.choice import Choice, choose, local_compliance_max
+from .models.scenes import get as get_scene
 from .physics import validity
 from .physics.laws import find, get, reduced_model_laws
 from .physics.reference import Reference
@@ -117,9 +118,11 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         scenario.output,
     )
     compliant = p.layer.compliant
+    kind = get_scene(scene.kind)
+    kinematics = kind.kinematics(scene)  # (times, gaps, speeds) in SI where the scene gives them
     gap_m = ini.gap_m
-    if scene.kind == "prescribed":
-        gap_m = scene.gap_m[0]
+    if kinematics is not None:
+        gap_m = kinematics[1][0]
     if not compliant and gap_m is None:
         raise SettingError(
             "initial.gap_m",
@@ -130,13 +133,17 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
     ref = Reference.for_parameters(p) if compliant else Reference.for_parameters(p, h=gap_m)
     if gap_m is None:
         gap_m = ref.h * (DEFAULT_GAP_OVER_STEADY if ini.gap_over_steady is None else ini.gap_over_steady)
-    _check_initial_gap(gap_m, ref, p.cylinder.radius, ini, scene)
+    _check_initial_gap(gap_m, ref, p.cylinder.radius, ini, kinematics is not None)
     eta0 = gap_m / ref.h
 
     # loads in reference units; third component: the hydrodynamic torque the balance asks for, minus the external
     weight, alpha = p.weight, p.incline.alpha
     full = np.array(
-        [weight * math.cos(alpha) / ref.lift, weight * math.sin(alpha) / ref.shear_force, -scene.torque_N / ref.torque]
+        [
+            weight * math.cos(alpha) / ref.lift,
+            weight * math.sin(alpha) / ref.shear_force,
+            -kind.applied_torque(scene) / ref.torque,
+        ]
     )
     gap_time = 1.0 / ref.Lambda if compliant else 3.0 * math.pi / full[0]
     ramp = (
@@ -148,8 +155,8 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
     )
 
     prescribed = None
-    if scene.kind == "prescribed":
-        times, gaps, speeds = (np.asarray(v, float) for v in (scene.times_s, scene.gap_m, scene.speed_m_s))
+    if kinematics is not None:
+        times, gaps, speeds = (np.asarray(v, float) for v in kinematics)
         prescribed = (times / ref.t, gaps / ref.h, speeds / ref.u)
     if sv.grid_n == "auto":
         lam = local_compliance_max(ref.Lambda, tuple(full), eta0, scene.kind, prescribed) if compliant else None
@@ -181,7 +188,7 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         y_restart, start, notices = _restart_state(scenario, ref, grid, compliant)
         ramp = DEFAULT_RAMP_GAP_TIMES * gap_time if ramp is None else ramp
     ramp = 0.0 if ramp is None else ramp
-    if scene.kind == "prescribed":
+    if kinematics is not None:  # no loads: the scene gives the motion
         start = full = np.zeros(3)
     # stopping and saving
     if so.t_end_s is not None:
@@ -265,12 +272,13 @@ def output_path(scenario: Scenario, out_path: str | None = None) -> str:
     return scenario.output.path or os.path.join("outputs", os.path.splitext(os.path.basename(scenario.path))[0] + ".h5")
 
 
-def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, scene) -> None:
-    """The initial gap within lubrication (<= 0.1 radius), the error naming the key the user wrote."""
+def _check_initial_gap(gap_m: float, ref: Reference, radius: float, ini, given: bool) -> None:
+    """The initial gap within lubrication (<= 0.1 radius), the error naming the key the user wrote (`given`: the
+    scene's kinematics give it, as the first of `scene.gap_m`)."""
     limit = MAX_GAP_OVER_RADIUS * radius
     if gap_m <= limit:
         return
-    if scene.kind == "prescribed":
+    if given:
         check_range("scene.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius) for the first value")
     if ini.gap_m is not None:
         check_range("initial.gap_m", gap_m, 0.0, limit, units="m (0.1 of the radius)")
@@ -382,10 +390,11 @@ def expected_warnings(plan: Plan) -> list[str]:
     warnings (`physics.validity`, the run's own) at the state the run heads for: the closed-form steady state of a
     torque-free compliant scene, or a prescribed scene's gaps and speeds. `run` reports them over its trajectory."""
     sc = plan.scenario
+    kind = get_scene(sc.scene.kind)
     if plan.prescribed is not None:
-        h, u = np.asarray(sc.scene.gap_m, float), np.asarray(sc.scene.speed_m_s, float)
+        h, u = (np.asarray(v, float) for v in kind.kinematics(sc.scene)[1:])
         at = "at the prescribed gaps and speeds"
-    elif plan.compliant and sc.scene.kind == "torque_free":
+    elif plan.compliant and kind.buoyancy_steady:
         h, u = np.array([plan.ref.h]), np.array([plan.ref.u])
         at = f"at the closed-form steady state (h_f = {plan.ref.h:.4g} m)"
     else:

@@ -22,6 +22,7 @@ from .integration.outcomes import Status
 from .io import output, storage
 from .io.recorders import HDF5Recorder, ProgressMeter, SeriesRecorder
 from .io.scenario import Scenario
+from .models import scenes
 from .models.base import AbstractSystem
 from .models.loads import Loads, Prescribed
 from .models.reduced import ReducedSystem
@@ -141,7 +142,7 @@ def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 12) -> np.n
     The lift residual is read from the run's own observation program (`observe`, needed for the run anyway, so
     the start costs no program of its own) and solved for alpha by the secant method: the residual is nearly
     affine in alpha, so it converges in two or three evaluations, to the round-off of the lift."""
-    if system.scene == "prescribed":
+    if scenes.get(system.scene).kinematics_given:  # no loads to balance
         return y0
     y0 = np.asarray(y0, dtype=float)
     n = system.n_nodes
@@ -190,7 +191,7 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
     """
     r, a = setup.ref, setup.scenario.parameters.cylinder.radius
     end = np.asarray(setup.system.loads.end)
-    if setup.system.scene == "prescribed":
+    if scenes.get(setup.system.scene).kinematics_given:
         zero = np.zeros_like(obs["lift"])
         res_lift, res_drag = zero, zero
         drag_scale = np.maximum(np.max(np.abs(obs["drag"])), defaults.FLOOR)
@@ -521,7 +522,7 @@ def _lubricated_start(scenario: Scenario) -> Scenario:
     ini, p = scenario.initial, scenario.parameters
     if ini.gap_over_steady is not None or ini.gap_m is not None or ini.kind != "rigid_pressure":
         return scenario
-    if not p.layer.compliant or scenario.scene.kind == "prescribed":
+    if not p.layer.compliant or scenes.get(scenario.scene.kind).kinematics_given:
         return scenario
     limit = planning.MAX_GAP_OVER_RADIUS * p.cylinder.radius  # the plan's test of the default start
     if planning.DEFAULT_GAP_OVER_STEADY * Reference.for_parameters(p).h <= limit:
@@ -620,7 +621,7 @@ def direct_steady(setup: Setup):
     the default scene), which load and run while the main thread integrates: on two or more cores the comparison
     then costs little of the run's wall time."""
     p = setup.scenario.parameters
-    if not p.layer.compliant or setup.system.scene != "torque_free":
+    if not p.layer.compliant or not scenes.get(setup.system.scene).buoyancy_steady:
         return None
     import concurrent.futures
 
@@ -653,7 +654,7 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
             out[f"rel_diff_{k}"] = out[k] / out[f"{k}_closed"] - 1.0
         if out["h_f"] > 0:  # undefined for a cylinder below the undeformed surface (no NaN in the summary)
             out["Lambda"] = laws.get(p.wall_law).Lambda(p, out["u_c"], out["h_f"])
-        if direct and setup.system.scene == "torque_free":
+        if direct and scenes.get(setup.system.scene).buoyancy_steady:
             from .models.steady import steady_state
 
             try:

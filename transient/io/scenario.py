@@ -22,6 +22,8 @@ except ModuleNotFoundError:  # Python < 3.11
     import tomli as tomllib  # type: ignore[no-redef]
 
 from ..errors import ParameterError, ScenarioError, SettingError
+from ..models.scenes import get as get_scene
+from ..models.scenes import names as scene_names
 from ..physics.params import FLAT_FIELDS, Parameters, wall_law_choices
 from . import settings as st
 
@@ -407,18 +409,22 @@ def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:
     given = {f"{s}.{k}" for s, keys in t.items() if isinstance(keys, dict) for k in keys}
     out = []
     kind = scenario.scene.kind
-    for key in ("scene.times_s", "scene.gap_m", "scene.speed_m_s"):
-        if key in given and kind != "prescribed":
-            out.append(f"{key} is not used: it needs scene.kind = 'prescribed' (the file has {kind!r})")
+    scene = get_scene(kind)
+    for key in sorted(k for k in given if k.startswith("scene.") and k != "scene.kind"):
+        name = key.partition(".")[2]
+        users = [s for s in scene_names() if name in get_scene(s).keys]
+        if name not in scene.keys and users and name != "torque_N":  # a torque on another scene is refused outright
+            needs = " or ".join(f"scene.kind = {s!r}" for s in users)
+            out.append(f"{key} is not used: it needs {needs} (the file has {kind!r})")
     if "initial.restart_file" in given and scenario.initial.kind != "restart":
         out.append(
             f"initial.restart_file is not used: it needs initial.kind = 'restart' (the file has {scenario.initial.kind!r})"
         )
-    if kind == "prescribed":
+    if scene.kinematics_given:
         for key in ("initial.gap_m", "initial.gap_over_steady"):
             if key in given:
                 out.append(f"{key} is not used: a prescribed scene starts at its first scene.gap_m")
-    if verb == "steady" and "scene.kind" in given and kind != "torque_free":
+    if verb == "steady" and "scene.kind" in given and not scene.buoyancy_steady:
         out.append(
             f"scene.kind = {kind!r} is not used: `transient steady` solves the torque-free buoyancy-driven state"
         )

@@ -17,7 +17,9 @@ from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
 from ..integration.methods import LINEAR_SOLVERS, ROOT_FINDERS
 from ..integration.methods import names as method_names
-from ..models.scenes import MODELS, SCENES
+from ..models.scenes import MODELS
+from ..models.scenes import get as get_scene
+from ..models.scenes import names as scene_names
 
 INF = math.inf
 
@@ -100,7 +102,7 @@ class InitialSettings(_Section):
 
 @dataclasses.dataclass(frozen=True)
 class SceneSettings(_Section):
-    """[scene]: what is imposed on the cylinder (`SCENES`)."""
+    """[scene]: what is imposed on the cylinder (a registered scene, `models.scenes`, and the keys it reads)."""
 
     kind: str = "torque_free"
     torque_N: float = 0.0
@@ -110,7 +112,7 @@ class SceneSettings(_Section):
 
     SECTION: ClassVar[str] = "scene"
     KEYS: ClassVar[dict] = {
-        "kind": Key(str, choices=SCENES),
+        "kind": Key(str, choices=scene_names),
         "torque_N": Key(float),
         "times_s": Key(list),
         "gap_m": Key(list),
@@ -121,27 +123,13 @@ class SceneSettings(_Section):
         for name in ("times_s", "gap_m", "speed_m_s"):
             if isinstance(getattr(self, name), list):
                 object.__setattr__(self, name, tuple(getattr(self, name)))
-        if self.torque_N != 0.0 and self.kind != "torque":
+        scene = get_scene(self.kind)
+        if self.torque_N != 0.0 and "torque_N" not in scene.keys:
+            users = " or ".join(f"scene.kind = {s!r}" for s in scene_names() if "torque_N" in get_scene(s).keys)
             raise SettingError(
-                "scene.torque_N",
-                self.torque_N,
-                "scene.kind = 'torque'",
-                f"scene.torque_N = {self.torque_N!r} needs scene.kind = 'torque'",
+                "scene.torque_N", self.torque_N, users, f"scene.torque_N = {self.torque_N!r} needs {users}"
             )
-        if self.kind != "prescribed":
-            return
-        times, gaps, speeds = (self.times_s or (), self.gap_m or (), self.speed_m_s or ())
-        if not (len(times) >= 2 and len(times) == len(gaps) == len(speeds)):
-            raise SettingError(
-                "scene.times_s",
-                None,
-                "equal-length lists of at least 2 values",
-                "scene.times_s, scene.gap_m, scene.speed_m_s: allowed equal-length lists of at least 2 values",
-            )
-        if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
-            raise SettingError("scene.times_s", list(times), "increasing, starting at 0")
-        if any(g <= 0 for g in gaps):
-            raise SettingError("scene.gap_m", list(gaps), "values in (0, inf)")
+        scene.check(self)
 
 
 def structured() -> tuple[str, ...]:

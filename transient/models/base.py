@@ -22,7 +22,7 @@ class Elimination(NamedTuple):
 
 
 class AbstractSystem(eqx.Module):
-    """A model of the coupled motion in reference units: state y, time tau, scene (`SCENES`), loads."""
+    """A model of the coupled motion in reference units: state y, time tau, scene (a registered scene's name, `scenes`), loads."""
 
     loads: eqx.AbstractVar[Loads]
     prescribed: eqx.AbstractVar[Prescribed | None]

@@ -11,6 +11,7 @@ import dataclasses
 import math
 
 from ..physics.laws import find, reduced_model_laws
+from . import scenes
 from .scenes import MODELS
 
 # The reduced model's largest error against the full DAE along the torque-free relaxation from 2 h*, as C Lambda*^2
@@ -37,8 +38,8 @@ def rigid_error(
     """Estimated relative error of the rigid model and what it is (reference units: eps = Lambda_r)."""
     if not compliant:
         return 0.0, "rigid wall"
-    if scene == "prescribed":
-        return math.inf, "the prescribed scene records the soft forces, which a rigid wall has not"
+    if "rigid" not in scenes.get(scene).models:
+        return math.inf, scenes.get(scene).not_rigid_because or f"the rigid model is not derived for the {scene} scene"
     lz, lx, lt = loads
     lm = 0.5 * (lx - lt)
     if lz <= 0:
@@ -56,7 +57,7 @@ def rigid_error(
 
 def local_compliance_max(eps: float, loads, eta0: float, scene: str, prescribed=None) -> float:
     """The largest local compliance Lambda = eps U eta^(-5/2) expected along the run (reference units)."""
-    if scene == "prescribed" and prescribed is not None:
+    if scenes.get(scene).kinematics_given and prescribed is not None:
         _, gaps, speeds = prescribed
         return max(eps * abs(u) * g**-2.5 for g, u in zip(gaps, speeds))
     lz, lx, lt = loads
@@ -74,6 +75,8 @@ def reduced_error(
     law = find(wall_law)
     if law is None or not law.reduced_model:
         return math.inf, f"the reduced model is derived for {reduced_model_laws()}, not {wall_law}"
+    if "reduced" not in scenes.get(scene).models:
+        return math.inf, f"the reduced model is not derived for the {scene} scene"
     if initial == "restart":
         return math.inf, "a restart carries a pressure field, which the reduced model has not"
     lam = local_compliance_max(eps, loads, eta0, scene, prescribed)

@@ -22,6 +22,7 @@ import jax
 import jax.numpy as jnp
 
 from .. import _jax  # noqa: F401  (float64)
+from . import scenes
 from .base import AbstractSlavedSystem, Elimination
 from .loads import Loads, Prescribed
 
@@ -59,6 +60,21 @@ def inverse_gap(eps, eta, V, deta):
     return PI / jnp.sqrt(eta) + eps * GAP_SQUEEZE * deta / eta**3.5 + eps**2 * GAP_SECOND * V**2 / eta**5.5
 
 
+def gap_rate(eps, eta, V, lz, squeeze=0.0):
+    """eta' from the lift balance at sliding V under the lift load l_z, with the lift's squeeze terms `squeeze`
+    (zero at leading order): (2 eta^(3/2)/(3 pi)) (eps (3 pi/8) V^2/eta^(7/2) + squeeze - l_z)."""
+    return (2.0 * eta**1.5 / (3 * PI)) * (eps * LIFT_SLIDING * V**2 / eta**3.5 + squeeze - lz)
+
+
+def corrections(eps, eta, leading):
+    """(the moment's O(eps) terms, the lift's eta'' and eta'^2 terms) on the leading-order manifold `leading` =
+    (V0, eta0', V0', eta0'')."""
+    V0, deta0, dV0, d2eta0 = leading
+    moment_rest = moment(eps, eta, V0, deta0, dV0) - PI * V0 / jnp.sqrt(eta)
+    squeeze = lift(eps, eta, 0.0, deta0, d2eta0) + 1.5 * PI * deta0 / eta**1.5
+    return moment_rest, squeeze
+
+
 def pressure(X, eps, eta, V, deta):
     """The rigid-wall pressure plus the steady O(eps) deformation correction (units p_r): what the reduced model
     records as its pressure profile (the transient O(eps) parts are not included)."""
@@ -85,15 +101,7 @@ class ReducedSystem(AbstractSlavedSystem):
 
     def _leading(self, tau, eta):
         """Leading-order (V, eta') as functions of (tau, eta): the slow manifold the corrections are evaluated on."""
-        if self.scene == "prescribed":
-            return self.prescribed.u(tau), self.prescribed.eta_rate(tau)
-        lz, lx, lt = self.loads(tau)
-        if self.scene == "held":
-            V = lx * jnp.sqrt(eta) / (2 * PI)
-        else:
-            V = 0.5 * (lx - lt) * jnp.sqrt(eta) / PI
-        deta = (2.0 * eta**1.5 / (3 * PI)) * (self.eps * LIFT_SLIDING * V**2 / eta**3.5 - lz)
-        return V, deta
+        return scenes.get(self.scene).reduced_leading(self, tau, eta)
 
     def _leading_rates(self, tau, eta):
         """(V, eta', V', eta'') on the slow manifold: the total tau-derivatives of `_leading` along eta' itself."""
@@ -102,29 +110,8 @@ class ReducedSystem(AbstractSlavedSystem):
         return V, deta, dV, d2eta
 
     def unknowns(self, tau, eta):
-        """(V, eta', W) at (tau, eta)."""
-        eps = self.eps
-        V0, deta0, dV0, d2eta0 = self._leading_rates(tau, eta)
-        if self.scene == "prescribed":
-            U, deta = V0, deta0
-            # int tau = -int X P + W int dX/H = 0 with V = 2U - W; the O(eps) terms taken at the leading order (V = U)
-            S = inverse_gap(eps, eta, U, deta)
-            M_rest = moment(eps, eta, U, deta, dV0) - PI * U / jnp.sqrt(eta)
-            W = (2.0 * PI * U / jnp.sqrt(eta) + M_rest) / (S + PI / jnp.sqrt(eta))
-            return jnp.stack([2.0 * U - W, deta, W])
-        lz, lx, lt = self.loads(tau)
-        corrections = moment(eps, eta, V0, deta0, dV0) - PI * V0 / jnp.sqrt(eta)
-        squeeze = lift(eps, eta, 0.0, deta0, d2eta0) + 1.5 * PI * deta0 / eta**1.5  # the eta'' and eta'^2 terms
-        if self.scene == "held":
-            S_rest = inverse_gap(eps, eta, V0, deta0) - PI / jnp.sqrt(eta)
-            V = (lx - corrections - V0 * S_rest) * jnp.sqrt(eta) / (2 * PI)
-            W = V
-        else:
-            V = (0.5 * (lx - lt) - corrections) * jnp.sqrt(eta) / PI
-        deta = (2.0 * eta**1.5 / (3 * PI)) * (eps * LIFT_SLIDING * V**2 / eta**3.5 + squeeze - lz)
-        if self.scene != "held":
-            W = 0.5 * (lx + lt) / inverse_gap(eps, eta, V, deta)
-        return jnp.stack([V, deta, W])
+        """(V, eta', W) at (tau, eta): the scene's balances of the loads above (`AbstractScene.reduced_unknowns`)."""
+        return scenes.get(self.scene).reduced_unknowns(self, tau, eta, self._leading_rates(tau, eta))
 
     def solve(self, tau, y):
         eta = y[0]
@@ -164,4 +151,4 @@ def naive_rates(system: ReducedSystem, tau, z):
     return jnp.stack([deta, d2eta, dV])
 
 
-__all__ = ["ReducedSystem", "inverse_gap", "lift", "moment", "naive_rates", "pressure"]
+__all__ = ["ReducedSystem", "corrections", "gap_rate", "inverse_gap", "lift", "moment", "naive_rates", "pressure"]

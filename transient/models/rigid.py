@@ -5,24 +5,15 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
+from . import scenes
 from .base import AbstractSlavedSystem, Elimination
 from .loads import Loads, Prescribed
 
 
 def rigid_unknowns(tau, eta, loads: Loads, prescribed: Prescribed | None, scene: str):
-    """(V, eta', W) on a rigid wall at gap eta: from the closed-form loads of `RigidSystem`, or the
-    prescribed kinematics (torque-free, so W = V)."""
-    if scene == "prescribed":
-        assert prescribed is not None, "a prescribed scene carries its kinematics"
-        V = prescribed.u(tau)
-        return jnp.stack([V, prescribed.eta_rate(tau), V])
-    lz, lx, lt = loads(tau)
-    r = jnp.sqrt(eta)
-    deta = -2.0 * eta**1.5 * lz / (3.0 * jnp.pi)
-    tq = 0.0 if scene == "held" else lt
-    # drag 2 pi V/r + pi (W - V)/r = l_x and torque pi (W - V)/r = tq (held: W = V, torque recorded)
-    V = (lx - tq) * r / (2.0 * jnp.pi)
-    return jnp.stack([V, deta, V + tq * r / jnp.pi])
+    """(V, eta', W) on a rigid wall at gap eta: the scene's balance of the closed-form loads of `RigidSystem`
+    (`AbstractScene.rigid_unknowns`)."""
+    return scenes.get(scene).rigid_unknowns(tau, eta, loads, prescribed)
 
 
 def rigid_pressure(X, eta, V, deta):

@@ -26,6 +26,7 @@ import jax.numpy as jnp
 from .. import defaults
 from ..discretisation.films import AbstractFilm, FiniteVolumeFilm
 from ..integration.linalg import WoodburySolve, inv3
+from . import scenes
 from .base import AbstractSystem, Elimination
 from .loads import Loads, Prescribed
 
@@ -59,12 +60,7 @@ class FilmSystem(AbstractSystem):
             "drag": ev["drag"] - lx,
             "torque": ev["shear"] - lt,
         }
-        if self.scene == "held":
-            chosen = (rows["lift"], rows["drag"], u[0] - u[2])
-        elif self.scene == "prescribed":
-            chosen = (u[1] - self.prescribed.eta_rate(tau), 0.5 * (u[0] + u[2]) - self.prescribed.u(tau), ev["shear"])
-        else:  # torque_free and torque: the applied torque is l_t (zero for torque_free)
-            chosen = (rows["lift"], rows["drag"], rows["torque"])
+        chosen = scenes.get(self.scene).film_rows(rows, u, ev, tau, self.prescribed)
         return jnp.stack(chosen), ev
 
     def solve(self, tau, y):
@@ -129,7 +125,7 @@ class FilmSystem(AbstractSystem):
         _, eta, _, _ = self.split(y)
         n = self.n_nodes
         gap = jnp.abs(dy[n]) / jnp.abs(eta) / self.film.Lambda_r  # |eta|: soft layers settle with h_f < 0
-        if self.scene != "prescribed":
+        if not scenes.get(self.scene).kinematics_given:
             return gap
         # The scene sets the gap's rate (zero once its table is flat) and leaves the film free; lift, drag and spin
         # are algebraic in the pressure at given kinematics, so the film's relaxation is what must have settled. It
