@@ -8,8 +8,9 @@ Expected values, each by another route:
   W = 0, as for the torque-free slide): the gap to 1e-8 (the run at rtol 1e-10 integrates it, 100 times its
   tolerance for the error accumulated over the steps), u_c to round-off at the computed gap, a Omega/u_c = 1;
 - on a soft layer, the shipped `torque` scene with the external torque the rolling run records at its end: the
-  same balances with the torque given instead of W, so it relaxes to the same steady state (within the steady
-  tolerance's reach, 1e-6; both runs stop at a gap rate of 1e-9 per gap time).
+  same balances with the torque given instead of W, so it relaxes to the same steady state: 1e-8, ten times the
+  steady tolerance at which both runs stop (a gap rate of 1e-9 per gap time leaves each about that far from its
+  steady state; measured 2e-10 to 5e-10).
 """
 
 import math
@@ -91,7 +92,7 @@ def test_a_registered_scene_relaxes_on_a_soft_layer_to_the_torque_it_records(rol
     given = transient.run(path, str(tmp_path / "t.h5"))
     assert given.status == "steady"
     for k in ("u_c", "h_f", "omega"):
-        assert given.steady[k] == pytest.approx(roll.steady[k], rel=1e-6), k
+        assert given.steady[k] == pytest.approx(roll.steady[k], rel=1e-8), k
 
 
 def test_an_unregistered_scene_is_refused_by_name(tmp_path):
