@@ -267,3 +267,12 @@ def test_figures(tmp_path):
     rel = d["omega"] / d["omega_closed"] - 1
     assert abs(rel[0]) < 1e-3  # Lambda* = 0.01: the closed form's O(Lambda*^2) error
     assert rel[-1] < -0.1  # the softest layers: the closed form overestimates the spin
+
+
+def test_every_verbs_help_prints_its_text_as_written():
+    # argparse %-formats help strings but not descriptions: a '%%' in a description is printed as '%%'
+    from transient.cli import build_parser
+
+    parser = build_parser()
+    for name, sub in parser._subparsers._group_actions[0].choices.items():
+        assert "%%" not in sub.format_help(), name

@@ -869,7 +869,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fit the free keys of a scenario to measurements (one CSV row per experiment: the scenario keys it "
         "varies, the measured u_c_m_s, omega_rad_s, h_f_m, h_min_m, and optional sigma_ columns) by "
         "Levenberg-Marquardt on exact gradients of the direct steady solve. Prints the estimates with their standard "
-        "errors, 95 %% intervals and correlations, and says which combination the data leave undetermined. Exit 0 "
+        "errors, 95 % intervals and correlations, and says which combination the data leave undetermined. Exit 0 "
         "when fitted, 1 when the model failed at every start, 2 on bad input.",
     )
     p.add_argument("data", help="the measurements (CSV)")
