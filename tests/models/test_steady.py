@@ -223,3 +223,30 @@ def test_sliding_rejects_bad_lambda():
     for bad in (-0.1, 101.0, math.nan):
         with pytest.raises(ValueError, match="Lambda"):
             sliding_coefficients(bad)
+
+
+@pytest.mark.parametrize("scenario", ["centimetre_gel.toml", "pdms_film.toml"])
+def test_the_thinnest_film_is_the_interpolants_minimum(scenario):
+    # The reported h_min against the film's interpolant sampled densely (2e5 points) between the thinnest node's
+    # neighbours, an independent read of the same curve: to 1e-12, the interpolant's own rounding. (Read off 401
+    # samples, as before, h_min stood 2.7e-9 and 5.7e-9 above it.)
+    import os
+
+    from transient.models import contact
+    from transient.models.steady import film_extent
+
+    from ..helpers import SCENARIOS
+
+    p = transient.load_scenario(os.path.join(SCENARIOS, scenario)).parameters
+    s = steady_state(p)
+    root, n = s.root, s.root.grid.n
+    if root.formulation == "contact":
+        Lam, H_f = contact.scales(p, root.law, root.length).compliance, root.z[n + 3]
+    else:
+        Lam, H_f = float(np.exp(root.z[n + 3])), 1.0
+    opening = np.asarray(root.Op) @ root.z[: n + 1]
+    X = root.grid.X
+    i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
+    x = np.linspace(X[i - 1], X[i + 1], 200_001)
+    dense = np.min(H_f + x**2 + Lam * root.grid.interpolate_opening(opening, x))
+    assert film_extent(root.z, root.grid, root.Op, Lam, H_f)[0] == pytest.approx(dense, rel=1e-12)

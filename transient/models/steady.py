@@ -485,11 +485,13 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     h_min = float(np.min(H(np.array([x_min]))))
     inside = np.flatnonzero(nodes <= 2 * h_min) + 1
 
-    def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order: sampled, then linear between the samples
-        x = np.linspace(a, b, 4097)
-        k = max(int(np.argmax(H(x) > 2 * h_min)), 1)
-        (x0, x1), (h0, h1) = x[k - 1 : k + 1], H(x[k - 1 : k + 1])
-        return x0 + (2 * h_min - h0) * (x1 - x0) / (h1 - h0) if h1 != h0 else x0
+    def crossing(a, b):  # H(a) <= 2 h_min < H(b), either order: bracketed by nested samples, then linear between
+        for _ in range(REFINE_LEVELS):
+            x = np.linspace(a, b, REFINE_SAMPLES)
+            k = max(int(np.argmax(H(x) > 2 * h_min)), 1)
+            a, b = x[k - 1], x[k]
+        (h0, h1) = H(np.array([a, b]))
+        return a + (2 * h_min - h0) * (b - a) / (h1 - h0) if h1 != h0 else a
 
     j0, j1 = (inside[0], inside[-1]) if inside.size else (i, i)
     left = crossing(X[j0], X[j0 - 1]) if j0 > 1 else X[1]
@@ -497,9 +499,15 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     return h_min, float(left), float(right)
 
 
+REFINE_SAMPLES, REFINE_LEVELS = 65, 4
+"""The film's thinnest point and its edges are read between nodes by nested samples: REFINE_SAMPLES over the
+bracket, then as many again over the best one's neighbourhood, REFINE_LEVELS times: a resolution finer than 1e-6 of
+the nodes' spacing from 260 evaluations of the interpolant (single samples at that resolution would need 1e6)."""
+
+
 def thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> float:
-    """Where H = H_f + X^2 + Lam (Op P) is least (grid units): the best of 401 samples between the thinnest node's
-    neighbours (`film_extent`'s H_min is H there)."""
+    """Where H = H_f + X^2 + Lam (Op P) is least (grid units): between the thinnest node's neighbours, by nested
+    samples (`REFINE_SAMPLES`; `film_extent`'s H_min is H there)."""
     return _thinnest(np.asarray(Op) @ np.asarray(z[: grid.n + 1]), grid, Lam, H_f)[0]
 
 
@@ -507,8 +515,12 @@ def _thinnest(opening: np.ndarray, grid: WholeLine, Lam: float, H_f: float) -> t
     """`thinnest` from the opening at the nodes: (X there, the thinnest node's index)."""
     n, X = grid.n, grid.X
     i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
-    x = np.linspace(X[max(i - 1, 1)], X[min(i + 1, n - 1)], 401)
-    return float(x[np.argmin(H_f + x**2 + Lam * grid.interpolate_opening(opening, x))]), i
+    a, b = X[max(i - 1, 1)], X[min(i + 1, n - 1)]
+    for _ in range(REFINE_LEVELS):
+        x = np.linspace(a, b, REFINE_SAMPLES)
+        k = int(np.argmin(H_f + x**2 + Lam * grid.interpolate_opening(opening, x)))
+        a, b = x[max(k - 1, 0)], x[min(k + 1, REFINE_SAMPLES - 1)]
+    return float(x[k]), i
 
 
 def _at_target(evaluate, c, target, Op, v):
