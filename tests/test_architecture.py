@@ -40,7 +40,9 @@ ALLOWED = {
         "process",
         "errors",
     },
+    "report": {"physics", "integration.methods"},
     "cli": {
+        "report",
         "physics",
         "discretisation",
         "integration",

@@ -14,6 +14,7 @@ import time
 
 
 def _steady(args) -> int:
+    from . import report
     from .errors import NonConvergence, NoSteadyState
     from .integration import interrupts
     from .io.scenario import load, unused_settings
@@ -47,37 +48,14 @@ def _steady(args) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
     else:
-        d = s.relative_differences
-        lam = f"{s.Lambda:.6g}" if s.Lambda is not None else "undefined (h_f <= 0)"
-        print(f"{scenario.path}: buoyancy-driven steady state (Lambda = {lam}, Lambda* = {s.closed.Lambda_star:.6g})")
-        print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
-        applies = out["closed_form_applies"]
-        print(
-            f"  {'':8s} {'numerical':>14s} {_closed_label(s.closed.law, s.parameters.wall_law):>14s} {'rel. diff':>11s}"
-        )
-        for name, unit, num, closed in (
-            ("u_c", "m/s", s.u_c, s.closed.u_c),
-            ("h_f", "m", s.h_f, s.closed.h_f),
-            ("omega", "rad/s", s.omega, s.closed.omega),
-        ):
-            tail = f"{closed:14.8e} {d[name]:+11.3e}" if applies else f"{'n/a':>14s} {'':11s}"
-            print(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {tail}")
-        print(
-            f"  h_min [m]      {s.h_min:14.8e}  (the thinnest film; h_f is the lowest point's height above the undeformed surface)"
-        )
-        print(f"  half-width [m] {s.half_width:14.8e}  (where the film is thinner than 2 h_min)")
-        if not applies:
-            print(f"  {_no_closed_form(s.closed.Lambda_star, s.closed.law)}")
-        print(
-            f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n}, "
-            f"{s.method} scales)"
-        )
+        print("\n".join(report.steady_lines(scenario, s, out)))
     return 0
 
 
 def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
     """`steady` where the direct Newton solve failed: the relaxation (`simulation.relax`) reported in its place,
     saying so; exit 0 if it reached the steady state."""
+    from . import report
     from .simulation import relax
 
     print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
@@ -105,19 +83,12 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
     else:
-        how = "relaxed to its steady state" if ok else f"did not reach a steady state ({r.message})"
-        print(f"{scenario.path}: buoyancy-driven steady state by relaxation: {how} at t = {s['t_final']:.6g} s")
-        print(f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}")
-        for name, unit in (("u_c", "m/s"), ("h_f", "m"), ("h_min", "m"), ("omega", "rad/s")):
-            print(f"  {name + ' [' + unit + ']':14s} {s[name]:14.8e}")
-        print(
-            f"  steady measure {out['steady_measure']:.3g}; {out['steps']} steps on spectral n = {out['grid_n']}; "
-            f"{out['wall_s']:.2f} s in all"
-        )
+        print("\n".join(report.relaxed_lines(scenario, out, r.status == "steady", r.message)))
     return 0 if ok else 1
 
 
 def _run(args) -> int:
+    from . import report
     from .integration import interrupts
     from .io.scenario import load, unused_settings
     from .simulation import run
@@ -147,7 +118,7 @@ def _run(args) -> int:
         if interrupts.requested():
             raise KeyboardInterrupt
         result = run(sc, out_path=args.output, quiet=args.quiet, replace=args.replace)
-        print(_summary(sc.path, result))
+        print("\n".join(report.run_lines(sc.path, result)))
         for w in result.warnings:
             print(f"  warning: {w}")
         if result.note:
@@ -174,69 +145,6 @@ def _check_outputs(scenarios, out: str | None) -> dict:
             )
         targets[target] = sc.path
     return targets
-
-
-def _no_closed_form(Lambda_star: float, law: str) -> str:
-    """Why no closed form is shown (`closed_forms.closed_form_applies`): the expansion's range or the stand-in law."""
-    from .physics.closed_forms import CLOSED_FORM_MAX_LAMBDA
-
-    if Lambda_star > CLOSED_FORM_MAX_LAMBDA:
-        why = f"Lambda* = {Lambda_star:.3g} > {CLOSED_FORM_MAX_LAMBDA:g}: beyond the small-compliance expansion"
-    else:
-        why = f"the {law} law's closed form stands in for a layer that law does not describe"
-    return f"closed form: none applies ({why})"
-
-
-def _closed_label(law: str, wall_law: str) -> str:
-    """The closed-form column's head, naming the thin law whose closed form stands in for the exact layer's."""
-    return "closed form" if law == wall_law else f"{law} form"
-
-
-def _summary(path, r) -> str:
-    s, sv = r.steady, r.solver
-    lines = [
-        f"{path} -> {r.path}",
-        f"  status: {r.status} ({r.message}) at t = {s['t_final']:.6g} s",
-        f"  model: {r.setup.plan.model} ({r.setup.plan.choice.reason})",
-        f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
-    ]
-    if r.setup.plan.model == "full":
-        lines.insert(3, f"  grid: {r.setup.grid.kind} n = {r.setup.grid.n} ({r.setup.plan.grid_reason})")
-    if "u_c_closed" in s:
-        direct = "u_c_direct" in s
-        head = (
-            f"  {'':14s} {'final':>14s}"
-            + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "")
-            + f" {_closed_label(s['closed_form_law'], r.setup.scenario.parameters.wall_law):>14s} {'rel. diff':>10s}"
-        )
-        lines.append(head)
-        for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
-            row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
-            if direct:
-                row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
-            applies = s.get("closed_form_applies", True)
-            row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}" if applies else f" {'n/a':>14s}"
-            lines.append(row)
-        thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
-        lines.append(thinnest + "  (the thinnest film)")
-        if direct and s.get("contact_half_width_direct") is not None:
-            lines.append(
-                f"  half-width [m] {'':14s} {s['contact_half_width_direct']:14.8e}  (where the film is thinner than "
-                f"2 h_min; the direct solve in {s['direct_method']} scales)"
-            )
-        lam = (
-            f"{s['Lambda']:.6g}"
-            if "Lambda" in s
-            else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
-        )
-        lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
-        if not s.get("closed_form_applies", True):
-            lines.append(f"  {_no_closed_form(s['Lambda_star'], s['closed_form_law'])}")
-        p = r.setup.scenario.parameters
-        lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
-    else:
-        lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
-    return "\n".join(lines)
 
 
 def _check(args) -> int:
@@ -294,6 +202,7 @@ def _check_sweep(path: str) -> None:
 
 
 def _inspect(args) -> int:
+    from . import report
     from .io.storage import json_default, load
     from .post.analysis import analyse
 
@@ -307,55 +216,7 @@ def _inspect(args) -> int:
         a["parameters"] = tr.parameters.flat()
         print(json.dumps(a, indent=2, default=json_default))
         return 0
-    print(f"{args.file}: {a['status']} ({a['message']}); {a['samples']} samples to t = {a['t_final_s']:.6g} s")
-    print(f"  scenario: {tr.attrs.get('scenario_path', '')} (resolved text in the file's 'scenario' attribute)")
-    print(
-        "  parameters: "
-        + ", ".join(f"{k} = {v:g}" if not isinstance(v, str) else f"{k} = {v}" for k, v in tr.parameters.flat().items())
-    )
-    print(f"  wall law: {tr.parameters.wall_law} ({tr.parameters.wall_law_reason})")
-    if "model" in tr.attrs:
-        print(f"  model: {tr.attrs['model']} ({tr.attrs.get('model_reason', '')})")
-    s, f = tr.steady, a["final"]
-    for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
-        row = f"  {k:6s} final {f[k]:.8e} {unit}"
-        if f"{k}_direct" in s:
-            row += f"; direct Newton {s[k + '_direct']:.8e} ({s['rel_diff_' + k + '_direct']:+.2e})"
-        if f"{k}_closed" in s:
-            row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
-        print(row)
-    d = a["steady_detection"]
-    print(
-        f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}"
-    )
-    if a.get("relaxation_time_s"):
-        rt = a["relaxation_time_s"]
-        print("  late relaxation time: " + ", ".join(f"{k} {v:.4g} s" if v else f"{k} n/a" for k, v in rt.items()))
-    if a.get("spin_peak"):
-        sp = a["spin_peak"]
-        print(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
-    sv = a["solver"]
-    from .integration.methods import find
-
-    method = find(str(sv.get("method", "")))
-    rf = f" (root finder {sv.get('root_finder')})" if method is not None and method.root_finder else ""
-    grid = (
-        f"{sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}"
-        if sv.get("model", "full") in ("full", "film")
-        else f"no grid ({sv.get('model')} model)"
-    )
-    print(
-        f"  solver: {sv.get('method')}{rf}, {grid}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
-        f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s"
-    )
-    print(
-        "  validity: "
-        + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items())
-    )
-    for w in a["warnings"]:
-        print(f"  warning: {w}")
-    for note in a["notes"]:
-        print(f"  note: {note}")
+    print("\n".join(report.inspect_lines(args.file, tr, a)))
     return 0
 
 

@@ -1,0 +1,176 @@
+"""The text the verbs print: one function per report, from results to lines (no printing, no I/O, no JAX).
+
+`steady_lines` (`transient steady`), `relaxed_lines` (its relaxation fallback), `run_lines` (`transient run`, one
+scenario), `inspect_lines` (`transient inspect`); units in every row's label.
+"""
+
+from __future__ import annotations
+
+
+def no_closed_form(Lambda_star: float, law: str) -> str:
+    """Why no closed form is shown (`closed_forms.closed_form_applies`): the expansion's range or the stand-in law."""
+    from .physics.closed_forms import CLOSED_FORM_MAX_LAMBDA
+
+    if Lambda_star > CLOSED_FORM_MAX_LAMBDA:
+        why = f"Lambda* = {Lambda_star:.3g} > {CLOSED_FORM_MAX_LAMBDA:g}: beyond the small-compliance expansion"
+    else:
+        why = f"the {law} law's closed form stands in for a layer that law does not describe"
+    return f"closed form: none applies ({why})"
+
+
+def closed_label(law: str, wall_law: str) -> str:
+    """The closed-form column's head, naming the thin law whose closed form stands in for the exact layer's."""
+    return "closed form" if law == wall_law else f"{law} form"
+
+
+def steady_lines(scenario, s, out: dict) -> list[str]:
+    """A direct steady state `s` of `scenario` beside its closed form (`out`: `s.as_dict()` with `wall_s`)."""
+    d = s.relative_differences
+    lam = f"{s.Lambda:.6g}" if s.Lambda is not None else "undefined (h_f <= 0)"
+    lines = [
+        f"{scenario.path}: buoyancy-driven steady state (Lambda = {lam}, Lambda* = {s.closed.Lambda_star:.6g})",
+        f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}",
+    ]
+    applies = out["closed_form_applies"]
+    lines.append(
+        f"  {'':8s} {'numerical':>14s} {closed_label(s.closed.law, s.parameters.wall_law):>14s} {'rel. diff':>11s}"
+    )
+    for name, unit, num, closed in (
+        ("u_c", "m/s", s.u_c, s.closed.u_c),
+        ("h_f", "m", s.h_f, s.closed.h_f),
+        ("omega", "rad/s", s.omega, s.closed.omega),
+    ):
+        tail = f"{closed:14.8e} {d[name]:+11.3e}" if applies else f"{'n/a':>14s} {'':11s}"
+        lines.append(f"  {name + ' [' + unit + ']':14s} {num:14.8e} {tail}")
+    lines.append(
+        f"  h_min [m]      {s.h_min:14.8e}  (the thinnest film; h_f is the lowest point's height above the undeformed surface)"
+    )
+    lines.append(f"  half-width [m] {s.half_width:14.8e}  (where the film is thinner than 2 h_min)")
+    if not applies:
+        lines.append(f"  {no_closed_form(s.closed.Lambda_star, s.closed.law)}")
+    lines.append(
+        f"  a Omega/u_c = {s.beta:.6e}; solved in {out['wall_s']:.2f} s ({s.iterations} Newton iterations, n = {s.n}, "
+        f"{s.method} scales)"
+    )
+    return lines
+
+
+def relaxed_lines(scenario, out: dict, ok: bool, message: str) -> list[str]:
+    """The steady state found by relaxation (`out`: the record `transient steady --json` prints for it)."""
+    how = "relaxed to its steady state" if ok else f"did not reach a steady state ({message})"
+    lines = [
+        f"{scenario.path}: buoyancy-driven steady state by relaxation: {how} at t = {out['t_final']:.6g} s",
+        f"  wall law {scenario.parameters.wall_law}: {scenario.parameters.wall_law_reason}",
+    ]
+    for name, unit in (("u_c", "m/s"), ("h_f", "m"), ("h_min", "m"), ("omega", "rad/s")):
+        lines.append(f"  {name + ' [' + unit + ']':14s} {out[name]:14.8e}")
+    lines.append(
+        f"  steady measure {out['steady_measure']:.3g}; {out['steps']} steps on spectral n = {out['grid_n']}; "
+        f"{out['wall_s']:.2f} s in all"
+    )
+    return lines
+
+
+def run_lines(path, r) -> list[str]:
+    """A run's outcome (`simulation.RunResult`): status, model, grid, solver, and the final state beside the direct
+    steady state and the closed form where they apply."""
+    s, sv = r.steady, r.solver
+    lines = [
+        f"{path} -> {r.path}",
+        f"  status: {r.status} ({r.message}) at t = {s['t_final']:.6g} s",
+        f"  model: {r.setup.plan.model} ({r.setup.plan.choice.reason})",
+        f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
+    ]
+    if r.setup.plan.model == "full":
+        lines.insert(3, f"  grid: {r.setup.grid.kind} n = {r.setup.grid.n} ({r.setup.plan.grid_reason})")
+    if "u_c_closed" not in s:
+        lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
+        return lines
+    direct = "u_c_direct" in s
+    lines.append(
+        f"  {'':14s} {'final':>14s}"
+        + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "")
+        + f" {closed_label(s['closed_form_law'], r.setup.scenario.parameters.wall_law):>14s} {'rel. diff':>10s}"
+    )
+    for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
+        row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
+        if direct:
+            row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
+        applies = s.get("closed_form_applies", True)
+        row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}" if applies else f" {'n/a':>14s}"
+        lines.append(row)
+    thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
+    lines.append(thinnest + "  (the thinnest film)")
+    if direct and s.get("contact_half_width_direct") is not None:
+        lines.append(
+            f"  half-width [m] {'':14s} {s['contact_half_width_direct']:14.8e}  (where the film is thinner than "
+            f"2 h_min; the direct solve in {s['direct_method']} scales)"
+        )
+    lam = (
+        f"{s['Lambda']:.6g}" if "Lambda" in s else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
+    )
+    lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
+    if not s.get("closed_form_applies", True):
+        lines.append(f"  {no_closed_form(s['Lambda_star'], s['closed_form_law'])}")
+    p = r.setup.scenario.parameters
+    lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
+    return lines
+
+
+def inspect_lines(file: str, tr, a: dict) -> list[str]:
+    """A trajectory file's summary: `tr` as `io.storage.load` reads it, `a` its `post.analysis.analyse`."""
+    from .integration.methods import find
+
+    lines = [
+        f"{file}: {a['status']} ({a['message']}); {a['samples']} samples to t = {a['t_final_s']:.6g} s",
+        f"  scenario: {tr.attrs.get('scenario_path', '')} (resolved text in the file's 'scenario' attribute)",
+        "  parameters: "
+        + ", ".join(
+            f"{k} = {v:g}" if not isinstance(v, str) else f"{k} = {v}" for k, v in tr.parameters.flat().items()
+        ),
+        f"  wall law: {tr.parameters.wall_law} ({tr.parameters.wall_law_reason})",
+    ]
+    if "model" in tr.attrs:
+        lines.append(f"  model: {tr.attrs['model']} ({tr.attrs.get('model_reason', '')})")
+    s, f = tr.steady, a["final"]
+    for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
+        row = f"  {k:6s} final {f[k]:.8e} {unit}"
+        if f"{k}_direct" in s:
+            row += f"; direct Newton {s[k + '_direct']:.8e} ({s['rel_diff_' + k + '_direct']:+.2e})"
+        if f"{k}_closed" in s:
+            row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
+        lines.append(row)
+    d = a["steady_detection"]
+    lines.append(
+        f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}"
+    )
+    if a.get("relaxation_time_s"):
+        rt = a["relaxation_time_s"]
+        lines.append(
+            "  late relaxation time: " + ", ".join(f"{k} {v:.4g} s" if v else f"{k} n/a" for k, v in rt.items())
+        )
+    if a.get("spin_peak"):
+        sp = a["spin_peak"]
+        lines.append(f"  spin peak: omega = {sp['omega']:.4e} rad/s at t = {sp['t_s']:.4g} s")
+    sv = a["solver"]
+    method = find(str(sv.get("method", "")))
+    rf = f" (root finder {sv.get('root_finder')})" if method is not None and method.root_finder else ""
+    grid = (
+        f"{sv.get('discretisation', 'spectral')} n = {sv.get('grid_n')}"
+        if sv.get("model", "full") in ("full", "film")
+        else f"no grid ({sv.get('model')} model)"
+    )
+    lines.append(
+        f"  solver: {sv.get('method')}{rf}, {grid}, rtol {sv.get('rtol')}, atol {sv.get('atol')}, "
+        f"{sv.get('steps')} steps ({sv.get('rejected_steps')} rejected), compile {sv.get('compile_s', 0):.2f} s, run {sv.get('run_s', 0):.2f} s"
+    )
+    lines.append(
+        "  validity: "
+        + ", ".join(f"{k} = {v['value']:.3g}" + (" (!)" if v["violated"] else "") for k, v in a["validity"].items())
+    )
+    lines += [f"  warning: {w}" for w in a["warnings"]]
+    lines += [f"  note: {note}" for note in a["notes"]]
+    return lines
+
+
+__all__ = ["closed_label", "inspect_lines", "no_closed_form", "relaxed_lines", "run_lines", "steady_lines"]
