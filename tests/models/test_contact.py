@@ -153,3 +153,25 @@ def test_a_thick_layers_thinnest_film_converges_with_the_grid():
     finer = contact_steady_state(p, n=486)
     for k in ("u_c", "h_f", "omega", "h_min"):
         assert getattr(finer, k) == pytest.approx(getattr(s, k), rel=1e-7), k
+
+
+def test_a_thin_gel_whose_contact_walk_fails_is_solved_in_contact_scales_from_its_gap_state():
+    # The laboratory map's point 202 (10 um of nu = 1/2 gel at E = 1 MPa under the 2 cm cylinder): the contact walk
+    # fails at its shallow start, the exact layer's gap-scaled fixed point converges; the contact-scaled Newton
+    # started from it (`contact.from_gap`) is another formulation of the same discrete physics (other unknowns,
+    # scales and grid), so they agree to the fixed point's own tolerance (measured 3e-11 to 2e-10; asked 1e-8), and
+    # its root is the one the fit differentiates.
+    from transient.fitting.sensitivity import sensitivities
+    from transient.studies import laboratory
+
+    flat = dict(poisson_ratio=0.5, layer_thickness=1e-5, youngs_modulus=1e6, radius=0.02, viscosity=0.01)
+    p = transient.Parameters.from_flat(**laboratory.FIXED, **flat, wall_law="auto")
+    assert p.wall_law == "elastic_layer"
+    with pytest.raises(transient.NonConvergence):
+        contact_steady_state(p)
+    gap = exact_layer_steady_state(p)
+    s = transient.steady_state(p)
+    assert s.method == "contact" and s.root is not None and s.spatial_error <= 1e-6
+    for k in ("u_c", "h_f", "beta"):
+        assert getattr(s, k) == pytest.approx(getattr(gap, k), rel=1e-8), k
+    assert np.all(np.isfinite(sensitivities(s).jacobian))

@@ -265,11 +265,37 @@ def contact_steady_state(params: Parameters, n: int | None = None) -> st.SteadyS
             raise NotSolved([("the plain grid", plain), ("a grid gathered at the film's edges", e)]) from None
 
 
-def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool) -> st.SteadyState:
+def from_gap(p: Parameters, law: str, z: np.ndarray, grid: WholeLine, u_c: float, h_f: float, beta: float):
+    """The contact-scaled steady state started from a gap-scaled solution (z, grid) of the same parameters (the
+    exact layer's fixed point, `steady.exact_layer_steady_state`, where the walk from a shallow start failed): its
+    pressure carried to the same nodes in s (the map scale times l/L), the flux constant where the pressure peaks
+    (H^3 P' = 0 there, so C = 6 U (1 + beta) H), then Newton at the asked load and the refinement of
+    `contact_steady_state` from that grid. NonConvergence where either fails."""
+    sc = scales(p, law)
+    a, mu, nu = p.cylinder.radius, p.liquid.viscosity, p.layer.poisson_ratio
+    n, l = grid.n, cf.contact_length(a, h_f)
+    new_grid = WholeLine(n, grid.c * l / sc.length)
+    P = np.asarray(z[: n + 1]) * (mu * u_c * l / h_f**2) / sc.pressure
+    H_f, U = h_f / sc.gap, 4 * a**2 * mu * u_c / (sc.length**2 * normal_load(p))
+    Op = _operator(law, new_grid, sc, nu)
+    j = 1 + int(np.argmax(P[1:-1]))
+    H = H_f + new_grid.X[j] ** 2 + sc.compliance * float(np.asarray(Op)[j] @ P)
+    start = np.concatenate([P, [6 * U * (1 + beta) * H, beta, H_f, math.log(U)]])
+    r = _solve(n, start, new_grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (from the gap-scaled state)")
+    return _solve_refined(p, law, None, clustered=False, start=(r.z, new_grid, Op, r.iterations))
+
+
+def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool, start=None) -> st.SteadyState:
+    """`contact_steady_state` on one kind of grid; `start` = (z, grid, Op, iterations) a solution to refine from in
+    place of the walk from a shallow start."""
     sc = scales(p, law)
     fixed = n is not None
-    n = st.DEFAULT_N if n is None else n
-    z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
+    if start is None:
+        n = st.DEFAULT_N if n is None else n
+        z, grid, Op, iterations = _walk(p, law, sc, n, clustered)
+    else:
+        z, grid, Op, iterations = start
+        n = grid.n
     previous, change, before = None, None, None
     while True:
         s = _state_of(p, law, sc, z, grid, Op, iterations, change)
@@ -328,4 +354,13 @@ def resolve(root: st.Root, p: Parameters, spatial_error=None) -> st.SteadyState:
     return _state_of(p, root.law, sc, r.z, grid, Op, r.iterations, spatial_error)
 
 
-__all__ = ["Scales", "contact_steady_state", "grid_arrays", "residual_functions", "resolve", "scales", "state"]
+__all__ = [
+    "Scales",
+    "contact_steady_state",
+    "from_gap",
+    "grid_arrays",
+    "residual_functions",
+    "resolve",
+    "scales",
+    "state",
+]

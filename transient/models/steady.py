@@ -378,7 +378,7 @@ def steady_state(params: Parameters, n: int | None = None) -> SteadyState:
     from .contact import contact_steady_state
 
     law = laws.get(params.wall_law)
-    gap = exact_layer_steady_state if law.shape_dependent else gap_steady_state
+    gap = _exact_layer_then_contact if law.shape_dependent else gap_steady_state
     order = (("contact scales", contact_steady_state), ("gap scales", gap))
     if law.steady_first == "gap":
         order = order[::-1]
@@ -557,6 +557,21 @@ def finer_grid(n: int, change: float | None, what: str, before: float | None = N
     return finer
 
 
+def _exact_layer_then_contact(params: Parameters, n: int | None = None) -> SteadyState:
+    """`exact_layer_steady_state`, then, for a refined solve (n None), the contact-scaled state started from it
+    (`contact.from_gap`): the walk in contact scales failed before (from its shallow start), and a contact-scaled
+    root is the one the fit differentiates (the fixed point on h_e/l is not). The gap-scaled state where that fails."""
+    from .contact import from_gap
+
+    s, z, grid = _exact_layer_gap(params, n)
+    if n is not None:
+        return s
+    try:
+        return from_gap(params, s.law, z, grid, s.u_c, s.h_f, s.beta)
+    except NonConvergence:
+        return s
+
+
 def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: float = 1e-12) -> SteadyState:
     """The buoyancy-driven torque-free steady state on the exact elastic layer (docs/wall_laws.md section 6).
 
@@ -567,6 +582,11 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     from the thin-layer estimate (`closed`, kept for comparison). With n None the grid is refined (x 1.5 from
     DEFAULT_N, each grid started from the last one's solution) until two successive grids agree to EXACT_AGREEMENT
     (reported as `spatial_error`): `Unresolved` if they still do not at EXACT_N_MAX."""
+    return _exact_layer_gap(params, n, tol)[0]
+
+
+def _exact_layer_gap(params: Parameters, n: int | None = None, tol: float = 1e-12) -> tuple:
+    """`exact_layer_steady_state`, with the solution z it converged to and its grid."""
     if not params.layer.compliant:
         raise NoSteadyState("a rigid wall (layer.thickness_m = 0) has no buoyancy-driven steady state")
     p, layer, law = params, params.layer, laws.get(params.wall_law)
@@ -605,22 +625,26 @@ def exact_layer_steady_state(params: Parameters, n: int | None = None, tol: floa
     Op = _operator(law.name, grid, (tau, nu))
     h_min, left, right = film_extent(z, grid, Op, math.exp(z[n + 3]))
     half = 0.5 * (right - left)
-    return SteadyState(
-        u_c=u_c,
-        h_f=h_f,
-        h_min=h_f * h_min,
-        omega=beta * u_c / a,
-        Lambda=math.exp(z[n + 3]) * law.contact_factor(p, layer.thickness / tau),  # at the contact wavenumber
-        beta=beta,
-        drag=o["drag"],
-        lift=o["lift"],
-        closed=closed,
-        parameters=p,
-        iterations=iterations,
-        n=n,
-        law=law.name,
-        spatial_error=change,
-        half_width=half * cf.contact_length(a, h_f),
+    return (
+        SteadyState(
+            u_c=u_c,
+            h_f=h_f,
+            h_min=h_f * h_min,
+            omega=beta * u_c / a,
+            Lambda=math.exp(z[n + 3]) * law.contact_factor(p, layer.thickness / tau),  # at the contact wavenumber
+            beta=beta,
+            drag=o["drag"],
+            lift=o["lift"],
+            closed=closed,
+            parameters=p,
+            iterations=iterations,
+            n=n,
+            law=law.name,
+            spatial_error=change,
+            half_width=half * cf.contact_length(a, h_f),
+        ),
+        z,
+        grid,
     )
 
 
