@@ -133,13 +133,26 @@ def inspect_lines(file: str, tr, a: dict) -> list[str]:
     if "model" in tr.attrs:
         lines.append(f"  model: {tr.attrs['model']} ({tr.attrs.get('model_reason', '')})")
     s, f = tr.steady, a["final"]
+    applies = s.get("closed_form_applies", True)
     for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
         row = f"  {k:6s} final {f[k]:.8e} {unit}"
         if f"{k}_direct" in s:
             row += f"; direct Newton {s[k + '_direct']:.8e} ({s['rel_diff_' + k + '_direct']:+.2e})"
-        if f"{k}_closed" in s:
+        if f"{k}_closed" in s and applies:
             row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
         lines.append(row)
+    if "h_min" in s:
+        row = f"  h_min  final {s['h_min']:.8e} m (the thinnest film; the run's, at its nodes)"
+        if s.get("h_min_direct") is not None:
+            row += f"; direct Newton {s['h_min_direct']:.8e}"
+        lines.append(row)
+    if s.get("contact_half_width_direct") is not None:
+        lines.append(
+            f"  half-width {s['contact_half_width_direct']:.8e} m (where the film is thinner than 2 h_min; the direct "
+            f"solve in {s.get('direct_method')} scales)"
+        )
+    if "u_c_closed" in s and not applies:
+        lines.append(f"  {no_closed_form(s['Lambda_star'], s['closed_form_law'])}")
     d = a["steady_detection"]
     lines.append(
         f"  steady: {'reached' if d['reached'] else 'not reached'}; criterion {d['criterion']}, final value {d['final_measure']:.2e}"

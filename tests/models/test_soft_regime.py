@@ -20,7 +20,7 @@ LAB = dict(
 )
 
 
-def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_path):
+def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_path, capsys):
     """The reported case: 100 um of PDMS (E = 1 MPa, nu = 1/2; auto takes the exact layer). The steady solve ended
     'residual nan' (its fixed point on h_e/l jumped from 0.32 to 0.53, too far for Newton's start) and the run,
     steady at t ~ 10 s, ended internal_error because of it. Now the fixed point steps back towards the last h_e/l
@@ -42,6 +42,12 @@ def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_pat
     assert 0 <= r.steady["h_min"] / r.steady["h_min_direct"] - 1 < 3e-3
     tr = transient.load(str(tmp_path / "o.h5"))
     assert tr.status == "steady" and tr.groups["solver"]["steps"] > 0
+    # `inspect` reads the thinnest film and the contact's half-width beside h_f, and prints no closed form where none
+    # applies (the exact layer at nu = 1/2: the incompressible law's would stand in for a layer it does not describe)
+    assert main(["inspect", str(tmp_path / "o.h5")]) == 0
+    out = capsys.readouterr().out
+    assert "h_min  final" in out and "half-width" in out and "closed form: none applies" in out
+    assert "; closed form" not in out
     # the direct solve itself: refined past n = 96, and h_min beside h_f (the lowest point's height above the
     # undeformed surface): the pressure pushes the layer in under the cylinder, so the film's minimum is above it
     s = transient.steady_state(r.setup.scenario.parameters)
