@@ -413,7 +413,8 @@ def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:
     for key in sorted(k for k in given if k.startswith("scene.") and k != "scene.kind"):
         name = key.partition(".")[2]
         users = [s for s in scene_names() if name in get_scene(s).keys]
-        if name not in scene.keys and users and name != "torque_N":  # a torque on another scene is refused outright
+        # a nonzero torque on a scene that reads none is refused by the settings; a zero one goes unremarked
+        if name not in scene.keys and users and name != "torque_N":
             needs = " or ".join(f"scene.kind = {s!r}" for s in users)
             out.append(f"{key} is not used: it needs {needs} (the file has {kind!r})")
     if "initial.restart_file" in given and scenario.initial.kind != "restart":

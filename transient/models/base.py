@@ -10,7 +10,6 @@ import jax
 import jax.numpy as jnp
 
 from .loads import Loads, Prescribed
-from .scenes import SCENES
 
 
 class Elimination(NamedTuple):
@@ -135,4 +134,4 @@ OBSERVED = (
 )
 """Keys of `AbstractSystem.observe`."""
 
-__all__ = ["OBSERVED", "SCENES", "AbstractSlavedSystem", "AbstractSystem", "Elimination"]
+__all__ = ["OBSERVED", "AbstractSlavedSystem", "AbstractSystem", "Elimination"]

@@ -38,8 +38,9 @@ def rigid_error(
     """Estimated relative error of the rigid model and what it is (reference units: eps = Lambda_r)."""
     if not compliant:
         return 0.0, "rigid wall"
-    if "rigid" not in scenes.get(scene).models:
-        return math.inf, scenes.get(scene).not_rigid_because or f"the rigid model is not derived for the {scene} scene"
+    kind = scenes.get(scene)
+    if "rigid" not in kind.models:
+        return math.inf, kind.not_rigid_because or f"the rigid model is not derived for the {scene} scene"
     lz, lx, lt = loads
     lm = 0.5 * (lx - lt)
     if lz <= 0:

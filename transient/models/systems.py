@@ -33,7 +33,7 @@ from .loads import Loads, Prescribed
 
 class FilmSystem(AbstractSystem):
     """The film pressure as part of the state: right-hand side and algebraic elimination for one scene
-    (`scene` in `SCENES`)."""
+    (`scene`: a registered scene's name, `scenes`)."""
 
     film: AbstractFilm
     loads: Loads
