@@ -104,6 +104,67 @@ _CODES = ("successful", "event_occurred", "max_steps_reached", "dt_min_reached",
 """The outcome codes a solve returns: diffrax's `RESULTS` items by name, in this order, and any other last."""
 
 
+class _Lockstep:
+    """The block loop of `integrate` and `integrate_batch`: k members (one row each) go through their save times a
+    block at a time, one compiled solve per block (`solve(args, Y, T0, ts, history)`, its outputs with a leading
+    member axis). Each running member's block is read (`_read_block`) and its steps counted; a member that stops
+    hands its slot to a running one (its row computed twice, read once), so it costs nothing after it stopped.
+    `args` are what the solve takes per member besides the state (the stacked systems, stop arguments and last
+    times); they are re-indexed, with the history, when the slots change."""
+
+    def __init__(self, solve, args, Y, history, options: SolverOptions):
+        import equinox as eqx
+
+        self._is_array = eqx.is_array
+        self.solve, self.options = solve, options
+        self.stacked = self.args = args
+        self.Y, self.history = Y, history
+        k = Y.shape[0]
+        self.T0 = np.zeros(k)
+        self.rows = np.arange(k)
+        self.steps, self.rejected = np.zeros(k, int), np.zeros(k, int)
+        self.ended: list = [None] * k  # (status, t, y) of a member that has stopped
+
+    def running(self) -> list[int]:
+        return [i for i, e in enumerate(self.ended) if e is None]
+
+    def advance(self, ts: np.ndarray) -> list[tuple]:
+        """Every running member through its save times ts[member]; (member, status or None, saved times, saved
+        states) for each of them (the stop state included in what a stopped member saved)."""
+        rows = self.rows
+        out = self.solve(self.args, self.Y, jnp.asarray(self.T0[rows]), jnp.asarray(ts[rows]), self.history)
+        *out, self.history = jax.block_until_ready(out)
+        out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in out)
+        mask = mask.T  # (events, members) -> one row of event flags per member
+        y_now = np.asarray(self.Y)
+        read = []
+        for i in self.running():
+            self.steps[i] += int(nsteps[i])
+            self.rejected[i] += int(nrej[i])
+            status, s_ts, s_ys, t_end, y_end = _read_block(
+                out_ts[i], out_ys[i], result[i], mask[i], int(self.steps[i]), self.options, float(self.T0[i]), y_now[i]
+            )
+            self.T0[i] = t_end
+            if status is not None:
+                self.ended[i] = (status, t_end, y_end)
+            read.append((i, status, s_ts, s_ys))
+        live = self.running()
+        if live:
+            new_rows = np.array([i if self.ended[i] is None else live[0] for i in range(len(self.ended))])
+            if not np.array_equal(new_rows, rows):
+                self.rows = rows = new_rows
+                self.args = jax.tree.map(lambda a: a[rows] if self._is_array(a) else a, self.stacked)
+                self.history = jax.tree.map(lambda a: a[rows], self.history)
+            self.Y = jnp.asarray(out_ys[rows, -1])
+        return read
+
+    def final(self, i: int) -> tuple:
+        """(status, t, y) where member i stopped, or (t_end, its last time and state) where it ran to the end."""
+        if self.ended[i] is not None:
+            return self.ended[i]
+        return Status.t_end, float(self.T0[i]), np.asarray(self.Y[i])
+
+
 def integrate(
     system,
     y0,
@@ -125,12 +186,10 @@ def integrate(
         raise ValueError("number of save times must be a multiple of the block size")
     stop_args = (jnp.asarray(stop.steady_tol), jnp.asarray(stop.steady_after), jnp.asarray(stop.contact_gap))
     y = jnp.asarray(y0)
-    t0 = 0.0
     t_bound = jnp.asarray(t_save[-1])
-    history = _empty_history(method, y.shape[0])
-    steps = rejected = 0
     start = time.perf_counter()
     compile_s = 0.0
+    loop = None
 
     def feed(ts, ys) -> Block | None:
         """Record the points up to the first whose state or observed series is not finite; None when all were
@@ -143,49 +202,53 @@ def integrate(
                 r(head)
         return None if head is b else head
 
-    def non_finite(good: Block, t, y_now):
-        if len(good.t):
-            t, y_now = float(good.t[-1]), good.y[-1]
-        return ended(Status.non_finite, t, y_now)
-
-    def ended(status, t, y_end):
+    def ended(status, t=None, y_end=None, good: Block | None = None):
+        if loop is not None and t is None:
+            _, t, y_end = loop.final(0)
+        if good is not None and len(good.t):
+            t, y_end = float(good.t[-1]), good.y[-1]
+        steps, rejected = (int(loop.steps[0]), int(loop.rejected[0])) if loop is not None else (0, 0)
         return Outcome(
-            Status(status), t, np.asarray(y_end), steps, rejected, time.perf_counter() - start - compile_s, compile_s
+            status, t, np.asarray(y_end), steps, rejected, time.perf_counter() - start - compile_s, compile_s
         )
 
     try:
         if include_start and (good := feed(np.array([0.0]), np.asarray(y0)[None, :])) is not None:
-            return non_finite(good, t0, y)
+            return ended(Status.non_finite, 0.0, y, good)
+        if interrupts.requested():
+            return ended(Status.interrupted, 0.0, y)
+        history = _empty_history(method, y.shape[0])
+        tic = time.perf_counter()
+        compiled, _ = _compiled(
+            system, method, tol, y, jnp.asarray(0.0), jnp.asarray(t_save[:block]), t_bound, options.max_steps,
+            stop_args, history,
+        )  # fmt: skip
+        compile_s = time.perf_counter() - tic
+        interrupts.stage("compile")
+
+        def solve(args, Y, T0, ts, history):
+            out = compiled(system, method, tol, Y[0], T0[0], ts[0], t_bound, options.max_steps, stop_args, history)
+            out_ts, out_ys, result, mask, nsteps, nrej, history = out
+            one = (jnp.asarray(a)[None] for a in (out_ts, out_ys, result))
+            return (*one, jnp.asarray(mask)[:, None], jnp.asarray(nsteps)[None], jnp.asarray(nrej)[None], history)
+
+        loop = _Lockstep(solve, (), y[None, :], history, options)
         for b in range(0, len(t_save), block):
             if interrupts.requested():
-                return ended(Status.interrupted, t0, y)
-            ts = jnp.asarray(t_save[b : b + block])
-            if b == 0:
-                tic = time.perf_counter()
-                compiled, _ = _compiled(
-                    system, method, tol, y, jnp.asarray(t0), ts, t_bound, options.max_steps, stop_args, history
-                )
-                compile_s = time.perf_counter() - tic
-                interrupts.stage("compile")
-                if interrupts.requested():
-                    return ended(Status.interrupted, t0, y)
-            out = compiled(system, method, tol, y, jnp.asarray(t0), ts, t_bound, options.max_steps, stop_args, history)
-            out_ts, out_ys, result, mask, nsteps, nrej, history = jax.block_until_ready(out)
-            steps += int(nsteps)
-            rejected += int(nrej)
-            status, saved_ts, saved_ys, t_end, y_end = _read_block(
-                np.asarray(out_ts), np.asarray(out_ys), result, mask, steps, options, t0, y
-            )
+                return ended(Status.interrupted)
+            before = (float(loop.T0[0]), loop.Y[0])
+            ((_, status, saved_ts, saved_ys),) = loop.advance(t_save[None, b : b + block])
             if len(saved_ts) and (good := feed(saved_ts, saved_ys)) is not None:
-                return non_finite(good, t0, y)
-            if status is None:  # block completed normally: its last save time is t1
-                t0, y = t_end, jnp.asarray(y_end)
-                interrupts.stage("block")
-                continue
-            return ended(status, t_end, y_end)
+                return ended(Status.non_finite, *before, good)
+            if status is not None:
+                return ended(status)
+            interrupts.stage("block")
     except KeyboardInterrupt:
-        return ended(Status.interrupted, t0, y)
-    return ended(Status.t_end, t0, y)
+        if loop is None:
+            return ended(Status.interrupted, 0.0, y)
+        _, t, y_end = loop.final(0)
+        return ended(Status.interrupted, t, y_end)
+    return ended(Status.t_end)
 
 
 @dataclasses.dataclass
@@ -202,10 +265,9 @@ def integrate_batch(
 ) -> list[Member]:
     """`integrate` for several systems of one structure (same static parts and shapes, save times of one length)
     at once: their leaves are stacked and each block is one vmapped solve, so they step in lockstep and a block
-    lasts as long as its slowest member. A member that has stopped hands its slot to a running one (computed twice,
-    read once), so a failed member costs nothing after its failure. Each member's outcome and saved
-    points are those `integrate(..., include_start=True)` gives it alone, to round-off: the same blocks, the same
-    events, the same classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
+    lasts as long as its slowest member (`_Lockstep`). Each member's outcome and saved points are those
+    `integrate(..., include_start=True)` gives it alone, to round-off: the same blocks, the same events, the same
+    classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
     import equinox as eqx
 
     method, tol = _method_and_tolerances(options)
@@ -219,82 +281,37 @@ def integrate_batch(
     if saves.shape[1] % block:
         raise ValueError("number of save times must be a multiple of the block size")
     Y = jnp.stack([jnp.asarray(y) for y in y0s])
-    T0 = np.zeros(k)
     t_bound = jnp.asarray(saves[:, -1])
     history = jax.tree.map(lambda a: np.stack([a] * k), _empty_history(method, Y.shape[1]))
-    steps, rejected = np.zeros(k, int), np.zeros(k, int)
     saved = [([np.zeros(1)], [np.asarray(y)[None, :]]) for y in y0s]
-    ended: list = [None] * k
     start = time.perf_counter()
     with _errors_as_nan():
         compiled, _ = _jax.aot(
-            "solve_batch",
-            _solve_batch,
-            stacked,
-            method,
-            tol,
-            Y,
-            jnp.asarray(T0),
-            jnp.asarray(saves[:, :block]),
-            t_bound,
-            options.max_steps,
-            stop_args,
-            history,
-        )
+            "solve_batch", _solve_batch, stacked, method, tol, Y, jnp.asarray(np.zeros(k)),
+            jnp.asarray(saves[:, :block]), t_bound, options.max_steps, stop_args, history,
+        )  # fmt: skip
     compile_s = time.perf_counter() - start
-    rows = np.arange(k)  # the member each slot now computes: a stopped member's slot repeats a running one
-    systems_now, stops_now, bounds_now = stacked, stop_args, t_bound
+
+    def solve(args, Y, T0, ts, history):
+        systems_now, stops_now, bounds_now = args
+        return compiled(systems_now, method, tol, Y, T0, ts, bounds_now, options.max_steps, stops_now, history)
+
+    loop = _Lockstep(solve, (stacked, stop_args, t_bound), Y, history, options)
     for b in range(0, saves.shape[1], block):
         if interrupts.requested():
             raise KeyboardInterrupt
-        ts = saves[rows, b : b + block]
-        out = compiled(
-            systems_now,
-            method,
-            tol,
-            Y,
-            jnp.asarray(T0[rows]),
-            jnp.asarray(ts),
-            bounds_now,
-            options.max_steps,
-            stops_now,
-            history,
-        )
-        *out, history = jax.block_until_ready(out)
-        out_ts, out_ys, result, mask, nsteps, nrej = (np.asarray(a) for a in out)
-        mask = mask.T  # (events, members) -> one row of event flags per member
-        y_now = np.asarray(Y)
-        for i in range(k):
-            if ended[i] is not None:
-                continue
-            steps[i] += int(nsteps[i])
-            rejected[i] += int(nrej[i])
-            status, s_ts, s_ys, t_end, y_end = _read_block(
-                out_ts[i], out_ys[i], result[i], mask[i], int(steps[i]), options, float(T0[i]), y_now[i]
-            )
+        for i, _, s_ts, s_ys in loop.advance(saves[:, b : b + block]):
             if len(s_ts):
                 saved[i][0].append(s_ts)
                 saved[i][1].append(s_ys)
-            T0[i] = t_end
-            if status is not None:
-                ended[i] = (status, t_end, y_end)
-        live = [i for i in range(k) if ended[i] is None]
-        if not live:
+        if not loop.running():
             break
-        new_rows = np.array([i if ended[i] is None else live[0] for i in range(k)])
-        if not np.array_equal(new_rows, rows):
-            rows = new_rows
-            systems_now = jax.tree.map(lambda a, r=rows: a[r] if eqx.is_array(a) else a, stacked)
-            stops_now = tuple(a[rows] for a in stop_args)
-            bounds_now = t_bound[rows]
-            history = jax.tree.map(lambda a, r=rows: a[r], history)
-        Y = jnp.asarray(out_ys[rows, -1])
     wall = time.perf_counter() - start - compile_s
     members = []
     for i in range(k):
-        status, t_end, y_end = ended[i] if ended[i] is not None else (Status.t_end, float(T0[i]), np.asarray(Y[i]))
+        status, t_end, y_end = loop.final(i)
         outcome = Outcome(
-            Status.named(status), t_end, np.asarray(y_end), int(steps[i]), int(rejected[i]), wall, compile_s
+            Status.named(status), t_end, np.asarray(y_end), int(loop.steps[i]), int(loop.rejected[i]), wall, compile_s
         )
         members.append(Member(outcome, np.concatenate(saved[i][0]), np.concatenate(saved[i][1])))
     return members
