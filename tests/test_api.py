@@ -92,7 +92,7 @@ def test_errors_are_one_family():
 
 
 def test_check_loads_no_jax():
-    """`transient check` validates a run (the plan of `transient.planning`) without importing JAX."""
+    """`transient check` validates a run (the plan of `transient.simulation.plans`) without importing JAX."""
     code = (
         "import json, sys; from transient.cli import main; rc = main(['check', sys.argv[1], sys.argv[2]]); "
         "print(json.dumps({'rc': rc, 'mods': sorted(m for m in ('jax', 'diffrax', 'equinox') if m in sys.modules)}))"

@@ -15,17 +15,8 @@ ALLOWED = {
     "models": {"physics", "discretisation", "integration", "errors"},
     "io": {"physics", "errors", "discretisation.grids", "integration.methods", "models.scenes"},
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
-    "planning": {
-        "physics",
-        "discretisation.grids",
-        "integration.options",
-        "io",
-        "models.choice",
-        "models.scenes",
-        "errors",
-    },
-    "simulation": {"physics", "discretisation", "integration", "models", "io", "planning", "errors"},
-    "sweeps": {"io", "planning", "simulation", "process", "errors"},
+    "simulation": {"physics", "discretisation", "integration", "models", "io", "errors"},
+    "sweeps": {"io", "simulation", "process", "errors"},
     "fitting": {"physics", "discretisation", "models", "io", "errors"},
     "studies": {
         "physics",
@@ -34,7 +25,6 @@ ALLOWED = {
         "models",
         "io",
         "post",
-        "planning",
         "simulation",
         "sweeps",
         "process",
@@ -49,7 +39,6 @@ ALLOWED = {
         "models",
         "io",
         "post",
-        "planning",
         "simulation",
         "studies",
         "sweeps",
@@ -59,6 +48,19 @@ ALLOWED = {
     },
 }
 ALSO = {"physics/laws": {"discretisation"}}
+ONLY = {
+    "simulation/plans": {
+        "physics",
+        "discretisation.grids",
+        "integration.options",
+        "io",
+        "models.choice",
+        "models.scenes",
+        "errors",
+    }
+}
+"""Modules that may import less than their package: a run's plan is what `transient check` computes without JAX
+(nothing of the run package beside it, no model but the choice and the scenes)."""
 """Subpackages that may import more than their package: a wall law owns its operators on the grids (built by the
 discretisation, imported inside those methods only, so the laws load without JAX)."""
 PRIVATE = {
@@ -99,9 +101,11 @@ def test_stage_imports_follow_the_table():
         owner = rel.parts[0] if len(rel.parts) > 1 else rel.parts[0]
         if owner in PRIVATE or owner == "__init__":
             continue
-        allowed = ALLOWED[owner] | ALSO.get("/".join(rel.parts[:2]), set())
+        key = "/".join(rel.parts[:2])
+        allowed = ONLY.get(key, ALLOWED[owner] | ALSO.get(key, set()))
         for name in _imports(path):
-            if not name or name.split(".")[0] in PRIVATE or name.split(".")[0] == owner:
+            inside = name.split(".")[0] == owner and (key not in ONLY or name == key.replace("/", "."))
+            if not name or name.split(".")[0] in PRIVATE or inside:
                 continue
             if not any(name == a or name.startswith(a + ".") for a in allowed):
                 bad.append(f"{rel}: imports {name}")

@@ -21,7 +21,7 @@ def _steady(args) -> int:
     from .models import scenes
     from .models.steady import steady_state
     from .physics import laws
-    from .planning import plan
+    from .simulation.plans import plan
 
     interrupts.stage("jax")
     scenario = load(args.scenario)
@@ -109,7 +109,7 @@ def _run(args) -> int:
         for w in unused_settings(sc):
             print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
         if sc.initial.kind == "restart":  # what its file is (a killed run's, another scenario's), before the run
-            from .planning import plan
+            from .simulation.plans import plan
 
             for w in plan(sc, args.output).notices:
                 print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
@@ -133,7 +133,7 @@ def _run(args) -> int:
 def _check_outputs(scenarios, out: str | None) -> dict:
     """Every scenario's output path checked (before any run), and no two runs of one command on one file."""
     from .io.output import OutputError, check_output_path
-    from .planning import output_path
+    from .simulation.plans import output_path
 
     targets: dict = {}
     for sc in scenarios:
@@ -149,7 +149,7 @@ def _check_outputs(scenarios, out: str | None) -> dict:
 
 def _check(args) -> int:
     from .io.scenario import load, unused_settings
-    from .planning import expected_warnings, plan
+    from .simulation.plans import expected_warnings, plan
     from .sweeps import is_sweep
 
     sweeps = [path for path in args.scenarios if is_sweep(path)]
@@ -179,7 +179,7 @@ def _check_sweep(path: str) -> None:
 
     from .errors import ScenarioError, TransientError
     from .io.scenario import load
-    from .planning import plan
+    from .simulation.plans import plan
     from .sweeps import load as load_sweep_file
 
     sweep = load_sweep_file(path)

@@ -9,7 +9,7 @@ import pytest
 import transient
 from tests.helpers import SCENARIOS, write_scenario
 from transient.models.choice import rigid_error
-from transient.planning import plan
+from transient.simulation.plans import plan
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,7 @@ import pytest
 import transient
 from tests.conftest import winkler_layer_with_lambda_star
 from tests.helpers import write_scenario
-from transient.planning import plan
+from transient.simulation.plans import plan
 
 
 def _closing(tmp_path, n, lam=0.3):

@@ -132,8 +132,8 @@ def test_a_relaxation_starts_within_lubrication_where_the_default_start_is_not()
     back on) then starts at 0.05 a, a start the plan accepts; a scenario that sets its start keeps it."""
     from transient.errors import ScenarioError
     from transient.io.scenario import Scenario
-    from transient.planning import plan
-    from transient.simulation import _lubricated_start
+    from transient.simulation.plans import plan
+    from transient.simulation.relaxation import _lubricated_start
 
     table = {
         "cylinder": {"radius_m": 1e-3, "density_kg_m3": 7800.0},
@@ -159,12 +159,12 @@ def _result(status, **steady):
 
 
 def test_a_relaxation_that_has_stopped_changing_is_steady_though_its_rate_criterion_is_at_its_floor():
-    """`relax`'s last resort (`simulation._settled`): a run stopped at its default end time and the same run 10x as
+    """`relax`'s last resort (`simulation.relaxation._settled`): a run stopped at its default end time and the same run 10x as
     long, both `t_end`. Where their final states agree to RELAX_AGREEMENT (1e-9) the relaxation has settled: steady,
     the message saying by what measure; a change of 1e-6 in any quantity (h_f against the film's scale, here h_min,
     as h_f is near 0) leaves it `t_end`. (Measured on a laboratory-map point, a 1 mm cylinder on 3 mm of layer at
     E = 1 MPa: the two states agree to 1e-12 while the rate criterion reads 3e-9 to 1e-6: CHANGELOG.md.)"""
-    from transient.simulation import _settled
+    from transient.simulation.relaxation import _settled
 
     state = dict(u_c=3.5732404e-3, omega=1.2e-2, h_f=-3.1213722e-7, h_min=3.17e-7)
     first = _result("t_end", **state)

@@ -79,7 +79,7 @@ def test_the_estimate_satisfies_both_balances(nu):
 def test_the_run_plan_is_continuous_in_nu(tmp_path):
     """The planned end time [s] (a multiple of the time scale) at nu = 1/2 - 1e-10 and at 1/2 agree to 1e-7, as
     the scales do (it was 2.3e-5 s at 1/2 - 1e-10)."""
-    from transient.planning import plan
+    from transient.simulation.plans import plan
 
     from ..helpers import write_scenario
 

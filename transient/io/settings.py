@@ -147,7 +147,7 @@ class SolverSettings(_Section):
     root_finder: str = "state"
     linear_solver: str | None = None  # default: woodbury on finite volumes with BDF or a Rosenbrock method, else dense
     discretisation: str = "spectral"
-    grid_n: int | str = "auto"  # "auto": from the scene, then checked (`transient.planning.auto_grid_n`)
+    grid_n: int | str = "auto"  # "auto": from the scene, then checked (`transient.simulation.plans.auto_grid_n`)
     domain_half_width: float = defaults.X_L
     map_scale: float = 1.0
     max_steps: int = defaults.MAX_STEPS

@@ -40,8 +40,8 @@ from ..errors import NonConvergence, NoSteadyState
 from ..io import scenario as scenario_io
 from ..io.storage import json_default
 from ..physics import closed_forms as cf
-from ..planning import SOFT_LAMBDA_STAR
 from ..post.analysis import relaxation_time
+from ..simulation.plans import SOFT_LAMBDA_STAR
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENARIOS = os.path.join(ROOT, "scenarios")
@@ -107,7 +107,7 @@ def lambda_star(lam, layer: tuple[float, float] | None = None, angle_deg: float 
 
 def grid_n(lam) -> int:
     """The spectral grid of a scan point, given explicitly (no automatic choice or refinement): 64, or 128 for the
-    soft layers (closed-form Lambda* above planning.SOFT_LAMBDA_STAR), the project's rule for them."""
+    soft layers (closed-form Lambda* above simulation.plans.SOFT_LAMBDA_STAR), the project's rule for them."""
     return 128 if lambda_star(lam) > SOFT_LAMBDA_STAR else 64
 
 

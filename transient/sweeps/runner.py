@@ -104,7 +104,7 @@ def chunks(sweep: Sweep, todo: list[int], folder: str, batch: int, quiet: bool =
     and cut into chunks of at most `batch`. A point whose plan fails goes alone (its run records why). A progress bar on
     stderr unless quiet."""
     from ..io.scenario import load
-    from ..planning import plan
+    from ..simulation.plans import plan
 
     groups: dict = {}
     points = sweep.points

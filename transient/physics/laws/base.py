@@ -171,7 +171,7 @@ class AbstractLaw(abc.ABC):
 
     def transient_grid_n(self, Lambda_max: float | None) -> tuple[int, str] | None:
         """A run's spectral grid for solver.grid_n = "auto" where the law needs its own, with why; None: the
-        compliance decides (`planning.auto_grid_n`)."""
+        compliance decides (`simulation.plans.auto_grid_n`)."""
         return None
 
     @abc.abstractmethod

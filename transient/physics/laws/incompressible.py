@@ -68,7 +68,9 @@ class IncompressibleLaw(AbstractLaw):
 
 
 def _needs_spectral(name, grid, Truncated):
-    if not isinstance(grid, Truncated):  # scenarios are refused earlier, naming solver.discretisation (`planning`)
+    if not isinstance(
+        grid, Truncated
+    ):  # scenarios are refused earlier, naming solver.discretisation (`simulation.plans`)
         raise ValueError(f"the {name} wall law needs a spectral (Truncated) grid, not {type(grid).__name__}")
 
 

@@ -1,5 +1,5 @@
 """The plan of a run: every number a run needs (reference scales, grid, loads, ramp, solver options, stop rules,
-save times, output path), validated, and no JAX, so that `transient check` stays light. `transient.simulation`
+save times, output path), validated, and no JAX, so that `transient check` stays light. `setup`
 builds the system on it."""
 
 from __future__ import annotations
@@ -10,17 +10,17 @@ import os
 
 import numpy as np
 
-from . import defaults
-from .discretisation.grids import FiniteVolume, Truncated, make_grid
-from .errors import SettingError, TrajectoryFileError, check_range
-from .integration.options import SolverOptions, StopRules
-from .io import storage
-from .io.scenario import Scenario
-from .models.choice import Choice, choose, local_compliance_max
-from .models.scenes import get as get_scene
-from .physics import validity
-from .physics.laws import find, get, reduced_model_laws
-from .physics.reference import Reference
+from .. import defaults
+from ..discretisation.grids import FiniteVolume, Truncated, make_grid
+from ..errors import SettingError, TrajectoryFileError, check_range
+from ..integration.options import SolverOptions, StopRules
+from ..io import storage
+from ..io.scenario import Scenario
+from ..models.choice import Choice, choose, local_compliance_max
+from ..models.scenes import get as get_scene
+from ..physics import validity
+from ..physics.laws import find, get, reduced_model_laws
+from ..physics.reference import Reference
 
 BLOCK = 10  # saved times per observation chunk, and the smallest integration block
 MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size control, so more cost steps
@@ -362,7 +362,7 @@ def _restart_notices(path: str, old: storage.Trajectory, scenario: Scenario) -> 
 def model_warnings(plan: Plan, series: dict | None = None) -> list[str]:
     """A forced model whose estimated error exceeds the accuracy target, and (given the run's SI `series`) a reduced
     run whose local compliance left the range of its series: what `run` warns, and `check` before it."""
-    from .models.choice import REDUCED_LAMBDA_MAX
+    from ..models.choice import REDUCED_LAMBDA_MAX
 
     choice, accuracy = plan.choice, plan.scenario.solver.accuracy
     out = []

@@ -1,0 +1,88 @@
+"""The steady state by relaxation: a scenario's transient run to its steady stop, in this process."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from .. import defaults
+from ..integration.outcomes import Status
+from ..io.scenario import Scenario
+from ..models import scenes
+from ..physics.reference import Reference
+from . import plans
+from .batch import run_batch
+from .result import RunResult
+
+RELAX_LONGER = 10.0
+"""How much longer than the default end time a relaxation goes on when the default was too short (`relax`)."""
+
+
+def relax(scenario: Scenario) -> RunResult:
+    """The steady state by relaxation (pseudo-transient continuation): the scenario's transient run to its steady
+    stop in this process, no file written (`run_batch`); what `transient steady` falls back on where the direct
+    Newton solve fails. A scenario that sets no end time and reaches the default one unsettled (the time scales
+    of a deep contact are not the closed form's) runs once more, RELAX_LONGER times as long. Its status says
+    whether it reached the steady state. Where the scenario leaves the start to the default and the default (twice
+    the closed-form gap) is beyond lubrication (the closed form's gap is no estimate of a deep contact's), it starts
+    at half the largest gap lubrication allows instead: where a relaxation starts does not change where it ends."""
+    stop = scenario.stop
+    scenario = _lubricated_start(scenario)
+    r = _relaxed(scenario)
+    if r.status == "t_end" and stop.t_end_s is None and stop.t_end_gap_times is None:
+        longer = dataclasses.replace(stop, t_end_gap_times=plans.DEFAULT_T_END_GAP_TIMES * RELAX_LONGER)
+        first, r = r, _relaxed(dataclasses.replace(scenario, stop=longer))
+        if r.status == "t_end":
+            r = _settled(first, r)
+    return r
+
+
+RELAX_AGREEMENT = 1e-9
+"""A relaxation whose state at its default end time and at RELAX_LONGER times it agree to this (relative) has
+settled, whatever its rate criterion reads (`_settled`)."""
+
+
+def _settled(first: RunResult, longer: RunResult) -> RunResult:
+    """`longer` as steady where it ends where `first` (the same run, stopped RELAX_LONGER times sooner) ended, to
+    RELAX_AGREEMENT in u_c, Omega and h_f (h_f against the film's scale max(|h_f|, h_min): a deep contact's h_f may
+    be near 0). The rate criterion can sit above stop.steady_tol at its round-off floor when its unit, the gap time
+    of the thin-layer closed form, is far from a deep contact's; the state's change over 9 of its end times is the
+    direct measure of having settled. Else `longer` as it is."""
+    a, b = first.steady, longer.steady
+    film = max(abs(b["h_f"]), b.get("h_min") or 0.0)
+    change = max(
+        abs(b["u_c"] - a["u_c"]) / abs(b["u_c"]),
+        abs(b["omega"] - a["omega"]) / max(abs(b["omega"]), defaults.FLOOR),
+        abs(b["h_f"] - a["h_f"]) / film,
+    )
+    if not change <= RELAX_AGREEMENT:
+        return longer
+    message = (
+        f"steady state reached: the state at {RELAX_LONGER:g} times the default end time equals the one at the "
+        f"default end time to {change:.2g} (relative), while the rate criterion stayed at its round-off floor "
+        f"(above stop.steady_tol)"
+    )
+    return dataclasses.replace(longer, status=Status.steady, message=message)
+
+
+def _lubricated_start(scenario: Scenario) -> Scenario:
+    """The scenario, or, where its default start is refused as beyond lubrication, the same started at half the
+    largest gap allowed (`plans.MAX_GAP_OVER_RADIUS`)."""
+    ini, p = scenario.initial, scenario.parameters
+    if ini.gap_over_steady is not None or ini.gap_m is not None or ini.kind != "rigid_pressure":
+        return scenario
+    if not p.layer.compliant or scenes.get(scenario.scene.kind).kinematics_given:
+        return scenario
+    limit = plans.MAX_GAP_OVER_RADIUS * p.cylinder.radius  # the plan's test of the default start
+    if plans.DEFAULT_GAP_OVER_STEADY * Reference.for_parameters(p).h <= limit:
+        return scenario
+    return dataclasses.replace(scenario, initial=dataclasses.replace(ini, gap_m=0.5 * limit))
+
+
+def _relaxed(scenario: Scenario) -> RunResult:
+    r = run_batch([scenario])[0]
+    if isinstance(r, Exception):
+        raise r
+    return r
+
+
+__all__ = ["relax"]
