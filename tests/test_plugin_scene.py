@@ -20,9 +20,9 @@ import pytest
 
 import transient
 from transient.models import scenes
-from transient.models.scenes import AbstractScene
+from transient.models.scenes import AbstractScene, SceneKey
 
-from .helpers import write_scenario
+from .helpers import SCENARIOS, write_scenario
 
 
 class Rolling(AbstractScene):
@@ -33,10 +33,10 @@ class Rolling(AbstractScene):
     models = ("full",)
     not_rigid_because = "the rolling scene is written for the film only"
 
-    def film_rows(self, rows, u, ev, tau, prescribed):
+    def film_rows(self, rows, u, ev, tau, prescribed, args):
         return rows["lift"], rows["drag"], u[2]
 
-    def rigid_unknowns(self, tau, eta, loads, prescribed):
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
         import jax.numpy as jnp
 
         lz, lx, _ = loads(tau)
@@ -44,9 +44,39 @@ class Rolling(AbstractScene):
         return jnp.stack([lx * r / math.pi, -2.0 * eta**1.5 * lz / (3.0 * math.pi), 0.0 * r])
 
 
+class Slipping(Rolling):
+    """Rolling with a given slip, a key of its own: W = s V, i.e. u_c - a Omega = s (u_c + a Omega), so
+    a Omega/u_c = (1 - s)/(1 + s); s = 0 rolls, s = 1 is held. On a rigid wall the drag balance
+    pi V (1 + s)/eta^(1/2) = l_x leaves u_c = (V + W)/2 what it is when rolling."""
+
+    name = "slipping"
+    description = "rolls with the slip scene.slip_ratio (u_c - a Omega = s (u_c + a Omega))"
+    own_keys = (SceneKey("slip_ratio", float, default=0.0, lo=-1.0, hi=1.0),)
+
+    def arguments(self, settings):
+        return (settings.value("slip_ratio"),)
+
+    def film_rows(self, rows, u, ev, tau, prescribed, args):
+        return rows["lift"], rows["drag"], u[2] - args[0] * u[0]
+
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
+        import jax.numpy as jnp
+
+        lz, lx, _ = loads(tau)
+        V = lx * jnp.sqrt(eta) / (math.pi * (1.0 + args[0]))
+        return jnp.stack([V, -2.0 * eta**1.5 * lz / (3.0 * math.pi), args[0] * V])
+
+
 @pytest.fixture
 def rolling():
     scene = scenes.register(Rolling())
+    yield scene
+    scenes.unregister(scene.name)
+
+
+@pytest.fixture
+def slipping():
+    scene = scenes.register(Slipping())
     yield scene
     scenes.unregister(scene.name)
 
@@ -99,3 +129,49 @@ def test_an_unregistered_scene_is_refused_by_name(tmp_path):
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", scene={"kind": "rolling"})
     with pytest.raises(transient.ScenarioError, match="rolling"):
         transient.load_scenario(path)
+
+
+def test_a_scene_key_of_its_own_reaches_its_equations_on_a_rigid_wall_and_on_the_film(slipping, tmp_path):
+    """Two slips in one batch (one program: the key is traced) on a rigid wall, each with its own spin ratio
+    (1 - s)/(1 + s) and the rolling speed (the closed forms in `Slipping`); on the film, the elimination's third
+    equation W = s V, to round-off."""
+    from transient import simulation
+
+    rigid = {"layer": {"thickness_m": 0.0}, "initial": {"gap_m": 2e-5}, "stop": {"t_end_s": 1.0}, "output": OUT}
+    base = transient.load_scenario(write_scenario(tmp_path / "s.toml", "small_compliance.toml", **rigid))
+    slips = (0.0, 0.5)
+    runs = simulation.run_batch([base.replace(scene={"kind": "slipping", "slip_ratio": s}) for s in slips], True)
+    p = base.parameters
+    a, mu, alpha = p.cylinder.radius, p.liquid.viscosity, p.incline.alpha
+    for s, r in zip(slips, runs):
+        u = r.series["u_c"]
+        assert r.status == "t_end" and len(u) == 41
+        np.testing.assert_allclose(a * r.series["omega"] / u, (1 - s) / (1 + s), rtol=1e-13)
+        closed = p.weight * math.sin(alpha) * np.sqrt(r.series["h_f"] / (2 * a)) / (2 * math.pi * mu)
+        np.testing.assert_allclose(u, closed, rtol=1e-12)
+    soft = transient.load_scenario(SCENARIOS + "/moderate_compliance.toml")
+    setup = simulation.build(soft.replace(scene={"kind": "slipping", "slip_ratio": 0.25}), str(tmp_path / "f.h5"))
+    assert setup.plan.model == "full"
+    V, _, W = np.asarray(setup.system.solve(0.0, setup.y0).u)
+    assert abs(W - 0.25 * V) <= 1e-14 * abs(V)
+
+
+def test_a_scene_key_of_its_own_is_checked_and_known_only_with_its_scene(tmp_path):
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", scene={"slip_ratio": 0.5})
+    with pytest.raises(transient.ScenarioError, match="unknown key 'scene.slip_ratio'"):
+        transient.load_scenario(path)  # no scene reads it while none is registered
+    scene = scenes.register(Slipping())
+    try:
+        sc = transient.load_scenario(path)  # known now; the default scene does not read it
+        from transient.io.scenario import unused_settings
+
+        assert unused_settings(sc) == ["scene.slip_ratio is not used: it needs scene.kind = 'slipping' (the file has "
+                                       "'torque_free')"]  # fmt: skip
+        bad = write_scenario(
+            tmp_path / "b.toml", "moderate_compliance.toml", scene={"kind": "slipping", "slip_ratio": 1.5}
+        )
+        with pytest.raises(transient.ScenarioError, match=r"scene\.slip_ratio.*1\.5.*\(-1, 1\]"):
+            transient.load_scenario(bad)
+        assert transient.load_scenario(bad.replace("b.toml", "s.toml")).scene.value("slip_ratio") == 0.5
+    finally:
+        scenes.unregister(scene.name)

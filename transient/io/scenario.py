@@ -43,6 +43,14 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     **{name: {key: (None, spec.type, False) for key, spec in cls.KEYS.items()} for name, cls in st.SECTIONS.items()},
 }
 TOP_LEVEL = {"description": str, "extends": str}
+
+
+def schema() -> dict[str, dict[str, tuple]]:
+    """`SCHEMA` with the keys of their own that the registered scenes add to [scene] (`AbstractScene.own_keys`)."""
+    own = {name: (None, spec.type, False) for name, spec in st.own_scene_keys().items()}
+    return {**SCHEMA, "scene": SCHEMA["scene"] | own} if own else SCHEMA
+
+
 SWEEP_KEYS = {"base": "'base'", "axes": "an [axes] table"}  # a sweep file's top-level keys, which no scenario has
 
 
@@ -342,7 +350,7 @@ def _from_table(path: str, table: dict, text: str) -> Scenario:
 
 def _check_keys(path: str, section: str, given: dict, where) -> None:
     """A section's keys known, the required ones given, each value's type checked and converted in place."""
-    keys = SCHEMA[section]
+    keys = schema()[section]
     for key in given:
         if key not in keys:
             raise ScenarioError(f"{where(key)}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
@@ -384,6 +392,7 @@ def validate(scenario) -> Scenario:
                 f"{scenario.path}: {name} = {_brief(settings)}: expected a transient.io.settings.{cls.__name__}"
             )
         values = {key: getattr(settings, key) for key in cls.KEYS if getattr(settings, key) is not None}
+        values |= dict(getattr(settings, "own", ()))  # a plug-in scene's keys of its own
         table[name] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
 
     def where(key: str) -> str:  # the file's line where the value is the file's, else "set in code"
@@ -412,9 +421,9 @@ def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:
     scene = get_scene(kind)
     for key in sorted(k for k in given if k.startswith("scene.") and k != "scene.kind"):
         name = key.partition(".")[2]
-        users = [s for s in scene_names() if name in get_scene(s).keys]
+        users = [s for s in scene_names() if get_scene(s).reads(name)]
         # a nonzero torque on a scene that reads none is refused by the settings; a zero one goes unremarked
-        if name not in scene.keys and users and name != "torque_N":
+        if not scene.reads(name) and users and name != "torque_N":
             needs = " or ".join(f"scene.kind = {s!r}" for s in users)
             out.append(f"{key} is not used: it needs {needs} (the file has {kind!r})")
     if "initial.restart_file" in given and scenario.initial.kind != "restart":

@@ -102,13 +102,15 @@ class InitialSettings(_Section):
 
 @dataclasses.dataclass(frozen=True)
 class SceneSettings(_Section):
-    """[scene]: what is imposed on the cylinder (a registered scene, `models.scenes`, and the keys it reads)."""
+    """[scene]: what is imposed on the cylinder (a registered scene, `models.scenes`, and the keys it reads; a
+    plug-in scene's keys of its own in `own`, read by `value`)."""
 
     kind: str = "torque_free"
     torque_N: float = 0.0
     times_s: tuple | None = None
     gap_m: tuple | None = None
     speed_m_s: tuple | None = None
+    own: tuple = ()  # (key, value) pairs of the registered scenes' own keys (`AbstractScene.own_keys`), sorted
 
     SECTION: ClassVar[str] = "scene"
     KEYS: ClassVar[dict] = {
@@ -119,17 +121,40 @@ class SceneSettings(_Section):
         "speed_m_s": Key(list),
     }
 
+    @classmethod
+    def from_table(cls, values: dict):
+        kwargs = {name: spec.check(f"scene.{name}", values[name]) for name, spec in cls.KEYS.items() if name in values}
+        own_keys = own_scene_keys()
+        own = {name: own_keys[name].check(f"scene.{name}", v) for name, v in values.items() if name in own_keys}
+        return cls(**kwargs, own=tuple(sorted(own.items())))
+
+    def value(self, name: str):
+        """A key of the scene's own: as given, else its `SceneKey` default."""
+        given = dict(self.own)
+        return (
+            given[name] if name in given else next(k for k in get_scene(self.kind).own_keys if k.name == name).default
+        )
+
     def __post_init__(self):
         for name in ("times_s", "gap_m", "speed_m_s"):
             if isinstance(getattr(self, name), list):
                 object.__setattr__(self, name, tuple(getattr(self, name)))
         scene = get_scene(self.kind)
-        if self.torque_N != 0.0 and "torque_N" not in scene.keys:
-            users = " or ".join(f"scene.kind = {s!r}" for s in scene_names() if "torque_N" in get_scene(s).keys)
+        if self.torque_N != 0.0 and not scene.reads("torque_N"):
+            users = " or ".join(f"scene.kind = {s!r}" for s in scene_names() if get_scene(s).reads("torque_N"))
             raise SettingError(
                 "scene.torque_N", self.torque_N, users, f"scene.torque_N = {self.torque_N!r} needs {users}"
             )
         scene.check(self)
+
+
+def own_scene_keys() -> dict[str, Key]:
+    """The registered scenes' keys of their own (`AbstractScene.own_keys`), as `Key`s: name -> Key."""
+    out = {}
+    for name in scene_names():
+        for spec in get_scene(name).own_keys:
+            out[spec.name] = Key(spec.type, spec.lo, spec.hi, spec.closed_lo, spec.closed_hi, units=spec.units)
+    return out
 
 
 def structured() -> tuple[str, ...]:

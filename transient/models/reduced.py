@@ -97,6 +97,7 @@ class ReducedSystem(AbstractSlavedSystem):
     loads: Loads
     theta_rate: jnp.ndarray
     prescribed: Prescribed | None
+    scene_args: jnp.ndarray  # the scene's `arguments`
     scene: str = eqx.field(static=True)
 
     def _leading(self, tau, eta):

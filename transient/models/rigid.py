@@ -10,10 +10,10 @@ from .base import AbstractSlavedSystem, Elimination
 from .loads import Loads, Prescribed
 
 
-def rigid_unknowns(tau, eta, loads: Loads, prescribed: Prescribed | None, scene: str):
+def rigid_unknowns(tau, eta, loads: Loads, prescribed: Prescribed | None, scene: str, args):
     """(V, eta', W) on a rigid wall at gap eta: the scene's balance of the closed-form loads of `RigidSystem`
-    (`AbstractScene.rigid_unknowns`)."""
-    return scenes.get(scene).rigid_unknowns(tau, eta, loads, prescribed)
+    (`AbstractScene.rigid_unknowns`; `args`: its `arguments`)."""
+    return scenes.get(scene).rigid_unknowns(tau, eta, loads, prescribed, args)
 
 
 def rigid_pressure(X, eta, V, deta):
@@ -34,10 +34,11 @@ class RigidSystem(AbstractSlavedSystem):
     theta_rate: jnp.ndarray
     gap_time: jnp.ndarray  # 3 pi/l_z: the time in which eta^(-1/2) grows by one under the full lift load
     prescribed: Prescribed | None
+    scene_args: jnp.ndarray  # the scene's `arguments`
     scene: str = eqx.field(static=True)
 
     def unknowns(self, tau, eta):
-        return rigid_unknowns(tau, eta, self.loads, self.prescribed, self.scene)
+        return rigid_unknowns(tau, eta, self.loads, self.prescribed, self.scene, self.scene_args)
 
     def solve(self, tau, y):
         eta = y[0]

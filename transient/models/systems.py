@@ -40,6 +40,7 @@ class FilmSystem(AbstractSystem):
     theta_rate: jnp.ndarray  # l_r/(2a): dtheta/dtau = theta_rate (V - W)
     gamma: jnp.ndarray  # lift stabilisation rate
     prescribed: Prescribed | None
+    scene_args: jnp.ndarray  # the scene's `arguments`
     scene: str = eqx.field(static=True)
 
     @property
@@ -60,7 +61,7 @@ class FilmSystem(AbstractSystem):
             "drag": ev["drag"] - lx,
             "torque": ev["shear"] - lt,
         }
-        chosen = scenes.get(self.scene).film_rows(rows, u, ev, tau, self.prescribed)
+        chosen = scenes.get(self.scene).film_rows(rows, u, ev, tau, self.prescribed, self.scene_args)
         return jnp.stack(chosen), ev
 
     def solve(self, tau, y):

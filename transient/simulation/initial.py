@@ -39,13 +39,13 @@ def initial_state(pl: Plan, system: AbstractSystem, check: bool = False) -> np.n
 def rigid_pressure_state(system: FilmSystem, eta0: float, grid: Truncated | FiniteVolume) -> np.ndarray:
     """Start (a): the rigid-wall lubrication pressure at gap eta0 with the sliding and squeeze rates
     that carry the loads on a rigid wall (prescribed scene: the prescribed rates)."""
-    args = (jnp.asarray(grid.X), jnp.asarray(eta0), system.loads, system.prescribed, system.scene)
+    args = (jnp.asarray(grid.X), jnp.asarray(eta0), system.loads, system.prescribed, system.scene, system.scene_args)
     P = _jax.aot("rigid_start", _rigid_start, *args)[0](*args)  # one program, not some twenty eager operations
     return np.concatenate([np.asarray(P), [eta0, 0.0, 0.0]])
 
 
-def _rigid_start(X, eta0, loads, prescribed, scene):
-    V, deta, _ = rigid_unknowns(0.0, eta0, loads, prescribed, scene)
+def _rigid_start(X, eta0, loads, prescribed, scene, scene_args):
+    V, deta, _ = rigid_unknowns(0.0, eta0, loads, prescribed, scene, scene_args)
     return rigid_pressure(X, eta0, V, deta)
 
 

@@ -11,6 +11,7 @@ import numpy as np
 from ..discretisation.films import build_film
 from ..errors import SettingError
 from ..io.scenario import Scenario
+from ..models import scenes
 from ..models.base import AbstractSystem
 from ..models.loads import Loads, Prescribed
 from ..models.reduced import ReducedSystem
@@ -63,6 +64,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         times, gaps, speeds = (jnp.asarray(v) for v in pl.prescribed)
         prescribed = Prescribed(times=times, gap=gaps, speed=speeds)
     kind = scenario.scene.kind
+    scene_args = jnp.asarray(scenes.get(kind).arguments(scenario.scene), dtype=float).reshape(-1)
     if pl.model == "reduced":
         system = ReducedSystem(
             X=jnp.asarray(grid.X),
@@ -70,6 +72,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
             loads=loads,
             theta_rate=jnp.asarray(pl.theta_rate),
             prescribed=prescribed,
+            scene_args=scene_args,
             scene=kind,
         )
     elif pl.model == "full":
@@ -84,6 +87,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
             theta_rate=jnp.asarray(pl.theta_rate),
             gamma=jnp.asarray(pl.gamma),
             prescribed=prescribed,
+            scene_args=scene_args,
             scene=kind,
         )
     else:
@@ -93,6 +97,7 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
             theta_rate=jnp.asarray(pl.theta_rate),
             gap_time=jnp.asarray(pl.gap_time),
             prescribed=prescribed,
+            scene_args=scene_args,
             scene=kind,
         )
     return Setup(pl, system, initial_state(pl, system, check))

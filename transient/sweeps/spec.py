@@ -140,8 +140,9 @@ def load(path: str) -> Sweep:
     values: dict = {}
     for key, spec in axes_table.items():
         section, _, name = key.partition(".")
-        if section not in sc.SCHEMA or name not in sc.SCHEMA[section]:
-            allowed = sorted(f"{s}.{k}" for s, ks in sc.SCHEMA.items() for k in ks if s != "output")
+        keys = sc.schema()
+        if section not in keys or name not in keys[section]:
+            allowed = sorted(f"{s}.{k}" for s, ks in keys.items() for k in ks if s != "output")
             raise ScenarioError(f"{where(key)}: axis '{key}' is not a scenario key; allowed: {allowed}")
         if section == "output":
             raise ScenarioError(f"{where(key)}: axis '{key}': the output section is the sweep's, not an axis")

@@ -14,11 +14,28 @@ No JAX at import (the scenario's checks read the registry); the equations import
 from __future__ import annotations
 
 import abc
+import dataclasses
+import math
 
 from ..._registry import Registry
 
 MODELS = ("rigid", "reduced", "full")
 """The models a run can integrate, cheapest first (`transient.models.choice`, docs/reduced_model.md)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SceneKey:
+    """A [scene] key of a scene's own (`AbstractScene.own_keys`): its name, type, default and allowed range, in the
+    units its name gives."""
+
+    name: str
+    type: type = float
+    default: object = None
+    lo: float | None = None
+    hi: float = math.inf
+    closed_lo: bool = False
+    closed_hi: bool = True
+    units: str = ""
 
 
 class AbstractScene(abc.ABC):
@@ -29,7 +46,11 @@ class AbstractScene(abc.ABC):
     description: str = ""
     """One line: what is imposed."""
     keys: tuple[str, ...] = ()
-    """The [scene] keys it reads besides `kind` (the others are refused as unused)."""
+    """The shipped [scene] keys (`io.settings.SceneSettings`) it reads besides `kind` (the others are refused as
+    unused)."""
+    own_keys: tuple[SceneKey, ...] = ()
+    """[scene] keys of its own, which no other scene reads (a scenario may give them when the scene is registered;
+    `SceneSettings.value` reads them)."""
     kinematics_given: bool = False
     """The gap and the speed are given (as tables in time): no loads, the run starts at the first gap, and the
     film's relaxation, not the gap's, says when it is steady."""
@@ -41,21 +62,32 @@ class AbstractScene(abc.ABC):
     not_rigid_because: str = ""
     """Why the rigid model is not derived for it, where `models` omits it (a compliant run's model choice says so)."""
 
+    def reads(self, key: str) -> bool:
+        """Whether it reads the [scene] key `key` (a shipped one in `keys`, or one of its own)."""
+        return key in self.keys or any(k.name == key for k in self.own_keys)
+
+    def arguments(self, settings) -> tuple[float, ...]:
+        """The numbers its equations take from its [scene] settings, in the order they read them (`args` of
+        `film_rows` and `rigid_unknowns`; `scene_args` of the reduced system). Traced, so a new value reuses the
+        compiled run."""
+        return ()
+
     def check(self, settings) -> None:
         """Raise `SettingError` for [scene] settings (`io.settings.SceneSettings`) it cannot run (a `scene.torque_N`
         on a scene whose `keys` lack it is refused before)."""
         return None
 
     @abc.abstractmethod
-    def film_rows(self, rows: dict, u, ev: dict, tau, prescribed):
+    def film_rows(self, rows: dict, u, ev: dict, tau, prescribed, args):
         """The three equations, affine in u = (V, eta', W), of the full film at time tau: from the balances `rows`
-        (lift, drag and torque residuals, each affine in u), u itself, the film's quantities `ev` and the
-        prescribed kinematics (`loads.Prescribed` or None). A tuple of three scalars."""
+        (lift, drag and torque residuals, each affine in u), u itself, the film's quantities `ev`, the
+        prescribed kinematics (`loads.Prescribed` or None) and the scene's `arguments`. A tuple of three scalars."""
 
     @abc.abstractmethod
-    def rigid_unknowns(self, tau, eta, loads, prescribed):
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
         """(V, eta', W) on a rigid wall at gap eta (`rigid.RigidSystem`'s closed-form loads: int P dX =
-        -3 pi eta'/(2 eta^(3/2)), drag 2 pi V/eta^(1/2) + pi (W - V)/eta^(1/2), torque pi (W - V)/eta^(1/2))."""
+        -3 pi eta'/(2 eta^(3/2)), drag 2 pi V/eta^(1/2) + pi (W - V)/eta^(1/2), torque pi (W - V)/eta^(1/2)); `args`:
+        the scene's `arguments`."""
 
     def reduced_leading(self, system, tau, eta):
         """(V, eta') at leading order on the slow manifold of the reduced model (`reduced.ReducedSystem`)."""
@@ -77,4 +109,4 @@ class AbstractScene(abc.ABC):
 _REGISTRY: Registry[AbstractScene] = Registry("scene", AbstractScene)
 register, unregister, get, find, names = _REGISTRY.functions()
 
-__all__ = ["MODELS", "AbstractScene", "find", "get", "names", "register", "unregister"]
+__all__ = ["MODELS", "AbstractScene", "SceneKey", "find", "get", "names", "register", "unregister"]

@@ -15,10 +15,10 @@ class Held(TorqueFree):
     description = "Omega = 0: the cylinder slides without spinning, the torque recorded"
     buoyancy_steady = False
 
-    def film_rows(self, rows, u, ev, tau, prescribed):
+    def film_rows(self, rows, u, ev, tau, prescribed, args):
         return rows["lift"], rows["drag"], u[0] - u[2]
 
-    def rigid_unknowns(self, tau, eta, loads, prescribed):
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
         return rigid_balance(eta, loads(tau), 0.0)
 
     def reduced_leading(self, system, tau, eta):

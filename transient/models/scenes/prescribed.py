@@ -36,10 +36,10 @@ class Prescribed(AbstractScene):
     def kinematics(self, settings) -> tuple:
         return tuple(tuple(float(v) for v in getattr(settings, k)) for k in TABLES)
 
-    def film_rows(self, rows, u, ev, tau, prescribed):
+    def film_rows(self, rows, u, ev, tau, prescribed, args):
         return u[1] - prescribed.eta_rate(tau), 0.5 * (u[0] + u[2]) - prescribed.u(tau), ev["shear"]
 
-    def rigid_unknowns(self, tau, eta, loads, prescribed):
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
         import jax.numpy as jnp
 
         V = prescribed.u(tau)

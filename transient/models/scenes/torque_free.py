@@ -14,10 +14,10 @@ class TorqueFree(AbstractScene):
     description = "no torque: the cylinder spins freely"
     buoyancy_steady = True
 
-    def film_rows(self, rows, u, ev, tau, prescribed):
+    def film_rows(self, rows, u, ev, tau, prescribed, args):
         return rows["lift"], rows["drag"], rows["torque"]  # the torque load l_t is the applied torque (0 here)
 
-    def rigid_unknowns(self, tau, eta, loads, prescribed):
+    def rigid_unknowns(self, tau, eta, loads, prescribed, args):
         at = loads(tau)
         return rigid_balance(eta, at, at[2])
 
