@@ -70,7 +70,9 @@ def test_run_and_load_round_trip(tmp_path):
         np.testing.assert_array_equal(tr.series[k], v)
     np.testing.assert_array_equal(tr.pressure, r.pressure)
     np.testing.assert_array_equal(tr.grid_x, r.grid_x)
-    assert tr.parameters == sc.parameters and tr.steady["u_c"] == r.steady["u_c"]
+    assert tr.parameters == sc.parameters and tr.steady == r.steady  # the same record, read back from the file
+    assert isinstance(r.steady, transient.SteadySummary) and r.steady.u_c_direct is not None
+    assert transient.SolverStats.from_dict(tr.groups["solver"]) == r.solver
     # the stored scenario is self-contained: it loads and gives the same parameters
     again = tmp_path / "again.toml"
     again.write_text(tr.attrs["scenario"])

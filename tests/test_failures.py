@@ -61,7 +61,7 @@ def test_state_outside_validity_is_reported_by_run_without_nan(tmp_path, capsys)
     assert "nan" not in cap.out.lower() and "RuntimeWarning" not in cap.err
     tr = transient.load(str(tmp_path / "o.h5"))
     assert tr.h_f[-1] < 0 and "deformation_over_thickness" in tr.attrs["warnings"]
-    assert all(np.isfinite(v) for v in tr.steady.values() if isinstance(v, float))
+    assert all(np.isfinite(v) for v in tr.steady.as_dict().values() if isinstance(v, float))
 
 
 @pytest.mark.parametrize(

@@ -92,7 +92,7 @@ def test_a_registered_law_runs_in_time_and_is_read_back(primed, tmp_path):
     a, b = runs["primed"], runs["winkler"]
     assert a.status == b.status == "steady"
     for k in ("u_c", "h_f", "omega"):
-        assert a.steady[k] == pytest.approx(b.steady[k], rel=1e-9), k
+        assert getattr(a.steady, k) == pytest.approx(getattr(b.steady, k), rel=1e-9), k
     tr = transient.load(str(tmp_path / "primed.h5"))
     assert tr.parameters.wall_law == "primed_winkler"
     assert np.allclose(tr.h_f, transient.load(str(tmp_path / "winkler.h5")).h_f, rtol=1e-9, atol=0)

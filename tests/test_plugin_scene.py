@@ -122,7 +122,7 @@ def test_a_registered_scene_relaxes_on_a_soft_layer_to_the_torque_it_records(rol
     given = transient.run(path, str(tmp_path / "t.h5"))
     assert given.status == "steady"
     for k in ("u_c", "h_f", "omega"):
-        assert given.steady[k] == pytest.approx(roll.steady[k], rel=1e-8), k
+        assert getattr(given.steady, k) == pytest.approx(getattr(roll.steady, k), rel=1e-8), k
 
 
 def test_an_unregistered_scene_is_refused_by_name(tmp_path):

@@ -45,7 +45,7 @@ def test_a_run_past_its_steady_state_to_the_end_time_writes_no_nan(tmp_path, cap
     assert tr.groups["solver"]["grid_n"] == 64
     s = tr.steady
     for k in ("u_c", "h_f", "omega"):
-        assert abs(s[f"rel_diff_{k}_direct"]) < 1e-7, (k, s[f"rel_diff_{k}_direct"])
+        assert abs(getattr(s, f"rel_diff_{k}_direct")) < 1e-7, (k, getattr(s, f"rel_diff_{k}_direct"))
     assert "nan" not in capsys.readouterr().out
 
 

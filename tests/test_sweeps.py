@@ -61,8 +61,8 @@ def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fa
     single = _separate(tmp_path, fast_base, ANGLES)
     alone = load_sweep(run_sweep(sweep, batch=1, out_path=str(tmp_path / "alone.h5")))
     for k in ("u_c", "h_f", "omega"):
-        np.testing.assert_allclose(table.columns[k], [s[k] for s in single], rtol=1e-8, atol=0)
-        np.testing.assert_allclose(alone.columns[k], [s[k] for s in single], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(table.columns[k], [getattr(s, k) for s in single], rtol=1e-8, atol=0)
+        np.testing.assert_allclose(alone.columns[k], [getattr(s, k) for s in single], rtol=1e-12, atol=0)
     dask_path = str(tmp_path / "dask.h5")
     on_cluster = load_sweep(run_sweep(sweep, workers=2, dask=True, out_path=dask_path))
     for k in ("u_c", "h_f", "omega"):
@@ -165,7 +165,10 @@ def test_check_names_the_bad_axis(tmp_path, axes, fragment, capsys):
 def test_check_plans_every_point(tmp_path, capsys):
     path = _sweep_file(tmp_path, os.path.join(SCENARIOS, "moderate_compliance.toml"), [10.0, 95.0])
     assert main(["check", path]) == 2
-    assert "point 1 {'incline.angle_deg': 95.0}" in capsys.readouterr().err
+    err = capsys.readouterr().err  # the point and its reason, checked in memory (no temporary file to name)
+    assert (
+        "point 1 {'incline.angle_deg': 95.0}: 'incline.angle_deg' (angle_deg) = 95.0 is invalid: allowed (0, 90)" in err
+    )
     with pytest.raises(ScenarioError, match="combine = 'zip' needs axes of one length"):
         p = tmp_path / "zip.toml"
         p.write_text(
@@ -200,4 +203,4 @@ def test_points_that_differ_only_in_values_share_their_programs(tmp_path):
     second = run_batch(scenarios([11.0, 13.0]))
     assert set(_jax._AOT) == programs
     assert [str(r.status) for r in first + second] == ["steady"] * 4
-    assert len({r.steady["u_c"] for r in first + second}) == 4  # four different points were run
+    assert len({r.steady.u_c for r in first + second}) == 4  # four different points were run

@@ -8,7 +8,8 @@ The public API (imported on first use, so `import transient` loads neither JAX n
 - `steady_state(parameters)`, `sliding_coefficients(Lambda)`: the direct steady solves
 - `load_sweep(path)` -> `SweepResult` (a sweep's table: `columns`, `to_xarray()`)
 - `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`
-- the result types `Scenario`, `RunResult`, `Trajectory`, `SweepResult`
+- the result types `Scenario`, `RunResult` (its `steady`: `SteadySummary`, its `solver`: `SolverStats`), `Trajectory`,
+  `SweepResult`
 - `fit(data, scenario, free)` -> `FitResult`: free scenario keys fitted to measured steady states (`transient.fitting`)
 - `configure()`: this process's XLA threads and compilation cache (`transient.process`; the command calls it)
 """
@@ -93,7 +94,9 @@ __all__ = [
     "ScenarioError",
     "SettingError",
     "SlidingSolution",
+    "SolverStats",
     "SteadyState",
+    "SteadySummary",
     "TrajectoryFileError",
     "TransientError",
     "__version__",
@@ -113,6 +116,8 @@ __getattr__, __dir__ = _exports(
         "fit": ".fitting",
         "RunResult": ".simulation",
         "Scenario": ".io.scenario",
+        "SolverStats": ".io.records",
+        "SteadySummary": ".io.records",
         "SweepResult": ".sweeps.table",
         "Trajectory": ".io.storage",
         "configure": ".process",

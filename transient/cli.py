@@ -67,13 +67,13 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
         "method": "relaxation",
         "status": str(r.status),
         "direct_error": f"{type(failure).__name__}: {failure}",
-        "u_c": s["u_c"],
-        "h_f": s["h_f"],
-        "h_min": s["h_min"],
-        "omega": s["omega"],
-        "t_final": s["t_final"],
+        "u_c": s.u_c,
+        "h_f": s.h_f,
+        "h_min": s.h_min,
+        "omega": s.omega,
+        "t_final": s.t_final,
         "steady_measure": float(r.series["steady_measure"][-1]),
-        "steps": r.solver["steps"],
+        "steps": r.solver.steps,
         "grid_n": r.setup.grid.n,
         "wall_law": scenario.parameters.wall_law,
         "wall_law_reason": scenario.parameters.wall_law_reason,
@@ -175,26 +175,22 @@ def _check(args) -> int:
 
 def _check_sweep(path: str) -> None:
     """A sweep file and each of its points' scenarios, planned (no JAX); the error names the point."""
-    import tempfile
+    import re
 
     from .errors import ScenarioError, TransientError
-    from .io.scenario import load
     from .simulation.plans import plan
     from .sweeps import load as load_sweep_file
 
     sweep = load_sweep_file(path)
     points = sweep.points
     models: dict = {}
-    with tempfile.TemporaryDirectory(prefix="transient-check-") as d:
-        for i, point in enumerate(points):
-            p = os.path.join(d, f"point_{i}.toml")
-            with open(p, "w") as f:
-                f.write(sweep.point_toml(point, os.path.join(d, f"point_{i}.h5")))
-            try:
-                m = plan(load(p)).model
-            except TransientError as e:
-                raise ScenarioError(f"{path}: point {i} {point}: {e}") from None
-            models[m] = models.get(m, 0) + 1
+    for i, point in enumerate(points):
+        try:
+            m = plan(sweep.point_scenario(i, os.devnull)).model
+        except TransientError as e:  # the point's own name (and a line of its generated text) left out
+            why = re.sub(rf"^{re.escape(sweep.path)} point {i}(:\d+)?: ", "", str(e))
+            raise ScenarioError(f"{path}: point {i} {point}: {why}") from None
+        models[m] = models.get(m, 0) + 1
     axes = ", ".join(f"{k} ({len(v)})" for k, v in sweep.axes.items())
     print(
         f"{path}: valid (sweep: {len(points)} points, {sweep.combine} of {axes}; models {models}; output {sweep.out_path})"

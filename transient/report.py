@@ -77,41 +77,44 @@ def run_lines(path, r) -> list[str]:
     s, sv = r.steady, r.solver
     lines = [
         f"{path} -> {r.path}",
-        f"  status: {r.status} ({r.message}) at t = {s['t_final']:.6g} s",
+        f"  status: {r.status} ({r.message}) at t = {s.t_final:.6g} s",
         f"  model: {r.setup.plan.model} ({r.setup.plan.choice.reason})",
-        f"  solver: {sv['steps']} steps ({sv['rejected_steps']} rejected); compile {sv['compile_s']:.2f} s, run {sv['run_s']:.2f} s",
+        f"  solver: {sv.steps} steps ({sv.rejected_steps} rejected); compile {sv.compile_s:.2f} s, run {sv.run_s:.2f} s",
     ]
     if r.setup.plan.model == "full":
         lines.insert(3, f"  grid: {r.setup.grid.kind} n = {r.setup.grid.n} ({r.setup.plan.grid_reason})")
-    if "u_c_closed" not in s:
-        lines.append(f"  final: u_c = {s['u_c']:.6e} m/s, h_f = {s['h_f']:.6e} m, omega = {s['omega']:.6e} rad/s")
+    if s.u_c_closed is None:
+        lines.append(f"  final: u_c = {s.u_c:.6e} m/s, h_f = {s.h_f:.6e} m, omega = {s.omega:.6e} rad/s")
         return lines
-    direct = "u_c_direct" in s
+    direct = s.u_c_direct is not None
     lines.append(
         f"  {'':14s} {'final':>14s}"
         + (f" {'direct Newton':>14s} {'rel. diff':>10s}" if direct else "")
-        + f" {closed_label(s['closed_form_law'], r.setup.scenario.parameters.wall_law):>14s} {'rel. diff':>10s}"
+        + f" {closed_label(s.closed_form_law, r.setup.scenario.parameters.wall_law):>14s} {'rel. diff':>10s}"
     )
+    applies = s.closed_form_applies is not False
     for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
-        row = f"  {k + ' [' + unit + ']':14s} {s[k]:14.8e}"
+        row = f"  {k + ' [' + unit + ']':14s} {getattr(s, k):14.8e}"
         if direct:
-            row += f" {s[k + '_direct']:14.8e} {s['rel_diff_' + k + '_direct']:+10.2e}"
-        applies = s.get("closed_form_applies", True)
-        row += f" {s[k + '_closed']:14.8e} {s['rel_diff_' + k]:+10.2e}" if applies else f" {'n/a':>14s}"
+            row += f" {getattr(s, k + '_direct'):14.8e} {getattr(s, 'rel_diff_' + k + '_direct'):+10.2e}"
+        closed, diff = getattr(s, k + "_closed"), getattr(s, "rel_diff_" + k)
+        row += f" {closed:14.8e} {diff:+10.2e}" if applies else f" {'n/a':>14s}"
         lines.append(row)
-    thinnest = f"  h_min [m]      {s['h_min']:14.8e}" + (f" {s['h_min_direct']:14.8e}" if direct else "")
+    thinnest = f"  h_min [m]      {s.h_min:14.8e}" + (f" {s.h_min_direct:14.8e}" if direct else "")
     lines.append(thinnest + "  (the thinnest film)")
-    if direct and s.get("contact_half_width_direct") is not None:
+    if direct and s.contact_half_width_direct is not None:
         lines.append(
-            f"  half-width [m] {'':14s} {s['contact_half_width_direct']:14.8e}  (where the film is thinner than "
-            f"2 h_min; the direct solve in {s['direct_method']} scales)"
+            f"  half-width [m] {'':14s} {s.contact_half_width_direct:14.8e}  (where the film is thinner than "
+            f"2 h_min; the direct solve in {s.direct_method} scales)"
         )
     lam = (
-        f"{s['Lambda']:.6g}" if "Lambda" in s else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
+        f"{s.Lambda:.6g}"
+        if s.Lambda is not None
+        else "undefined (h_f <= 0: the cylinder is below the undeformed surface)"
     )
-    lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s['Lambda_star']:.6g})")
-    if not s.get("closed_form_applies", True):
-        lines.append(f"  {no_closed_form(s['Lambda_star'], s['closed_form_law'])}")
+    lines.append(f"  Lambda = {lam} (closed-form Lambda* = {s.Lambda_star:.6g})")
+    if not applies:
+        lines.append(f"  {no_closed_form(s.Lambda_star, s.closed_form_law)}")
     p = r.setup.scenario.parameters
     lines.append(f"  wall law {p.wall_law}: {p.wall_law_reason}")
     return lines
@@ -132,7 +135,7 @@ def inspect_lines(file: str, tr, a: dict) -> list[str]:
     ]
     if "model" in tr.attrs:
         lines.append(f"  model: {tr.attrs['model']} ({tr.attrs.get('model_reason', '')})")
-    s, f = tr.steady, a["final"]
+    s, f = (tr.steady.as_dict() if tr.steady is not None else {}), a["final"]
     applies = s.get("closed_form_applies", True)
     for k, unit in (("u_c", "m/s"), ("h_f", "m"), ("omega", "rad/s")):
         row = f"  {k:6s} final {f[k]:.8e} {unit}"
@@ -142,7 +145,7 @@ def inspect_lines(file: str, tr, a: dict) -> list[str]:
             row += f"; closed form {s[k + '_closed']:.8e} ({s['rel_diff_' + k]:+.2e})"
         lines.append(row)
     if "h_min" in s:
-        row = f"  h_min  final {s['h_min']:.8e} m (the thinnest film; the run's, at its nodes)"
+        row = f"  h_min  final {s['h_min']:.8e} m (the thinnest film; the run's, read between its nodes)"
         if s.get("h_min_direct") is not None:
             row += f"; direct Newton {s['h_min_direct']:.8e}"
         lines.append(row)

@@ -139,7 +139,7 @@ def test_saved_samples_cost_no_steps_and_keep_the_accuracy(tmp_path):
             )
             runs[samples, rtol] = transient.run(path)
     assert all(str(r.status) == "t_end" for r in runs.values())
-    assert runs[1000, 1e-8].solver["steps"] <= 1.15 * runs[10, 1e-8].solver["steps"]
+    assert runs[1000, 1e-8].solver.steps <= 1.15 * runs[10, 1e-8].solver.steps
     for k in ("h_f", "u_c", "omega"):
         err = {}
         for s in (10, 1000):

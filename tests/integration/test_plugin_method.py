@@ -45,9 +45,9 @@ def test_a_registered_method_runs_a_scenario(copied, tmp_path):
         )
         results[name] = transient.run(str(path))
     a, b = results["copied_kvaerno5"], results["Kvaerno5"]
-    assert a.status == b.status == "t_end" and a.solver["steps"] == b.solver["steps"]
+    assert a.status == b.status == "t_end" and a.solver.steps == b.solver.steps
     for k in ("u_c", "h_f", "omega"):
-        assert a.steady[k] == pytest.approx(b.steady[k], rel=1e-12), k
+        assert getattr(a.steady, k) == pytest.approx(getattr(b.steady, k), rel=1e-12), k
 
 
 def test_an_unregistered_method_is_refused_by_name(tmp_path):

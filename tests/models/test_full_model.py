@@ -32,10 +32,10 @@ def test_relaxation_reaches_direct_steady_state(tmp_path, ratio):
     for k in ("u_c", "h_f", "omega"):
         # steady_tol = 1e-9 on the gap rate x gap time leaves ~1e-9 of the way to go; the discretisation
         # (n = 64, X_L = 30) is converged to ~1e-8 here (test_grid_convergence)
-        assert r.steady[k] == pytest.approx(getattr(direct, k), rel=1e-6), k
+        assert getattr(r.steady, k) == pytest.approx(getattr(direct, k), rel=1e-6), k
     print(
         f"\nh_f(0) = {ratio} h*: relative difference from the direct steady state:",
-        {k: f"{r.steady['rel_diff_' + k + '_direct']:.2e}" for k in ("u_c", "h_f", "omega")},
+        {k: f"{getattr(r.steady, 'rel_diff_' + k + '_direct'):.2e}" for k in ("u_c", "h_f", "omega")},
     )
 
 
@@ -80,7 +80,7 @@ def test_small_compliance_trend_through_the_transient(tmp_path):
         )
         r = run(path, tmp_path / "o.h5")
         assert r.status == "steady"
-        diffs.append([abs(r.steady[f"rel_diff_{k}"]) for k in ("u_c", "h_f", "omega")])
+        diffs.append([abs(getattr(r.steady, f"rel_diff_{k}")) for k in ("u_c", "h_f", "omega")])
     diffs = np.array(diffs)
     orders = [np.polyfit(np.log(lstars), np.log(diffs[:, k]), 1)[0] for k in range(3)]
     print("\nLambda*:", lstars, "\n|relaxed/closed - 1| (u_c, h_f, omega):\n", diffs, "\norders:", orders)
@@ -214,7 +214,7 @@ def test_grid_convergence(tmp_path):
             output=FAST_OUT,
         )
         r = run(path, tmp_path / "o.h5")
-        return np.array([r.steady[k] for k in ("u_c", "h_f", "omega")])
+        return np.array([getattr(r.steady, k) for k in ("u_c", "h_f", "omega")])
 
     ref = final(128)
     ns = [24, 32, 48, 64, 96]
@@ -254,7 +254,7 @@ def test_start_from_rest_with_load_ramp(tmp_path):
     for k in ("residual_lift", "residual_drag", "residual_torque"):
         assert np.max(np.abs(s[k][1:])) < 1e-9, k
     for k in ("u_c", "h_f", "omega"):
-        assert abs(r.steady[f"rel_diff_{k}_direct"]) < 1e-6
+        assert abs(getattr(r.steady, f"rel_diff_{k}_direct")) < 1e-6
 
 
 def test_restart_with_new_angle(tmp_path):
@@ -276,7 +276,7 @@ def test_restart_with_new_angle(tmp_path):
         assert np.max(np.abs(s[k])) < 1e-9, k
     direct = transient.steady_state(scenario.load(path).parameters)
     for k in ("u_c", "h_f", "omega"):
-        assert r.steady[k] == pytest.approx(getattr(direct, k), rel=1e-6)
+        assert getattr(r.steady, k) == pytest.approx(getattr(direct, k), rel=1e-6)
 
 
 def test_held_cylinder_torque_matches_held_sliding_solution(tmp_path):
@@ -286,7 +286,7 @@ def test_held_cylinder_torque_matches_held_sliding_solution(tmp_path):
     assert np.all(np.abs(r.series["omega"]) < 1e-15)
     p = scenario.load(path).parameters
     mu, a = p.liquid.viscosity, p.cylinder.radius
-    u, h = r.steady["u_c"], r.steady["h_f"]
+    u, h = r.steady.u_c, r.steady.h_f
     held = transient.sliding_coefficients(cf.compliance(mu, u, a, h, p.layer.kappa), torque_free=False)
     assert r.series["torque"][-1] == pytest.approx(held.torque * cf.torque_scale(mu, u, a, h), rel=1e-6)
     assert r.series["lift"][-1] == pytest.approx(held.lift * cf.lift_scale(mu, u, a, h), rel=1e-6)
@@ -303,7 +303,7 @@ def test_applied_torque_is_carried(tmp_path):
     # the fluid's torque balances the external one
     assert r.series["torque"] == pytest.approx(np.full_like(r.series["t"], -torque), rel=1e-9)
     assert np.all(r.series["load_torque"] == torque)
-    assert r.steady["omega"] > 1.05 * transient.steady_state(p).omega  # a torque in the rolling sense spins it faster
+    assert r.steady.omega > 1.05 * transient.steady_state(p).omega  # a torque in the rolling sense spins it faster
 
 
 def test_default_grid_grows_for_soft_layers(tmp_path):

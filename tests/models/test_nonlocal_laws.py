@@ -23,7 +23,7 @@ def test_incompressible_relaxes_to_its_direct_steady_state(tmp_path):
     # is the transient grid's, converging. Tolerances: about four times the n = 128 differences.
     direct = transient.steady_state(sc.parameters)
     for k, tol in (("u_c", 1e-5), ("h_f", 2e-5), ("omega", 2e-4)):
-        assert r.steady[k] == pytest.approx(getattr(direct, k), rel=tol), k
+        assert getattr(r.steady, k) == pytest.approx(getattr(direct, k), rel=tol), k
     tr = transient.load(r.path)  # the file records the law and why
     assert tr.attrs["wall_law"] == "incompressible"
     assert "h_e/l = 0.0233" in tr.attrs["wall_law_reason"]
@@ -51,7 +51,7 @@ def test_elastic_layer_relaxes_to_its_direct_steady_state(tmp_path):
         )
         r = simulation.run(scenario.load(path), out_path=str(tmp_path / f"o{n}.h5"))
         assert r.status == "steady"
-        diffs[n] = max(abs(r.steady[k] / getattr(direct, k) - 1) for k in ("u_c", "h_f", "omega"))
+        diffs[n] = max(abs(getattr(r.steady, k) / getattr(direct, k) - 1) for k in ("u_c", "h_f", "omega"))
     assert diffs[None] < 1e-8, diffs
     assert diffs[48] < diffs[32] / 100, diffs
     tr = transient.load(str(tmp_path / "oNone.h5"))

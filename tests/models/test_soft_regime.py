@@ -37,9 +37,11 @@ def test_a_pdms_film_has_a_direct_steady_state_and_its_run_relaxes_to_it(tmp_pat
     assert r.status == "steady" and r.setup.scenario.parameters.wall_law == "elastic_layer"
     assert not any("cross-check" in w for w in r.warnings)
     for k in ("u_c", "h_f", "omega"):
-        assert abs(r.steady[f"rel_diff_{k}_direct"]) < 1e-6, (k, r.steady[f"rel_diff_{k}_direct"])
-    # the thinnest film: the run's minimum over its nodes lies above the direct solve's refined minimum, near it
-    assert 0 <= r.steady["h_min"] / r.steady["h_min_direct"] - 1 < 3e-3
+        assert abs(getattr(r.steady, f"rel_diff_{k}_direct")) < 1e-6, (k, getattr(r.steady, f"rel_diff_{k}_direct"))
+    # the thinnest film, read between the run's nodes (`summary.thinnest_film`), is the direct solve's to the same
+    # 1e-6 (measured 1.6e-7); the nodes' minimum, which the run records, stands 1.1e-3 above it
+    assert abs(r.steady.h_min / r.steady.h_min_direct - 1) < 1e-6
+    assert r.series["min_gap"][-1] / r.steady.h_min_direct - 1 > 1e-4
     tr = transient.load(str(tmp_path / "o.h5"))
     assert tr.status == "steady" and tr.groups["solver"]["steps"] > 0
     # `inspect` reads the thinnest film and the contact's half-width beside h_f, and prints no closed form where none
@@ -73,9 +75,9 @@ def test_a_thick_soft_gel_below_the_surface_relaxes_to_its_direct_steady_state(t
     assert -3e-5 < out["h_f"] < -5e-6 and out["h_min"] > 0 and out["Lambda"] is None
     assert out["h_min"] < out["contact_half_width"]
     r = transient.run(path, out_path=str(tmp_path / "o.h5"))
-    assert r.status == "steady" and r.steady["direct_method"] == "contact"
+    assert r.status == "steady" and r.steady.direct_method == "contact"
     for k in ("u_c", "h_f", "omega"):
-        assert abs(r.steady[f"rel_diff_{k}_direct"]) < 1e-6, (k, r.steady[f"rel_diff_{k}_direct"])
+        assert abs(getattr(r.steady, f"rel_diff_{k}_direct")) < 1e-6, (k, getattr(r.steady, f"rel_diff_{k}_direct"))
 
 
 def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path, monkeypatch):
@@ -89,11 +91,11 @@ def test_a_failed_cross_check_is_a_warning_beside_the_runs_own_outcome(tmp_path,
     monkeypatch.setattr(steady, "steady_state", fails)
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 30})
     r = transient.run(path, out_path=str(tmp_path / "o.h5"))
-    assert r.status == "steady" and r.solver["steps"] > 0
+    assert r.status == "steady" and r.solver.steps > 0
     assert any("the direct steady solve (the summary's cross-check) failed" in w for w in r.warnings)
     tr = transient.load(str(tmp_path / "o.h5"))
-    assert tr.status == "steady" and "a stand-in cross-check" in tr.steady["direct_error"]
-    assert "u_c_direct" not in tr.steady and np.isfinite(tr.steady["u_c"])
+    assert tr.status == "steady" and "a stand-in cross-check" in tr.steady.direct_error
+    assert tr.steady.u_c_direct is None and np.isfinite(tr.steady.u_c)
 
 
 def test_the_laboratory_map_command_writes_its_table(tmp_path, capsys):
@@ -155,7 +157,9 @@ def _result(status, **steady):
     from transient.integration.outcomes import Status
     from transient.simulation import RunResult
 
-    return RunResult(Status.named(status), "end time reached", "", {}, None, np.zeros(1), steady, {}, None)
+    summary = transient.SteadySummary(**steady, t_final=1.0, reached=False)
+    stats = transient.SolverStats(status, 0, 0, 0.0, 0.0)
+    return RunResult(Status.named(status), "end time reached", "", {}, None, np.zeros(1), summary, stats, None)
 
 
 def test_a_relaxation_that_has_stopped_changing_is_steady_though_its_rate_criterion_is_at_its_floor():

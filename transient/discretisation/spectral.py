@@ -1,6 +1,6 @@
 """Spectral operators on [-1, 1]: Chebyshev-Lobatto nodes, integration and Clenshaw-Curtis weights (steady
 solver); Legendre-Gauss-Lobatto nodes, weights and the SBP differentiation matrix (transient film);
-barycentric interpolation.
+barycentric interpolation; a function's least value between nodes by nested samples (`nested_argmin`).
 
 Built once per size with numpy (float64) and cached; the numerics pass them to JAX as constants.
 """
@@ -118,3 +118,18 @@ def lobatto_differentiation(n: int) -> np.ndarray:
     np.fill_diagonal(D, 0.0)
     np.fill_diagonal(D, -D.sum(axis=1))  # exact for constants, less roundoff than the closed-form diagonal
     return D
+
+
+REFINE_SAMPLES, REFINE_LEVELS = 65, 4
+"""A function is read between nodes by nested samples: REFINE_SAMPLES over the bracket, then as many again over the
+best one's neighbourhood, REFINE_LEVELS times: a resolution finer than 1e-6 of the bracket from 260 evaluations
+(single samples at that resolution would need 1e6)."""
+
+
+def nested_argmin(f, a: float, b: float) -> float:
+    """Where f (vectorised) is least on [a, b], by nested samples (`REFINE_SAMPLES`, `REFINE_LEVELS`)."""
+    for _ in range(REFINE_LEVELS):
+        x = np.linspace(a, b, REFINE_SAMPLES)
+        k = int(np.argmin(f(x)))
+        a, b = x[max(k - 1, 0)], x[min(k + 1, REFINE_SAMPLES - 1)]
+    return float(x[k])

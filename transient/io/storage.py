@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import TrajectoryFileError
 from ..physics.params import FLAT_FIELDS, Parameters
 from .output import OutputError
+from .records import SteadySummary
 
 FORMAT = "transient-trajectory"
 FORMAT_VERSION = 1
@@ -221,8 +222,10 @@ class Trajectory:
         return self.attrs["status"]
 
     @property
-    def steady(self) -> dict:
-        return self.groups.get("steady", {})
+    def steady(self) -> SteadySummary | None:
+        """The run's steady summary (None in a file whose run did not finish)."""
+        values = self.groups.get("steady")
+        return SteadySummary.from_dict(values) if values else None
 
     def to_xarray(self):
         """An xarray.Dataset (needs the optional dependency xarray)."""

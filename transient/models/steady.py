@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import _jax
 from ..discretisation.grids import WholeLine
+from ..discretisation.spectral import REFINE_LEVELS, REFINE_SAMPLES, nested_argmin
 from ..errors import NonConvergence, NoSteadyState, NotSolved, Unresolved
 from ..integration.newton import solve
 from ..physics import closed_forms as cf
@@ -499,15 +500,9 @@ def film_extent(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0
     return h_min, float(left), float(right)
 
 
-REFINE_SAMPLES, REFINE_LEVELS = 65, 4
-"""The film's thinnest point and its edges are read between nodes by nested samples: REFINE_SAMPLES over the
-bracket, then as many again over the best one's neighbourhood, REFINE_LEVELS times: a resolution finer than 1e-6 of
-the nodes' spacing from 260 evaluations of the interpolant (single samples at that resolution would need 1e6)."""
-
-
 def thinnest(z: np.ndarray, grid: WholeLine, Op, Lam: float, H_f: float = 1.0) -> float:
     """Where H = H_f + X^2 + Lam (Op P) is least (grid units): between the thinnest node's neighbours, by nested
-    samples (`REFINE_SAMPLES`; `film_extent`'s H_min is H there)."""
+    samples (`spectral.nested_argmin`; `film_extent`'s H_min is H there)."""
     return _thinnest(np.asarray(Op) @ np.asarray(z[: grid.n + 1]), grid, Lam, H_f)[0]
 
 
@@ -516,11 +511,7 @@ def _thinnest(opening: np.ndarray, grid: WholeLine, Lam: float, H_f: float) -> t
     n, X = grid.n, grid.X
     i = 1 + int(np.argmin(H_f + X[1:-1] ** 2 + Lam * opening[1:-1]))
     a, b = X[max(i - 1, 1)], X[min(i + 1, n - 1)]
-    for _ in range(REFINE_LEVELS):
-        x = np.linspace(a, b, REFINE_SAMPLES)
-        k = int(np.argmin(H_f + x**2 + Lam * grid.interpolate_opening(opening, x)))
-        a, b = x[max(k - 1, 0)], x[min(k + 1, REFINE_SAMPLES - 1)]
-    return float(x[k]), i
+    return nested_argmin(lambda x: H_f + x**2 + Lam * grid.interpolate_opening(opening, x), a, b), i
 
 
 def _at_target(evaluate, c, target, Op, v):

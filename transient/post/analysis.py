@@ -29,7 +29,7 @@ def validity(tr: Trajectory) -> dict:
 
 def analyse(tr: Trajectory) -> dict:
     """Everything `transient inspect` reports, as plain numbers."""
-    s = tr.steady
+    s = tr.steady.as_dict() if tr.steady is not None else {}
     out = {
         "status": tr.status,
         "message": tr.attrs.get("message", ""),

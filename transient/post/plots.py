@@ -19,7 +19,7 @@ def plot_trajectory(tr: Trajectory, path: str, times: list[float] | None = None)
     """h_f, u_c and Omega against time (steady and closed-form values marked) and the deformation
     delta = -kappa p at chosen times [s] (default: four log-spaced saved times). Writes a PNG."""
     t = tr.t
-    s = tr.steady
+    s = tr.steady.as_dict() if tr.steady is not None else {}
     has_profiles = tr.pressure is not None and tr.parameters.layer.compliant
     fig = Figure(figsize=(11, 7.5), constrained_layout=True)
     axes = fig.subplots(2, 2)

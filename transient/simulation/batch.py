@@ -7,6 +7,7 @@ import os
 
 import numpy as np
 
+from ..io.records import SolverStats
 from ..io.scenario import Scenario
 from .observation import observer
 from .refinement import refinement
@@ -69,14 +70,9 @@ def run_batch(
                     whys.append(why)
                     continue
                 series = observer(st)(m.t, m.y) if keep_series else observer(st)(m.t[-1:], m.y[-1:])
-                steady = steady_summary(st, series, status, direct=False)
-                solver = {
-                    "status": str(status),
-                    "steps": m.outcome.steps,
-                    "rejected_steps": m.outcome.rejected,
-                    "run_s": m.outcome.wall_s,  # the batch's
-                    "compile_s": m.outcome.compile_s,
-                }
+                steady = steady_summary(st, series, status, direct=False, y=m.y[-1])
+                o = m.outcome
+                solver = SolverStats(str(status), o.steps, o.rejected, o.wall_s, o.compile_s)  # run_s: the batch's
                 results[i] = RunResult(
                     status,
                     status.message,

@@ -48,11 +48,11 @@ def _settled(first: RunResult, longer: RunResult) -> RunResult:
     of the thin-layer closed form, is far from a deep contact's; the state's change over 9 of its end times is the
     direct measure of having settled. Else `longer` as it is."""
     a, b = first.steady, longer.steady
-    film = max(abs(b["h_f"]), b.get("h_min") or 0.0)
+    film = max(abs(b.h_f), b.h_min or 0.0)
     change = max(
-        abs(b["u_c"] - a["u_c"]) / abs(b["u_c"]),
-        abs(b["omega"] - a["omega"]) / max(abs(b["omega"]), defaults.FLOOR),
-        abs(b["h_f"] - a["h_f"]) / film,
+        abs(b.u_c - a.u_c) / abs(b.u_c),
+        abs(b.omega - a.omega) / max(abs(b.omega), defaults.FLOOR),
+        abs(b.h_f - a.h_f) / film,
     )
     if not change <= RELAX_AGREEMENT:
         return longer

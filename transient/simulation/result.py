@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 
 from ..integration.outcomes import Status
+from ..io.records import SolverStats, SteadySummary
 from .setup import Setup
 
 
@@ -20,8 +21,8 @@ class RunResult:
     series: dict
     pressure: np.ndarray | None
     grid_x: np.ndarray
-    steady: dict
-    solver: dict
+    steady: SteadySummary
+    solver: SolverStats
     setup: Setup
     note: str = ""  # where the file went, when it did not replace the target
     warnings: list = dataclasses.field(default_factory=list)  # validity indicators over their limits

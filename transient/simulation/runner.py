@@ -11,6 +11,7 @@ from ..integration.integrate import integrate
 from ..integration.outcomes import Status
 from ..io import output, storage
 from ..io.recorders import HDF5Recorder, ProgressMeter, SeriesRecorder
+from ..io.records import SolverStats
 from ..io.scenario import Scenario
 from ..physics import validity
 from ..physics.params import FLAT_FIELDS
@@ -114,30 +115,24 @@ def run(
             status = Status.interrupted if interrupts.requested() else outcome.status
             message = f"interrupted by {interrupts.signal_name()}" if status == "interrupted" else outcome.message
             series, pressure = memory.series, memory.pressure
-            steady = steady_summary(setup, series, status, direct)
+            steady = steady_summary(setup, series, status, direct, outcome.y)
             indicators = validity.validity(p, series["h_f"], series["min_gap"], series["u_c"], pressure)
             warnings = (
                 validity.warnings(indicators) + grid_warnings(setup, series) + plans.model_warnings(setup.plan, series)
             )
-            if "direct_error" in steady:
+            if steady.direct_error is not None:
                 warnings.append(
                     f"the direct steady solve (the summary's cross-check) failed, so the run stands alone: "
-                    f"{steady['direct_error']}"
+                    f"{steady.direct_error}"
                 )
-            solver = {
-                "status": str(status),
-                "steps": outcome.steps,
-                "rejected_steps": outcome.rejected,
-                "run_s": outcome.wall_s,
-                "compile_s": outcome.compile_s,
-            }
+            solver = SolverStats(str(status), outcome.steps, outcome.rejected, outcome.wall_s, outcome.compile_s)
             flat = {k: v["value"] for k, v in indicators.items()} | {
                 f"{k}_limit": v["limit"] for k, v in indicators.items()
             }
             writer.finish(
                 str(status),
                 message,
-                {"steady": steady, "solver": solver, "validity": flat},
+                {"steady": steady.as_dict(), "solver": solver.as_dict(), "validity": flat},
                 attrs={"warnings": "\n".join(warnings)},
             )
             writer.close()

@@ -3,7 +3,15 @@ solved beside the integration)."""
 
 from __future__ import annotations
 
+from typing import cast
+
+import jax.numpy as jnp
+import numpy as np
+
+from ..discretisation.spectral import nested_argmin
+from ..io.records import SteadySummary
 from ..models import scenes
+from ..models.systems import FilmSystem
 from ..physics import closed_forms as cf
 from ..physics import laws
 from .setup import Setup
@@ -29,15 +37,36 @@ def direct_steady(setup: Setup):
     return future
 
 
-def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict:
+def thinnest_film(setup: Setup, y) -> float | None:
+    """The thinnest film [m] at the full model's state y (reference units): the least value of the film's
+    interpolant between the thinnest node's neighbours (`spectral.nested_argmin`; the opening interpolated, X^2 exact),
+    which the nodes' minimum (the recorded min_gap) stands above; None for the other models (no film on a grid)."""
+    if setup.plan.model != "full" or not np.all(np.isfinite(y)):
+        return None
+    system, grid = cast(FilmSystem, setup.system), setup.grid
+    n = system.n_nodes
+    eta = float(y[n])
+    H = np.asarray(system.film.gap(jnp.asarray(y[:n]), jnp.asarray(eta)))
+    X = np.asarray(grid.X)
+    opening = H - eta - X**2
+    i = int(np.argmin(H))
+    x = nested_argmin(lambda x: eta + x**2 + grid.interpolate(opening, x), X[max(i - 1, 0)], X[min(i + 1, n - 1)])
+    least = float(eta + x**2 + grid.interpolate(opening, np.array([x]))[0])
+    return min(least, float(H[i])) * setup.ref.h
+
+
+def steady_summary(setup: Setup, series: dict, status: str, direct=True, y=None) -> SteadySummary:
     """Final values beside the closed forms and the direct Newton steady state where it applies (`direct`: True
-    to solve it here, a future from `direct_steady`, or False/None for none)."""
+    to solve it here, a future from `direct_steady`, or False/None for none). A failed direct solve is the
+    summary's `direct_error`, beside the run's own values. `y`: the final state (reference units), from which the
+    thinnest film is read between nodes (`thinnest_film`); without it, the recorded nodes' minimum."""
     p = setup.scenario.parameters
+    h_min = thinnest_film(setup, np.asarray(y)) if y is not None else None
     out = {
         "u_c": series["u_c"][-1],
         "h_f": series["h_f"][-1],
         "omega": series["omega"][-1],
-        "h_min": series["min_gap"][-1],
+        "h_min": series["min_gap"][-1] if h_min is None else h_min,
         "t_final": series["t"][-1],
         "reached": status == "steady",
     }
@@ -57,12 +86,12 @@ def steady_summary(setup: Setup, series: dict, status: str, direct=True) -> dict
                 d = steady_state(p) if direct is True else direct.result()
             except Exception as e:  # noqa: BLE001 - a cross-check: its failure is a warning beside the run's result
                 out["direct_error"] = f"{type(e).__name__}: {e}"
-                return out
+                return SteadySummary(**out)
             out.update(u_c_direct=d.u_c, h_f_direct=d.h_f, omega_direct=d.omega, h_min_direct=d.h_min)
             out.update(contact_half_width_direct=d.half_width, direct_method=d.method)
             for k in ("u_c", "h_f", "omega"):
                 out[f"rel_diff_{k}_direct"] = out[k] / out[f"{k}_direct"] - 1.0
-    return out
+    return SteadySummary(**out)
 
 
 __all__ = ["direct_steady", "steady_summary"]

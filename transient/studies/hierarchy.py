@@ -66,8 +66,8 @@ def error_and_cost(lambda_stars=LAMBDA_STARS) -> dict:
                 err["omega"] = float(np.max(om)) if om.size else float("nan")
                 row[m] = {
                     "errors": err,
-                    "steps": r.solver["steps"],
-                    "run_s": r.solver["run_s"],
+                    "steps": r.solver.steps,
+                    "run_s": r.solver.run_s,
                     "status": str(r.status),
                 }
             rows.append(row)

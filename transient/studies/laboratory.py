@@ -90,7 +90,7 @@ def _relaxed(flat: dict) -> dict:
     return {
         "method": "relaxation",
         "status": str(r.status),
-        **{k: float(s[k]) for k in ("u_c", "h_f", "h_min", "omega")},
+        **{k: float(getattr(s, k)) for k in ("u_c", "h_f", "h_min", "omega")},
     }
 
 

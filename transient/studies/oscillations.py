@@ -224,7 +224,7 @@ def analyse(result) -> tuple[dict, dict]:
     late = tg > skip
     over_h = overshoot(s["h_f"], hF, float(s["h_f"][0]))
     over_u = overshoot(s["u_c"][late], uF, float(s["u_c"][late][0])) if late.any() else 0.0
-    steps = int(result.solver["steps"])
+    steps = int(result.solver.steps)
     steady = result.steady
     rec = {
         "Lambda_star": Ls,
@@ -240,9 +240,9 @@ def analyse(result) -> tuple[dict, dict]:
         "status": str(result.status),
         "message": result.message,
         "steps": steps,
-        "rejected": int(result.solver["rejected_steps"]),
-        "integration_s": float(result.solver["run_s"]),
-        "compile_s": float(result.solver["compile_s"]),
+        "rejected": int(result.solver.rejected_steps),
+        "integration_s": float(result.solver.run_s),
+        "compile_s": float(result.solver.compile_s),
         "samples": int(len(tg)),
         "t_final_gap_times": float(tg[-1]),
         "t_end_gap_times": float(setup.stop.t_end / setup.gap_time),
@@ -266,7 +266,7 @@ def analyse(result) -> tuple[dict, dict]:
             "h_f_over_hstar": hF / ref.h,
             "u_c_over_ustar": uF / ref.u,
             "a_omega_over_u_c": wF * p.cylinder.radius / uF,
-            "rel_diff_h_f_direct": steady.get("rel_diff_h_f_direct"),
+            "rel_diff_h_f_direct": steady.rel_diff_h_f_direct,
             "steady_measure": float(s["steady_measure"][-1]),
         },
         "relaxation_time_gap_times": _relaxation(s["t"], s["h_f"], T),

@@ -26,7 +26,8 @@ def _row(index: int, r, attempt: int, keep_trajectory: bool) -> dict:
     """A point's table row from its `RunResult`."""
     row = {"index": index, "status": str(r.status), "message": r.message, "model": r.setup.plan.model}
     row.update(attempts=attempt, wall_s=0.0, trajectory=None)
-    row.update({k: float(r.steady[k]) for k in table.STEADY if k in r.steady})
+    steady = r.steady.as_dict()
+    row.update({k: float(steady[k]) for k in table.STEADY if k in steady})
     if keep_trajectory:
         row["trajectory"] = {k: r.series[k] for k in table.TRAJECTORY}
     return row

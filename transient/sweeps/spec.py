@@ -61,14 +61,23 @@ class Sweep:
             rows = itertools.product(*self.axes.values())
         return [dict(zip(keys, row)) for row in rows]
 
-    def point_toml(self, point: dict, out_path: str) -> str:
-        """The scenario of one point: the base extended with the point's values and its output path."""
+    def point_table(self, point: dict, out_path: str) -> dict:
+        """The scenario table of one point: the base extended with the point's values and its output path."""
         tables: dict = {}
         for key, value in point.items():
             section, name = key.split(".")
             tables.setdefault(section, {})[name] = value
         tables.setdefault("output", {})["path"] = out_path
-        return sc.dumps({"extends": self.base, **tables})
+        return {"extends": self.base, **tables}
+
+    def point_toml(self, point: dict, out_path: str) -> str:
+        """`point_table` as TOML text (what a point's run reads, in its own process or on a worker)."""
+        return sc.dumps(self.point_table(point, out_path))
+
+    def point_scenario(self, index: int, out_path: str) -> sc.Scenario:
+        """Point `index`'s scenario, checked as its file would be (errors name the sweep file and the point)."""
+        point = self.points[index]
+        return sc.Scenario.from_dict(self.point_table(point, out_path), path=f"{self.path} point {index}")
 
 
 def is_sweep(path: str) -> bool:
