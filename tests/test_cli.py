@@ -8,8 +8,9 @@ import sys
 import numpy as np
 import pytest
 
+import transient
 from transient import closed_forms as cf
-from transient import simulation
+from transient import report, simulation
 from transient.cli import main
 from transient.io import scenario, storage
 
@@ -103,10 +104,21 @@ def test_steady_relaxes_where_every_direct_solve_fails(tmp_path, capsys, monkeyp
 
     monkeypatch.setattr(steady, "steady_state", fails)
     path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
-    assert main(["steady", path]) == 0
+    assert main(["steady", path, "--json"]) == 0
     cap = capsys.readouterr()
     assert "in gap scales: a stand-in" in cap.err and "relaxing instead" in cap.err
-    assert "by relaxation: relaxed to its steady state" in cap.out
+    out = json.loads(cap.out)
+    assert out["method"] == "relaxation" and out["status"] == "steady"
+    # then Newton from the relaxed state, in contact scales (`contact.from_profile`), reaches the root that the
+    # relaxation approached: an independent computation (the DAE on its truncated grid, stopped at the steady
+    # tolerance, against Newton on the whole line refined to 1e-6), agreeing to the 1e-6 of the relaxation's tests in
+    # u_c, h_f and Omega; h_min, a pointwise minimum read on the run's n = 64 grid, to 1e-5 (measured 1.5e-6, as the
+    # run's against the direct solve's: CHANGELOG.md)
+    newton, diff = out["newton_from_relaxation"], out["newton_agreement"]
+    assert newton["method"] == "contact" and newton["spatial_error"] <= 1e-6
+    assert max(abs(diff[k]) for k in ("u_c", "h_f", "omega")) < 1e-6 and abs(diff["h_min"]) < 1e-5, diff
+    text = "\n".join(report.relaxed_lines(transient.load_scenario(path), out, True, ""))  # what the text form prints
+    assert "by relaxation: relaxed to its steady state" in text and "then Newton from its state, in contact" in text
     short = write_scenario(tmp_path / "t.toml", "moderate_compliance.toml", stop={"t_end_gap_times": 1.0})
     assert main(["steady", short]) == 1
     assert "did not reach a steady state" in capsys.readouterr().out

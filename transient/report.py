@@ -68,6 +68,16 @@ def relaxed_lines(scenario, out: dict, ok: bool, message: str) -> list[str]:
         f"  steady measure {out['steady_measure']:.3g}; {out['steps']} steps on spectral n = {out['grid_n']}; "
         f"{out['wall_s']:.2f} s in all"
     )
+    newton = out.get("newton_from_relaxation")
+    if newton is not None:
+        lines.append(
+            f"  then Newton from its state, in {newton['method']} scales (n = {newton['grid_n']}): u_c {newton['u_c']:.8e} "
+            f"m/s, h_f {newton['h_f']:.8e} m, h_min {newton['h_min']:.8e} m, omega {newton['omega']:.8e} rad/s; "
+            f"half-width {newton['contact_half_width']:.8e} m; the relaxation's differences: "
+            + ", ".join(f"{k} {v:+.2g}" for k, v in out["newton_agreement"].items())
+        )
+    elif out.get("newton_error"):
+        lines.append(f"  Newton from its state failed too: {out['newton_error']}")
     return lines
 
 

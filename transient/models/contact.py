@@ -285,6 +285,28 @@ def from_gap(p: Parameters, law: str, z: np.ndarray, grid: WholeLine, u_c: float
     return _solve_refined(p, law, None, clustered=False, start=(r.z, new_grid, Op, r.iterations))
 
 
+def from_profile(
+    p: Parameters, law: str, x: np.ndarray, pressure: np.ndarray, u_c: float, h_f: float, beta: float
+) -> st.SteadyState:
+    """The contact-scaled steady state started from a film's profile (a relaxed run's, where the direct solve from its
+    own start failed): the pressure [Pa] at the points x [m] carried onto the contact grid (c = 1, piecewise linear,
+    zero beyond the profile), with u_c [m/s], h_f [m] and beta = a Omega/u_c; the flux constant where the pressure
+    peaks (C = 6 U (1 + beta) H, as `from_gap`), then Newton at the asked load and the refinement of
+    `contact_steady_state` from that grid. NonConvergence where either fails."""
+    sc = scales(p, law)
+    a, mu, nu, n = p.cylinder.radius, p.liquid.viscosity, p.layer.poisson_ratio, st.DEFAULT_N
+    grid = WholeLine(n, 1.0)
+    with np.errstate(invalid="ignore"):  # the grid's ends are at infinity: the profile's zero beyond it
+        P = np.interp(grid.X * sc.length, x, pressure, left=0.0, right=0.0) / sc.pressure
+    H_f, U = h_f / sc.gap, 4 * a**2 * mu * u_c / (sc.length**2 * normal_load(p))
+    Op = _operator(law, grid, sc, nu)
+    j = 1 + int(np.argmax(P[1:-1]))
+    H = H_f + grid.X[j] ** 2 + sc.compliance * float(np.asarray(Op)[j] @ P)
+    start = np.concatenate([P, [6 * U * (1 + beta) * H, beta, H_f, math.log(U)]])
+    r = _solve(n, start, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (from the relaxed profile)")
+    return _solve_refined(p, law, None, clustered=False, start=(r.z, grid, Op, r.iterations))
+
+
 def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool, start=None) -> st.SteadyState:
     """`contact_steady_state` on one kind of grid; `start` = (z, grid, Op, iterations) a solution to refine from in
     place of the walk from a shallow start."""
@@ -358,6 +380,7 @@ __all__ = [
     "Scales",
     "contact_steady_state",
     "from_gap",
+    "from_profile",
     "grid_arrays",
     "residual_functions",
     "resolve",

@@ -13,7 +13,7 @@ from .observation import observer
 from .refinement import refinement
 from .result import RunResult
 from .setup import build
-from .summary import steady_summary
+from .summary import final_pressure, steady_summary
 
 
 def run_batch(
@@ -84,6 +84,7 @@ def run_batch(
                     solver,
                     st,
                     note="not written: a batch run keeps its results in memory",
+                    final_pressure=final_pressure(st, m.y[-1]),
                 )
     if finer:
         for i, r in zip(finer_at, run_batch(finer, keep_series, batch, whys)):

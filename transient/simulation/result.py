@@ -26,6 +26,7 @@ class RunResult:
     setup: Setup
     note: str = ""  # where the file went, when it did not replace the target
     warnings: list = dataclasses.field(default_factory=list)  # validity indicators over their limits
+    final_pressure: np.ndarray | None = None  # [Pa] at grid_x at the final time (the full model), saved or not
 
 
 __all__ = ["RunResult"]

@@ -21,7 +21,7 @@ from .plans import output_path
 from .refinement import grid_warnings, refinement, worst_spatial_error
 from .result import RunResult
 from .setup import Setup, build
-from .summary import direct_steady, steady_summary
+from .summary import direct_steady, final_pressure, steady_summary
 
 
 def run(
@@ -163,8 +163,9 @@ def run(
         note = f"{r.path!r} is the repeat at n = {n} ({r.status}); the first pass at n = {setup.grid.n} ({status}, too coarse) is kept as {first!r}"
         return dataclasses.replace(r, note=f"{note}; {r.note}" if r.note else note)
     return RunResult(
-        status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings
-    )
+        status, message, path, series, pressure, setup.grid.X * ref.l, steady, solver, setup, note, warnings,
+        final_pressure(setup, outcome.y),
+    )  # fmt: skip
 
 
 def _describe(setup: Setup):

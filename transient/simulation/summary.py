@@ -55,6 +55,13 @@ def thinnest_film(setup: Setup, y) -> float | None:
     return min(least, float(H[i])) * setup.ref.h
 
 
+def final_pressure(setup: Setup, y) -> np.ndarray | None:
+    """The film pressure [Pa] at the grid's nodes at state y (reference units); None for the slaved models."""
+    if setup.plan.model != "full" or not np.all(np.isfinite(y)):
+        return None
+    return np.asarray(y)[: setup.system.n_nodes] * setup.ref.p
+
+
 def steady_summary(setup: Setup, series: dict, status: str, direct=True, y=None) -> SteadySummary:
     """Final values beside the closed forms and the direct Newton steady state where it applies (`direct`: True
     to solve it here, a future from `direct_steady`, or False/None for none). A failed direct solve is the
