@@ -272,17 +272,11 @@ def from_gap(p: Parameters, law: str, z: np.ndarray, grid: WholeLine, u_c: float
     (H^3 P' = 0 there, so C = 6 U (1 + beta) H), then Newton at the asked load and the refinement of
     `contact_steady_state` from that grid. NonConvergence where either fails."""
     sc = scales(p, law)
-    a, mu, nu = p.cylinder.radius, p.liquid.viscosity, p.layer.poisson_ratio
+    a, mu = p.cylinder.radius, p.liquid.viscosity
     n, l = grid.n, cf.contact_length(a, h_f)
     new_grid = WholeLine(n, grid.c * l / sc.length)
     P = np.asarray(z[: n + 1]) * (mu * u_c * l / h_f**2) / sc.pressure
-    H_f, U = h_f / sc.gap, 4 * a**2 * mu * u_c / (sc.length**2 * normal_load(p))
-    Op = _operator(law, new_grid, sc, nu)
-    j = 1 + int(np.argmax(P[1:-1]))
-    H = H_f + new_grid.X[j] ** 2 + sc.compliance * float(np.asarray(Op)[j] @ P)
-    start = np.concatenate([P, [6 * U * (1 + beta) * H, beta, H_f, math.log(U)]])
-    r = _solve(n, start, new_grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (from the gap-scaled state)")
-    return _solve_refined(p, law, None, clustered=False, start=(r.z, new_grid, Op, r.iterations))
+    return _from_pressure(p, law, sc, new_grid, P, u_c, h_f, beta, "from the gap-scaled state")
 
 
 def from_profile(
@@ -294,16 +288,22 @@ def from_profile(
     peaks (C = 6 U (1 + beta) H, as `from_gap`), then Newton at the asked load and the refinement of
     `contact_steady_state` from that grid. NonConvergence where either fails."""
     sc = scales(p, law)
-    a, mu, nu, n = p.cylinder.radius, p.liquid.viscosity, p.layer.poisson_ratio, st.DEFAULT_N
-    grid = WholeLine(n, 1.0)
+    grid = WholeLine(st.DEFAULT_N, 1.0)
     with np.errstate(invalid="ignore"):  # the grid's ends are at infinity: the profile's zero beyond it
         P = np.interp(grid.X * sc.length, x, pressure, left=0.0, right=0.0) / sc.pressure
+    return _from_pressure(p, law, sc, grid, P, u_c, h_f, beta, "from the relaxed profile")
+
+
+def _from_pressure(p: Parameters, law: str, sc: Scales, grid: WholeLine, P, u_c: float, h_f: float, beta: float, what):
+    """`from_gap` and `from_profile` once the pressure P (contact units) is on `grid`: the flux constant where it
+    peaks, Newton at the asked load, then the refinement of `contact_steady_state`."""
+    a, mu, n = p.cylinder.radius, p.liquid.viscosity, grid.n
     H_f, U = h_f / sc.gap, 4 * a**2 * mu * u_c / (sc.length**2 * normal_load(p))
-    Op = _operator(law, grid, sc, nu)
+    Op = _operator(law, grid, sc, p.layer.poisson_ratio)
     j = 1 + int(np.argmax(P[1:-1]))
     H = H_f + grid.X[j] ** 2 + sc.compliance * float(np.asarray(Op)[j] @ P)
     start = np.concatenate([P, [6 * U * (1 + beta) * H, beta, H_f, math.log(U)]])
-    r = _solve(n, start, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (from the relaxed profile)")
+    r = _solve(n, start, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state ({what})")
     return _solve_refined(p, law, None, clustered=False, start=(r.z, grid, Op, r.iterations))
 
 

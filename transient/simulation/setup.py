@@ -4,6 +4,7 @@ ready to integrate."""
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import jax.numpy as jnp
 import numpy as np
@@ -64,42 +65,23 @@ def _build(scenario: Scenario, out_path: str | None, check: bool) -> Setup:
         times, gaps, speeds = (jnp.asarray(v) for v in pl.prescribed)
         prescribed = Prescribed(times=times, gap=gaps, speed=speeds)
     kind = scenario.scene.kind
-    scene_args = jnp.asarray(scenes.get(kind).arguments(scenario.scene), dtype=float).reshape(-1)
+    common: dict[str, Any] = dict(  # what every model takes: the loads, the spin rate, the scene and its arguments
+        loads=loads,
+        theta_rate=jnp.asarray(pl.theta_rate),
+        prescribed=prescribed,
+        scene_args=jnp.asarray(scenes.get(kind).arguments(scenario.scene), dtype=float).reshape(-1),
+        scene=kind,
+    )
+    system: AbstractSystem
     if pl.model == "reduced":
-        system = ReducedSystem(
-            X=jnp.asarray(grid.X),
-            eps=jnp.asarray(float(ref.Lambda)),
-            loads=loads,
-            theta_rate=jnp.asarray(pl.theta_rate),
-            prescribed=prescribed,
-            scene_args=scene_args,
-            scene=kind,
-        )
+        system = ReducedSystem(X=jnp.asarray(grid.X), eps=jnp.asarray(float(ref.Lambda)), **common)
     elif pl.model == "full":
-        system = FilmSystem(
-            film=build_film(
-                grid,
-                laws.get(p.wall_law).film_operator(
-                    float(ref.Lambda), grid, p.layer.thickness / ref.l, p.layer.poisson_ratio
-                ),
-            ),
-            loads=loads,
-            theta_rate=jnp.asarray(pl.theta_rate),
-            gamma=jnp.asarray(pl.gamma),
-            prescribed=prescribed,
-            scene_args=scene_args,
-            scene=kind,
+        operator = laws.get(p.wall_law).film_operator(
+            float(ref.Lambda), grid, p.layer.thickness / ref.l, p.layer.poisson_ratio
         )
+        system = FilmSystem(film=build_film(grid, operator), gamma=jnp.asarray(pl.gamma), **common)
     else:
-        system = RigidSystem(
-            X=jnp.asarray(grid.X),
-            loads=loads,
-            theta_rate=jnp.asarray(pl.theta_rate),
-            gap_time=jnp.asarray(pl.gap_time),
-            prescribed=prescribed,
-            scene_args=scene_args,
-            scene=kind,
-        )
+        system = RigidSystem(X=jnp.asarray(grid.X), gap_time=jnp.asarray(pl.gap_time), **common)
     return Setup(pl, system, initial_state(pl, system, check))
 
 
