@@ -58,6 +58,7 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
     from . import report
     from .errors import NonConvergence, NoSteadyState
     from .simulation import relax
+    from .simulation.relaxation import differences, newton_from
 
     print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
     r = relax(scenario)
@@ -80,25 +81,14 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
         "wall_law_reason": scenario.parameters.wall_law_reason,
         "parameters": scenario.parameters.flat(),
     }
-    if ok and r.final_pressure is not None:  # the relaxed state as Newton's start: a root, refined, differentiable
-        from .models import contact
-        from .physics import laws
-
-        p = scenario.parameters
-        beta = s.omega * p.cylinder.radius / s.u_c
+    if ok:  # the relaxed state as Newton's start: a root, refined, differentiable
         try:
-            d = contact.from_profile(p, laws.get(p.wall_law).name, r.grid_x, r.final_pressure, s.u_c, s.h_f, beta)
+            d = newton_from(r)
         except (NoSteadyState, NonConvergence) as e:
             out["newton_error"] = f"{type(e).__name__}: {e}"
         else:
-            out["newton_from_relaxation"] = d.as_dict()
-            film = max(abs(d.h_f), d.h_min)  # h_f against the film's scale: a deep contact's h_f may be near 0
-            out["newton_agreement"] = {
-                "u_c": s.u_c / d.u_c - 1,
-                "h_f": (s.h_f - d.h_f) / film,
-                "omega": s.omega / d.omega - 1,
-                "h_min": s.h_min / d.h_min - 1,
-            }
+            if d is not None:
+                out["newton_from_relaxation"], out["newton_agreement"] = d.as_dict(), differences(s, d)
     out["wall_s"] = time.perf_counter() - t0
     if args.json:
         print(json.dumps(out, indent=2))

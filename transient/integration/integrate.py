@@ -203,8 +203,10 @@ def integrate(
         return None if head is b else head
 
     def ended(status, t=None, y_end=None, good: Block | None = None):
-        if loop is not None and t is None:
-            _, t, y_end = loop.final(0)
+        """The outcome: at (t, y_end), else where the loop stands (the start before it is built), or at the last
+        finite point of `good`."""
+        if t is None:
+            t, y_end = loop.final(0)[1:] if loop is not None else (0.0, y)
         if good is not None and len(good.t):
             t, y_end = float(good.t[-1]), good.y[-1]
         steps, rejected = (int(loop.steps[0]), int(loop.rejected[0])) if loop is not None else (0, 0)
@@ -214,9 +216,9 @@ def integrate(
 
     try:
         if include_start and (good := feed(np.array([0.0]), np.asarray(y0)[None, :])) is not None:
-            return ended(Status.non_finite, 0.0, y, good)
+            return ended(Status.non_finite, good=good)
         if interrupts.requested():
-            return ended(Status.interrupted, 0.0, y)
+            return ended(Status.interrupted)
         history = _empty_history(method, y.shape[0])
         tic = time.perf_counter()
         compiled, _ = _compiled(
@@ -244,10 +246,7 @@ def integrate(
                 return ended(status)
             interrupts.stage("block")
     except KeyboardInterrupt:
-        if loop is None:
-            return ended(Status.interrupted, 0.0, y)
-        _, t, y_end = loop.final(0)
-        return ended(Status.interrupted, t, y_end)
+        return ended(Status.interrupted)
     return ended(Status.t_end)
 
 

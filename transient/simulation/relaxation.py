@@ -7,7 +7,8 @@ import dataclasses
 from .. import defaults
 from ..integration.outcomes import Status
 from ..io.scenario import Scenario
-from ..models import scenes
+from ..models import contact, scenes
+from ..physics import laws
 from ..physics.reference import Reference
 from . import plans
 from .batch import run_batch
@@ -47,13 +48,8 @@ def _settled(first: RunResult, longer: RunResult) -> RunResult:
     be near 0). The rate criterion can sit above stop.steady_tol at its round-off floor when its unit, the gap time
     of the thin-layer closed form, is far from a deep contact's; the state's change over 9 of its end times is the
     direct measure of having settled. Else `longer` as it is."""
-    a, b = first.steady, longer.steady
-    film = max(abs(b.h_f), b.h_min or 0.0)
-    change = max(
-        abs(b.u_c - a.u_c) / abs(b.u_c),
-        abs(b.omega - a.omega) / max(abs(b.omega), defaults.FLOOR),
-        abs(b.h_f - a.h_f) / film,
-    )
+    d = differences(first.steady, longer.steady)
+    change = max(abs(d[k]) for k in ("u_c", "omega", "h_f"))
     if not change <= RELAX_AGREEMENT:
         return longer
     message = (
@@ -62,6 +58,29 @@ def _settled(first: RunResult, longer: RunResult) -> RunResult:
         f"(above stop.steady_tol)"
     )
     return dataclasses.replace(longer, status=Status.steady, message=message)
+
+
+def differences(a, b) -> dict[str, float]:
+    """a's state relative to b's (any two records with u_c, h_f, omega and h_min, SI): (a - b)/|b|, Omega against
+    FLOOR where b's is 0, and h_f against the film's scale max(|h_f|, h_min) (a deep contact's h_f may be near 0)."""
+    film = max(abs(b.h_f), b.h_min or 0.0)
+    return {
+        "u_c": (a.u_c - b.u_c) / abs(b.u_c),
+        "h_f": (a.h_f - b.h_f) / film,
+        "omega": (a.omega - b.omega) / max(abs(b.omega), defaults.FLOOR),
+        "h_min": (a.h_min - b.h_min) / max(abs(b.h_min), defaults.FLOOR),
+    }
+
+
+def newton_from(r: RunResult):
+    """The direct steady state a relaxed run approached: Newton in the dry contact's scales started from its final
+    film profile (`contact.from_profile`), a root refined as the direct solve's is. None where the run kept no
+    profile (a model without the film); NonConvergence or NoSteadyState where Newton fails."""
+    if r.final_pressure is None:
+        return None
+    s, p = r.steady, r.setup.scenario.parameters
+    beta = s.omega * p.cylinder.radius / s.u_c
+    return contact.from_profile(p, laws.get(p.wall_law).name, r.grid_x, r.final_pressure, s.u_c, s.h_f, beta)
 
 
 def _lubricated_start(scenario: Scenario) -> Scenario:
@@ -85,4 +104,4 @@ def _relaxed(scenario: Scenario) -> RunResult:
     return r
 
 
-__all__ = ["relax"]
+__all__ = ["differences", "newton_from", "relax"]
