@@ -185,8 +185,6 @@ def _check(args) -> int:
 
 def _check_sweep(path: str) -> None:
     """A sweep file and each of its points' scenarios, planned (no JAX); the error names the point."""
-    import re
-
     from .errors import ScenarioError, TransientError
     from .simulation.plans import plan
     from .sweeps import load as load_sweep_file
@@ -197,8 +195,8 @@ def _check_sweep(path: str) -> None:
     for i, point in enumerate(points):
         try:
             m = plan(sweep.point_scenario(i, os.devnull)).model
-        except TransientError as e:  # the point's own name (and a line of its generated text) left out
-            why = re.sub(rf"^{re.escape(sweep.path)} point {i}(:\d+)?: ", "", str(e))
+        except TransientError as e:  # the point's name, given below with its values, left out
+            why = str(e).removeprefix(f"{sweep.path} point {i}: ")
             raise ScenarioError(f"{path}: point {i} {point}: {why}") from None
         models[m] = models.get(m, 0) + 1
     axes = ", ".join(f"{k} ({len(v)})" for k, v in sweep.axes.items())

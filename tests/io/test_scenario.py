@@ -42,12 +42,13 @@ def test_a_scenario_built_in_code_is_checked_as_a_file_is(tmp_path):
     """`Scenario.from_dict` and `Scenario.replace`: the same checks as `load`, and a replaced scenario written with
     the one TOML writer (`resolved_toml`) loads back to the same parameters and settings."""
     import os
+    import re
 
     import numpy as np
 
     from transient.io.scenario import Scenario, toml_value
 
-    from ..helpers import SCENARIOS
+    from ..helpers import SCENARIOS, write_scenario
 
     base = load(os.path.join(SCENARIOS, "moderate_compliance.toml"))
     same = Scenario.from_dict(base.table)
@@ -60,10 +61,21 @@ def test_a_scenario_built_in_code_is_checked_as_a_file_is(tmp_path):
     path.write_text(moved.resolved_toml())
     again = load(str(path))
     assert again.parameters == moved.parameters and again.stop == moved.stop
-    with pytest.raises(ScenarioError, match=r"'incline.angle_deg' \(angle_deg\) = 95.0 is invalid: allowed \(0, 90\)"):
+    in_code = re.escape(f"{base.path} (set in code): ")
+    with pytest.raises(ScenarioError, match=in_code + r"'incline.angle_deg' \(angle_deg\) = 95.0 is invalid: allowed"):
         base.replace({"incline.angle_deg": 95.0})
-    with pytest.raises(ScenarioError, match="unknown key 'layer.thicknes'"):
+    with pytest.raises(ScenarioError, match=in_code + "unknown key 'layer.thicknes'"):
         base.replace(layer={"thicknes": 1e-4})
+    with pytest.raises(ScenarioError, match=in_code + r"solver.rtol = -1.0 is invalid"):
+        moved.replace({"solver.rtol": -1.0})
+    # a key the file gives, made invalid by a change of another key, is named at its line in the file
+    solver = {"discretisation": "finite_volume", "grid_n": 1000}
+    fine = load(write_scenario(tmp_path / "fine.toml", "moderate_compliance.toml", solver=solver))
+    line = fine.text.splitlines().index("grid_n = 1000") + 1
+    with pytest.raises(ScenarioError, match=re.escape(f"{fine.path}:{line}: solver.grid_n = 1000 is invalid")):
+        fine.replace({"solver.discretisation": "spectral"})
+    with pytest.raises(ScenarioError, match=r"^<in code>: 'incline.angle_deg' \(angle_deg\) = 95.0"):
+        Scenario.from_dict({**base.table, "incline": {"angle_deg": 95.0}})
     with pytest.raises(ScenarioError, match="expected 'section.key'"):
         base.replace({"angle_deg": 5.0})
     with pytest.raises(ScenarioError, match="layer = 5: expected a dict"):

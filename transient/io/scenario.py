@@ -62,7 +62,9 @@ def sweep_marks(table: dict) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """A loaded scenario: its validated parameters, the merged table and the source text."""
+    """A loaded scenario: its validated parameters, the merged table and its text (the file's, or for one built in
+    code the table written as TOML). `source` is the file text whose lines `where` names ("" when built from a
+    table), `in_code` the "section.key" names set in code since (`replace`)."""
 
     path: str
     parameters: Parameters
@@ -74,6 +76,8 @@ class Scenario:
     stop: st.StopSettings
     output: st.OutputSettings
     description: str = ""
+    source: str = ""
+    in_code: frozenset[str] = frozenset()
 
     @property
     def restart_path(self) -> str | None:
@@ -92,8 +96,11 @@ class Scenario:
         return out
 
     def where(self, key: str) -> str:
-        """'file:line' of a key (the file alone if the key is not written in it)."""
-        return _where(self.path, self.text, key)
+        """'file:line' of a key ("section.key"); the file alone if the key is not written in it, and
+        'file (set in code)' for a key `replace` set."""
+        if key in self.in_code:
+            return f"{self.path} (set in code)"
+        return _where(self.path, self.source, key)
 
     def error(self, e: SettingError) -> ScenarioError:
         """A setting error as a ScenarioError naming this file and the key's line."""
@@ -118,7 +125,7 @@ class Scenario:
                 raise ScenarioError(f"{path}: 'extends' must be a file name (string)")
             base, _ = _read(parent)
             table = _merge(base, table)
-        return _from_table(path, table, dumps(table))
+        return _from_table(path, table, dumps(table), source="")
 
     def replace(self, changes: dict | None = None, **sections) -> Scenario:
         """A copy with some keys changed, checked again: `changes` maps "section.key" to a value
@@ -136,6 +143,7 @@ class Scenario:
             if not dot:
                 raise ScenarioError(f"{self.path}: change {key!r}: expected 'section.key' (e.g. 'incline.angle_deg')")
             over.setdefault(section, {})[name] = value
+        in_code = self.in_code | {f"{s}.{k}" for s, keys in over.items() for k in keys}
         table = {k: dict(v) if isinstance(v, dict) else v for k, v in self.table.items()}
         given = set(over.get("layer", {})) & ELASTIC_KEYS
         if given:
@@ -145,6 +153,7 @@ class Scenario:
             if len(given) == 1:
                 partner = "shear_modulus_Pa" if given == {"poisson_ratio"} else "poisson_ratio"
                 layer[partner] = getattr(self.parameters.layer, partner.removesuffix("_Pa"))
+                in_code |= {f"layer.{partner}"}
         for section, keys in over.items():
             if isinstance(table.get(section), dict):
                 table[section].update(keys)
@@ -152,7 +161,7 @@ class Scenario:
                 table[section] = keys
         if self.description and "description" not in table:
             table["description"] = self.description
-        return _from_table(self.path, table, dumps(table))
+        return _from_table(self.path, table, dumps(table), source=self.source, in_code=in_code)
 
 
 ELASTIC_KEYS = {"shear_modulus_Pa", "lame_lambda_Pa", "youngs_modulus_Pa", "poisson_ratio"}
@@ -312,12 +321,16 @@ def _check_type(value, typ, what: str):
 def load(path: str) -> Scenario:
     """Read and validate a scenario file."""
     table, text = _read(path)
-    return _from_table(path, table, text)
+    return _from_table(path, table, text, source=text)
 
 
-def _from_table(path: str, table: dict, text: str) -> Scenario:
-    """A Scenario from a merged table, checked; errors name `path` and the key's line in `text`."""
-    where = lambda key: _where(path, text, key)  # noqa: E731
+def _from_table(path: str, table: dict, text: str, source: str, in_code: frozenset[str] = frozenset()) -> Scenario:
+    """A Scenario from a merged table, checked; errors name `path` and the key's line in `source` (the file's text;
+    "" for a table built in code), or say "set in code" for the keys in `in_code`."""
+
+    def where(key: str) -> str:  # key: "section.key", or a top-level name
+        return f"{path} (set in code)" if key in in_code else _where(path, source, key)
+
     for key, value in table.items():
         if key in TOP_LEVEL:
             if not isinstance(value, TOP_LEVEL[key]):
@@ -334,7 +347,7 @@ def _from_table(path: str, table: dict, text: str) -> Scenario:
         flat |= {name: given[key] for key, (name, _, _) in keys.items() if name is not None and key in given}
     model = table.get("layer", {}).get("model", "auto")
     if model not in wall_law_choices():
-        raise ScenarioError(f"{where('model')}: 'layer.model' = {model!r}; allowed: {list(wall_law_choices())}")
+        raise ScenarioError(f"{where('layer.model')}: 'layer.model' = {model!r}; allowed: {list(wall_law_choices())}")
     try:
         params = Parameters.from_flat(**flat)
     except ParameterError as e:
@@ -344,7 +357,14 @@ def _from_table(path: str, table: dict, text: str) -> Scenario:
         ) from None
     sections = _settings(table, where)
     return Scenario(
-        path=path, parameters=params, table=table, text=text, description=table.get("description", ""), **sections
+        path=path,
+        parameters=params,
+        table=table,
+        text=text,
+        description=table.get("description", ""),
+        source=source,
+        in_code=frozenset(in_code),
+        **sections,
     )
 
 
@@ -353,13 +373,13 @@ def _check_keys(path: str, section: str, given: dict, where) -> None:
     keys = schema()[section]
     for key in given:
         if key not in keys:
-            raise ScenarioError(f"{where(key)}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
+            raise ScenarioError(f"{where(f'{section}.{key}')}: unknown key '{section}.{key}'; allowed: {sorted(keys)}")
     for key, (name, typ, required) in keys.items():
         if key not in given:
             if required:
                 raise ScenarioError(f"{path}: missing key '{section}.{key}' (SI units: {FLAT_FIELDS.get(name, '')})")
             continue
-        given[key] = _check_type(given[key], typ, f"{where(key)}: '{section}.{key}'")
+        given[key] = _check_type(given[key], typ, f"{where(f'{section}.{key}')}: '{section}.{key}'")
 
 
 def _settings(table: dict, where) -> dict:
@@ -402,7 +422,7 @@ def validate(scenario) -> Scenario:
         return scenario.where(key) if name in in_file and in_file[name] == given else f"{scenario.path} (set in code)"
 
     for name in st.SECTIONS:
-        _check_keys(scenario.path, name, table[name], lambda key, name=name: where(f"{name}.{key}"))
+        _check_keys(scenario.path, name, table[name], where)
     _settings(table, where)
     return scenario
 
