@@ -48,21 +48,23 @@ def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fa
     """Point by point the sweep's steady outputs equal separate `transient.run` calls, in this process and on a
     LocalCluster of 2 worker processes.
 
-    Batched (the default), the points step together in one vmapped program whose arithmetic differs from a lone
-    run's in round-off; the adaptive steps then differ slightly, and each final state is one on which the steady
-    test (relative gap rate below 1e-8 per gap time) passed. Two such states agree to about that tolerance, so
-    rtol = 1e-8 (measured: at most 3e-9). Point by point (--batch 1) the programs and the arithmetic are those of
-    the separate runs: 1e-12. The cluster runs the same chunks with the same programs: 1e-12."""
+    Point by point (--batch 1) the programs and the arithmetic are those of the separate runs: 1e-12 (checked on
+    three of the points, first, middle and last but one; the eight share one program). Batched (the default), the
+    points step together in one vmapped program whose arithmetic differs from a lone run's in round-off; the
+    adaptive steps then differ slightly, and each final state is one on which the steady test (relative gap rate
+    below 1e-8 per gap time) passed. Two such states agree to about that tolerance, so rtol = 1e-8 against the
+    point-by-point sweep (measured: at most 3e-9). The cluster runs the same chunks with the same programs: 1e-12."""
     sweep = load(_sweep_file(tmp_path, fast_base, ANGLES))
     table = load_sweep(run_sweep(sweep))
     assert list(table.columns["status"]) == ["steady"] * 8
     assert list(table.columns["model"]) == ["full"] * 8
     np.testing.assert_array_equal(table.columns["incline.angle_deg"], ANGLES)
-    single = _separate(tmp_path, fast_base, ANGLES)
+    checked = [0, 3, 6]
+    single = _separate(tmp_path, fast_base, [ANGLES[i] for i in checked])
     alone = load_sweep(run_sweep(sweep, batch=1, out_path=str(tmp_path / "alone.h5")))
     for k in ("u_c", "h_f", "omega"):
-        np.testing.assert_allclose(table.columns[k], [getattr(s, k) for s in single], rtol=1e-8, atol=0)
-        np.testing.assert_allclose(alone.columns[k], [getattr(s, k) for s in single], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(alone.columns[k][checked], [getattr(s, k) for s in single], rtol=1e-12, atol=0)
+        np.testing.assert_allclose(table.columns[k], alone.columns[k], rtol=1e-8, atol=0)
     dask_path = str(tmp_path / "dask.h5")
     on_cluster = load_sweep(run_sweep(sweep, workers=2, dask=True, out_path=dask_path))
     for k in ("u_c", "h_f", "omega"):

@@ -128,3 +128,25 @@ def test_the_structured_solve_gives_the_dense_solve_on_finite_volumes():
     assert (o_w.steps, o_w.rejected) == (o_d.steps, o_d.rejected)
     obs_w, obs_d = bench._observables(s, y_w), bench._observables(s, y_d)
     assert np.max(np.abs(obs_w / obs_d - 1.0)) < 1e-9
+
+
+def test_runs_that_differ_in_their_step_limit_share_one_program():
+    """The BDF takes `max_steps` traced (`AbstractMethod.traced_step_limit`): a run limited to 5 steps compiles
+    nothing new after a run with the default limit, stops at its limit with exactly 5 attempted steps, and the
+    unlimited run it repeats is unchanged."""
+    from transient import _jax
+
+    s = standard_setup()
+    stop = StopRules(t_end=float(s.t_save[-1]), steady_tol=0.0, contact_gap=1e-2)
+
+    def run(max_steps):
+        return integrate(s.system, s.y0, s.t_save, SolverOptions(max_steps=max_steps), stop, block=10)
+
+    free = run(100_000)
+    programs = set(_jax._AOT)
+    limited = run(5)
+    assert set(_jax._AOT) == programs
+    assert limited.status.name == "step_limit" and limited.steps + limited.rejected == 5
+    again = run(100_000)
+    assert again.status.name == free.status.name == "t_end" and again.steps == free.steps
+    np.testing.assert_array_equal(again.y, free.y)

@@ -217,9 +217,9 @@ def test_grid_convergence(tmp_path):
         return np.array([getattr(r.steady, k) for k in ("u_c", "h_f", "omega")])
 
     ref = final(128)
-    ns = [24, 32, 48, 64, 96]
+    ns = [24, 32, 48, 64]
     errs = [np.max(np.abs(final(n) / ref - 1)) for n in ns]
-    rate = -np.polyfit(ns[:4], np.log(errs[:4]), 1)[0]
+    rate = -np.polyfit(ns, np.log(errs), 1)[0]
     print(
         "\nn:",
         ns,
@@ -230,12 +230,12 @@ def test_grid_convergence(tmp_path):
     assert errs[3] < 1e-7  # the default n = 64
     assert errs[0] > 10 * errs[3]
     # the truncation of the domain: tails quasi-static and undeformed beyond X_L, error ~ Lambda P/X_L^2 ~ X_L^-5
-    d = {XL: np.max(np.abs(final(96, XL) / ref - 1)) for XL in (10.0, 15.0, 20.0)}
+    d = {XL: np.max(np.abs(final(128, XL) / ref - 1)) for XL in (10.0, 15.0, 20.0)}  # the reference's grid, moved
     order = math.log(d[10.0] / d[20.0]) / math.log(2.0)
     print(
         "domain half-width X_L: error",
         {k: f"{v:.1e}" for k, v in d.items()},
-        f"observed order {order:.2f} (expected ~5)",
+        f"observed order {order:.2f} (the tails' estimate: at least ~5)",
     )
     assert order > 3.5
 

@@ -35,14 +35,15 @@ def test_elastic_layer_relaxes_to_its_direct_steady_state(tmp_path):
     # construction of the operator: FFT on a different grid, no truncation, fixed point on h_e/l). The direct solve is
     # converged to 1e-14 at its n = 96 (n = 128, 160 agree). The transient's difference, measured: 3.7e-5 (u_c) at
     # n = 32, 2e-8 at n = 48, 4e-10 at n = 64 and 128: spectral convergence down to the steady stop's own floor
-    # (steady_tol = 1e-9). Tolerances: 1e-8 at the default grid, 100x the n = 32 difference asked of n = 48.
+    # (steady_tol = 1e-9). Tolerances: 1e-8 at the default grid (n = 64), and the difference at n = 32 at least
+    # 1000x the default grid's (measured 9e4x): what separates the two is the grid.
     from transient.models.steady import exact_layer_steady_state
 
     sc = scenario.load(write_scenario(tmp_path / "s.toml", "thick_coating.toml", output={"samples": 40}))
     assert sc.parameters.wall_law == "elastic_layer"
     direct = exact_layer_steady_state(sc.parameters)
     diffs = {}
-    for n in (None, 32, 48):
+    for n in (None, 32):
         path = write_scenario(
             tmp_path / f"s{n}.toml",
             "thick_coating.toml",
@@ -53,6 +54,6 @@ def test_elastic_layer_relaxes_to_its_direct_steady_state(tmp_path):
         assert r.status == "steady"
         diffs[n] = max(abs(getattr(r.steady, k) / getattr(direct, k) - 1) for k in ("u_c", "h_f", "omega"))
     assert diffs[None] < 1e-8, diffs
-    assert diffs[48] < diffs[32] / 100, diffs
+    assert diffs[None] < diffs[32] / 1000, diffs
     tr = transient.load(str(tmp_path / "oNone.h5"))
     assert tr.attrs["wall_law"] == "elastic_layer" and "no thin law within" in tr.attrs["wall_law_reason"]

@@ -81,8 +81,13 @@ def _empty_history(method, n: int):
 
 
 def _method_and_tolerances(options: SolverOptions):
-    """(`MethodSettings`, static; (rtol, atol) as arrays, traced: a new tolerance reuses the compiled solve)."""
-    return options.method_settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol))
+    """(`MethodSettings`, static; (rtol, atol) as arrays, traced: a new tolerance reuses the compiled solve; the step
+    limit, traced too where the method takes it so (`AbstractMethod.traced_step_limit`))."""
+    settings = options.method_settings
+    limit = options.max_steps
+    if methods.get(settings.method).traced_step_limit:
+        limit = jnp.asarray(limit)
+    return settings, (jnp.asarray(options.rtol), jnp.asarray(options.atol)), limit
 
 
 def _solve_block(system, method, tol, y0, t0, ts, t_bound, max_steps, stop_args, history):
@@ -180,7 +185,7 @@ def integrate(
     feeding each recorder every block of saved points as a `Block` (the final point of an early stop
     included; `include_start`: the initial state first). `observe(ts, ys)` gives the blocks' `series`.
     A requested interrupt (`interrupts.deferred_sigint`) or KeyboardInterrupt ends the run as interrupted."""
-    method, tol = _method_and_tolerances(options)
+    method, tol, limit = _method_and_tolerances(options)
     t_save = np.asarray(t_save, dtype=float)
     if len(t_save) % block:
         raise ValueError("number of save times must be a multiple of the block size")
@@ -222,14 +227,14 @@ def integrate(
         history = _empty_history(method, y.shape[0])
         tic = time.perf_counter()
         compiled, _ = _compiled(
-            system, method, tol, y, jnp.asarray(0.0), jnp.asarray(t_save[:block]), t_bound, options.max_steps,
-            stop_args, history,
+            system, method, tol, y, jnp.asarray(0.0), jnp.asarray(t_save[:block]), t_bound, limit, stop_args,
+            history,
         )  # fmt: skip
         compile_s = time.perf_counter() - tic
         interrupts.stage("compile")
 
         def solve(args, Y, T0, ts, history):
-            out = compiled(system, method, tol, Y[0], T0[0], ts[0], t_bound, options.max_steps, stop_args, history)
+            out = compiled(system, method, tol, Y[0], T0[0], ts[0], t_bound, limit, stop_args, history)
             out_ts, out_ys, result, mask, nsteps, nrej, history = out
             one = (jnp.asarray(a)[None] for a in (out_ts, out_ys, result))
             return (*one, jnp.asarray(mask)[:, None], jnp.asarray(nsteps)[None], jnp.asarray(nrej)[None], history)
@@ -269,7 +274,7 @@ def integrate_batch(
     classification. A requested interrupt or KeyboardInterrupt propagates (nothing is kept)."""
     import equinox as eqx
 
-    method, tol = _method_and_tolerances(options)
+    method, tol, limit = _method_and_tolerances(options)
     k = len(systems)
     parts = [eqx.partition(s, eqx.is_array) for s in systems]
     stacked = eqx.combine(jax.tree.map(lambda *a: jnp.stack(a), *(d for d, _ in parts)), parts[0][1])
@@ -287,13 +292,13 @@ def integrate_batch(
     with _errors_as_nan():
         compiled, _ = _jax.aot(
             "solve_batch", _solve_batch, stacked, method, tol, Y, jnp.asarray(np.zeros(k)),
-            jnp.asarray(saves[:, :block]), t_bound, options.max_steps, stop_args, history,
+            jnp.asarray(saves[:, :block]), t_bound, limit, stop_args, history,
         )  # fmt: skip
     compile_s = time.perf_counter() - start
 
     def solve(args, Y, T0, ts, history):
         systems_now, stops_now, bounds_now = args
-        return compiled(systems_now, method, tol, Y, T0, ts, bounds_now, options.max_steps, stops_now, history)
+        return compiled(systems_now, method, tol, Y, T0, ts, bounds_now, limit, stops_now, history)
 
     loop = _Lockstep(solve, (stacked, stop_args, t_bound), Y, history, options)
     for b in range(0, saves.shape[1], block):

@@ -29,6 +29,9 @@ class AbstractMethod(abc.ABC):
     """It takes `solver.root_finder` (a nonlinear stage solve)."""
     linear_solver: bool = False
     """It can use the structured (Woodbury) solve of a finite-volume film (`solver.linear_solver`)."""
+    traced_step_limit: bool = False
+    """Its block solve takes `max_steps` as a traced integer array (runs that differ in `stop.max_steps` share one
+    compiled program); otherwise it is a static Python int."""
 
     def empty_history(self, n: int, linear_solver: str = "dense"):
         """What a run's first block starts from (a one-step method keeps none; `n` the state's size)."""
@@ -37,7 +40,8 @@ class AbstractMethod(abc.ABC):
     @abc.abstractmethod
     def solve_block(self, system, settings, tol, y0, t0, ts, t_bound, max_steps, stops, history):
         """One block of a run from (t0, y0) through the save times ts, the run ending at t_bound, going on from
-        `history`; `settings` the static `options.MethodSettings`, `tol` (rtol, atol) traced, `stops` the event
+        `history`; `settings` the static `options.MethodSettings`, `tol` (rtol, atol) traced, `max_steps` the step
+        limit (an int, or an int array where `traced_step_limit`), `stops` the event
         functions (steady, contact, non-finite). Returns (saved times, saved states, outcome code of
         `integrate._CODES`, event flags, steps, rejected steps, history for the next block)."""
 
@@ -108,6 +112,7 @@ class VariableOrderBDF(AbstractMethod):
     name = "BDF"
     kind = "multistep"
     linear_solver = True
+    traced_step_limit = True
 
     def empty_history(self, n: int, linear_solver: str = "dense"):
         from . import bdf
