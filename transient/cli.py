@@ -792,7 +792,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--retry",
         metavar="LABORATORY_JSON",
-        help="keep an earlier map's solved points and solve its other points again (after a change to the solvers)",
+        help="keep an earlier map's points with a direct steady state (a root) and solve its others again (after a "
+        "change to the solvers)",
     )
     p.set_defaults(func=_laboratory)
 

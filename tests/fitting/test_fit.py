@@ -94,6 +94,37 @@ def test_the_winkler_thickness_modulus_degeneracy_is_named(winkler):
     assert abs(kappa / truth - 1) < 1e-6  # noiseless data: the determined combination is the truth's
 
 
+def test_a_row_the_direct_solve_misses_is_relaxed_and_fitted_as_the_others(winkler, monkeypatch):
+    """The direct solve made to fail at 10 degrees (a stand-in that raises): that row's first state comes from its
+    relaxation and Newton from the relaxed film (`relaxation.newton_from`), in the dry contact's scales, the others'
+    from the gap-scaled direct solve. On noiseless data from a start twice too viscous the fit still recovers the
+    viscosity, and the same estimate as with every direct solve: the two roots of the 10 degree row are two
+    formulations of one discrete state (they agree to ~1e-9, CHANGELOG.md), asked 1e-7 of the estimates."""
+    import transient.models.steady as steady
+    from transient.errors import NonConvergence, NotSolved
+
+    sc, exact = winkler
+    start = sc.replace({"liquid.viscosity_Pa_s": 2 * sc.parameters.liquid.viscosity})
+    free = [Free("liquid.viscosity_Pa_s")]
+    direct = transient.fit(_data(exact, exact.copy()), start, free)
+    real = steady.steady_state
+
+    def misses_ten_degrees(p, n=None):
+        if p.incline.angle_deg == 10.0:
+            raise NotSolved([("gap scales", NonConvergence("a stand-in", 3, 0.5))])
+        return real(p) if n is None else real(p, n)
+
+    monkeypatch.setattr(steady, "steady_state", misses_ten_degrees)
+    relaxed = transient.fit(_data(exact, exact.copy()), start, free)
+    (note,) = [w for w in relaxed.warnings if "found by relaxation" in w]
+    assert note.startswith("row 2 of synthetic: no steady state at liquid.viscosity_Pa_s = ")
+    mu = sc.parameters.liquid.viscosity
+    assert relaxed.estimate["liquid.viscosity_Pa_s"] == pytest.approx(mu, rel=1e-7)
+    assert relaxed.estimate["liquid.viscosity_Pa_s"] == pytest.approx(
+        direct.estimate["liquid.viscosity_Pa_s"], rel=1e-7
+    )
+
+
 @pytest.mark.parametrize(
     "text, message",
     [

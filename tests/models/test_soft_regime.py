@@ -204,3 +204,29 @@ def test_an_interrupted_laboratory_map_keeps_its_points_and_a_retry_resumes_it(t
     whole = lab.laboratory_map(outdir=str(out), retry=partial)
     assert whole["complete"] is True and [r["index"] for r in whole["rows"]] == [0, 1]
     assert solved == [1e6, 1e7] and whole["retried"] == 1
+
+
+def test_a_laboratory_point_the_direct_solve_misses_is_relaxed_then_solved_by_newton(monkeypatch):
+    """The direct solve made to fail (a stand-in that raises) on a thin coating (10 um, nu = 0.3, the Winkler law):
+    the point is relaxed, then Newton in the dry contact's scales is started from the relaxed film; the row holds
+    that root's values, its agreement with the relaxed state (the relaxation's own tolerance: below 1e-6, as in
+    tests/test_cli.py), and both agree with the real direct solve (two formulations of one discrete state, 1e-6);
+    a retry keeps such a row and solves a relaxed row without a root again."""
+    import transient.models.steady as steady
+    from transient.errors import NonConvergence, NotSolved
+    from transient.studies import laboratory as lab
+
+    flat = dict(poisson_ratio=0.3, layer_thickness=1e-5, youngs_modulus=1e6, radius=0.01, viscosity=1.0)
+    p = transient.Parameters.from_flat(**lab.FIXED, **flat, wall_law="auto")
+    direct = steady.steady_state(p)
+
+    def fails(p, n=None):
+        raise NotSolved([("gap scales", NonConvergence("a stand-in", 3, 0.5))])
+
+    monkeypatch.setattr(steady, "steady_state", fails)
+    row = lab.solve_point(flat)
+    assert row["wall_law"] == "winkler" and row["method"] == "relaxation_newton" and row["status"] == "steady"
+    assert "a stand-in" in row["error"] and row["newton_agreement"] < 1e-6
+    for k in ("u_c", "h_f", "omega"):
+        assert row[k] == pytest.approx(getattr(direct, k), rel=1e-6), k
+    assert lab._direct(row) and not lab._direct({**row, "method": "relaxation"})

@@ -15,7 +15,15 @@ import math
 
 import numpy as np
 
-from ..errors import FitError, FitFailed, NonConvergence, NoSteadyState, NotDifferentiable, ScenarioError
+from ..errors import (
+    FitError,
+    FitFailed,
+    NonConvergence,
+    NoSteadyState,
+    NotDifferentiable,
+    ScenarioError,
+    TransientError,
+)
 from ..io.scenario import Scenario
 from .data import MEASURED, Data
 from .parameters import Free, field_jacobian, value_of
@@ -185,7 +193,12 @@ class _Model:
             except (NonConvergence, NoSteadyState) as e:
                 failure = f"row {i + 1} of {self.data.path}: no steady state at {self.values_text(sc)}: {e}"
                 if not (fresh and previous is not None):
-                    raise FitFailed(failure) from None
+                    state = _from_relaxation(sc, failure)
+                    self.warnings.append(
+                        f"{failure}; its state was found by relaxation, then Newton from the relaxed state"
+                    )
+                    self.states[i] = state
+                    return state
                 try:  # the check failed: a warning beside the warm solve's value
                     state = resolve(previous, p)
                 except NonConvergence as warm:
@@ -196,6 +209,28 @@ class _Model:
 
     def values_text(self, sc: Scenario) -> str:
         return ", ".join(f"{f.key} = {value_of(sc, f.key):.6g}" for f in self.free)
+
+
+def _from_relaxation(sc: Scenario, failure: str):
+    """The direct steady state of a row whose direct solve failed: its transient relaxed to the steady stop
+    (`simulation.relax`), then Newton in the dry contact's scales from the relaxed film (`relaxation.newton_from`):
+    a root the sensitivities differentiate. FitFailed, after `failure`, saying which step failed."""
+    from ..simulation import relax
+    from ..simulation.relaxation import newton_from
+
+    try:
+        r = relax(sc)
+    except TransientError as e:
+        raise FitFailed(f"{failure}; its relaxation failed: {e}") from None
+    if r.status != "steady":
+        raise FitFailed(f"{failure}; its relaxation ended {r.status}: {r.message}")
+    try:
+        state = newton_from(r)
+    except (NonConvergence, NoSteadyState) as e:
+        raise FitFailed(f"{failure}; it relaxed, and Newton from the relaxed state failed: {e}") from None
+    if state is None:
+        raise FitFailed(f"{failure}; it relaxed, but its model keeps no film to start Newton from")
+    return state
 
 
 def fit(

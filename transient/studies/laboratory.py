@@ -1,5 +1,6 @@
 """The laboratory map: the steady state of a grid of laboratory coatings, by the direct solve and, where it fails,
-by relaxation (what `transient steady` does), with each point's law, method, outcome and time.
+by relaxation then Newton from the relaxed film (what `transient steady` does), with each point's law, method,
+outcome and time.
 
 The coatings are PDMS films and hydrogels under steel cylinders in oils (issue 26's ranges): Poisson ratio, layer
 thickness, Young's modulus, radius and viscosity over a product grid, the rest fixed (`FIXED`).
@@ -40,7 +41,24 @@ QUICK = {
 }
 """A CI-sized map: two thin PDMS films that the direct solve takes."""
 
-FIELDS = ("index", *AXES, "wall_law", "method", "status", "u_c", "h_f", "h_min", "omega", "wall_s", "error")
+FIELDS = (
+    "index",
+    *AXES,
+    "wall_law",
+    "method",
+    "status",
+    "u_c",
+    "h_f",
+    "h_min",
+    "omega",
+    "newton_agreement",
+    "wall_s",
+    "error",
+)
+"""The CSV's columns. `method`: newton_contact or newton_gap (the direct solve), relaxation_newton (relaxed, then
+Newton from the relaxed film: the values are that root's) or relaxation (the relaxed state's values: Newton from it
+failed, `error` says why); `newton_agreement`: the largest relative difference in u_c, h_f and Omega between the
+relaxed state and the root found from it."""
 
 
 def points(axes: dict) -> list[dict]:
@@ -62,14 +80,17 @@ def solve_point(flat: dict) -> dict:
         row.update(method=f"newton_{s.method}", status="steady", u_c=s.u_c, h_f=s.h_f, h_min=s.h_min, omega=s.omega)
     except (NonConvergence, NoSteadyState) as e:
         row["error"] = f"{type(e).__name__}: {e}"
-        row.update(_relaxed(flat))
+        row.update(_relaxed(flat, row["error"]))
     row["wall_s"] = time.perf_counter() - t0
     return row
 
 
-def _relaxed(flat: dict) -> dict:
+def _relaxed(flat: dict, error: str) -> dict:
+    """The point relaxed, then Newton from the relaxed film (`FIELDS` says what the row holds); `error` is why the
+    direct solve failed, kept in the row's."""
     from ..io.scenario import Scenario
     from ..simulation import relax
+    from ..simulation.relaxation import differences, newton_from
 
     table = {
         "cylinder": {"radius_m": flat["radius"], "density_kg_m3": FIXED["cylinder_density"]},
@@ -86,25 +107,43 @@ def _relaxed(flat: dict) -> dict:
         r = relax(Scenario.from_dict(table, path="laboratory point"))
     except Exception as e:  # noqa: BLE001 - a point that fails is a result of the map
         return {"method": "relaxation", "status": "failed", "error": f"{type(e).__name__}: {e}"}
-    s = r.steady
+    row = {"method": "relaxation", "status": str(r.status), **_values(r.steady)}
+    if r.status != "steady":
+        return row
+    try:
+        root = newton_from(r)
+    except (NonConvergence, NoSteadyState) as e:
+        return {**row, "error": f"{error}; Newton from the relaxed state: {type(e).__name__}: {e}"}
+    if root is None:
+        return row
+    d = differences(r.steady, root)
     return {
-        "method": "relaxation",
-        "status": str(r.status),
-        **{k: float(getattr(s, k)) for k in ("u_c", "h_f", "h_min", "omega")},
+        **row,
+        "method": "relaxation_newton",
+        **_values(root),
+        "newton_agreement": float(max(abs(d[k]) for k in KEYS)),
     }
+
+
+KEYS = ("u_c", "h_f", "omega")
+"""What `newton_agreement` compares."""
+
+
+def _values(s) -> dict:
+    return {k: float(getattr(s, k)) for k in ("u_c", "h_f", "h_min", "omega")}
 
 
 def laboratory_map(
     quick: bool = False, outdir: str = "outputs/laboratory", progress=None, retry: dict | None = None
 ) -> dict:
     """Solve every point of the map (`QUICK` or `AXES`); write laboratory.json, laboratory.csv and laboratory.md
-    under outdir. `retry`: an earlier map's result (laboratory.json) whose points with a steady state are kept and
-    the others, and those it lacks (an interrupted map), solved (`retried` counts them). Returns {"axes", "rows", "solved", "by_method", "by_law",
-    "wall_s"}: `solved` the fraction with a steady state (by either method)."""
+    under outdir. `retry`: an earlier map's result (laboratory.json) whose points with a direct steady state (`_direct`)
+    are kept and the others, and those it lacks (an interrupted map), solved (`retried` counts them). Returns {"axes",
+    "rows", "solved", "by_method", "by_law", "wall_s"}: `solved` the fraction with a steady state (by either method)."""
     axes = QUICK if quick else AXES
     if retry is not None:
         axes = {k: tuple(v) for k, v in retry["axes"].items()}
-    kept = {r["index"]: r for r in (retry or {}).get("rows", []) if r["status"] == "steady"}
+    kept = {r["index"]: r for r in (retry or {}).get("rows", []) if _direct(r)}
     grid = points(axes)
     rows: list[dict] = []
     for i, flat in enumerate(grid):
@@ -123,6 +162,12 @@ def laboratory_map(
     summary = _summary(axes, rows, len(grid), kept, retry)
     _write(summary, outdir)
     return summary
+
+
+def _direct(row: dict) -> bool:
+    """Whether a row holds a direct steady state (a root: the direct solve's, or Newton's from the relaxed film), what
+    `--retry` keeps; a relaxed state without one is solved again."""
+    return row["status"] == "steady" and row["method"] != "relaxation"
 
 
 def _summary(axes: dict, rows: list[dict], n: int, kept: dict, retry) -> dict:
