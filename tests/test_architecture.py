@@ -65,6 +65,7 @@ ONLY = {
 discretisation, imported inside those methods only, so the laws load without JAX)."""
 PRIVATE = {
     "_jax",
+    "_keys",
     "_lazy",
     "_registry",
     "__version__",

@@ -51,7 +51,7 @@ class Slipping(Rolling):
 
     name = "slipping"
     description = "rolls with the slip scene.slip_ratio (u_c - a Omega = s (u_c + a Omega))"
-    own_keys = (SceneKey("slip_ratio", float, default=0.0, lo=-1.0, hi=1.0),)
+    own_keys = (SceneKey(name="slip_ratio", type=float, default=0.0, lo=-1.0, hi=1.0),)
 
     def arguments(self, settings):
         return (settings.value("slip_ratio"),)

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
 from typing import ClassVar
 
 from .. import defaults
+from .._keys import Key
 from ..discretisation.grids import DOMAIN_HALF_WIDTH, GRIDS, MAP_SCALE
 from ..errors import SettingError, check_range
 from ..integration.methods import LINEAR_SOLVERS, ROOT_FINDERS
@@ -22,31 +22,6 @@ from ..models.scenes import get as get_scene
 from ..models.scenes import names as scene_names
 
 INF = math.inf
-
-
-@dataclasses.dataclass(frozen=True)
-class Key:
-    """One scenario key: its type, and either a numeric range (lo, hi, bracket kinds) or a list of choices."""
-
-    type: type | tuple
-    lo: float | None = None
-    hi: float = INF
-    closed_lo: bool = False
-    closed_hi: bool = True
-    choices: tuple | Callable[[], tuple] | None = None  # a callable: a registry's names, read when checked
-    units: str = ""
-
-    def check(self, key: str, value):
-        if value is None:
-            return None
-        choices = self.choices() if callable(self.choices) else self.choices
-        if choices is not None and value not in choices:
-            raise SettingError(key, value, str(list(choices)))
-        if self.lo is not None:
-            check_range(
-                key, value, self.lo, self.hi, closed_lo=self.closed_lo, closed_hi=self.closed_hi, units=self.units
-            )
-        return value
 
 
 class _Section:
@@ -149,12 +124,8 @@ class SceneSettings(_Section):
 
 
 def own_scene_keys() -> dict[str, Key]:
-    """The registered scenes' keys of their own (`AbstractScene.own_keys`), as `Key`s: name -> Key."""
-    out = {}
-    for name in scene_names():
-        for spec in get_scene(name).own_keys:
-            out[spec.name] = Key(spec.type, spec.lo, spec.hi, spec.closed_lo, spec.closed_hi, units=spec.units)
-    return out
+    """The registered scenes' keys of their own (`AbstractScene.own_keys`, each a `Key`): name -> key."""
+    return {spec.name: spec for name in scene_names() for spec in get_scene(name).own_keys}
 
 
 def structured() -> tuple[str, ...]:

@@ -15,27 +15,21 @@ from __future__ import annotations
 
 import abc
 import dataclasses
-import math
 
+from ..._keys import Key
 from ..._registry import Registry
 
 MODELS = ("rigid", "reduced", "full")
 """The models a run can integrate, cheapest first (`transient.models.choice`, docs/reduced_model.md)."""
 
 
-@dataclasses.dataclass(frozen=True)
-class SceneKey:
-    """A [scene] key of a scene's own (`AbstractScene.own_keys`): its name, type, default and allowed range, in the
-    units its name gives."""
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class SceneKey(Key):
+    """A [scene] key of a scene's own (`AbstractScene.own_keys`): a `Key` (type, allowed range or choices, in the
+    units its name gives) with its name and default, those two given by name."""
 
     name: str
-    type: type = float
     default: object = None
-    lo: float | None = None
-    hi: float = math.inf
-    closed_lo: bool = False
-    closed_hi: bool = True
-    units: str = ""
 
 
 class AbstractScene(abc.ABC):
