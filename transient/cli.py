@@ -56,9 +56,8 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
     """`steady` where the direct Newton solve failed: the relaxation (`simulation.relax`) reported in its place,
     saying so; exit 0 if it reached the steady state."""
     from . import report
-    from .errors import NonConvergence, NoSteadyState
     from .simulation import relax
-    from .simulation.relaxation import differences, newton_from
+    from .simulation.relaxation import newton_checked
 
     print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
     r = relax(scenario)
@@ -82,13 +81,11 @@ def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
         "parameters": scenario.parameters.flat(),
     }
     if ok:  # the relaxed state as Newton's start: a root, refined, differentiable
-        try:
-            d = newton_from(r)
-        except (NoSteadyState, NonConvergence) as e:
-            out["newton_error"] = f"{type(e).__name__}: {e}"
-        else:
-            if d is not None:
-                out["newton_from_relaxation"], out["newton_agreement"] = d.as_dict(), differences(s, d)
+        root, agreement, why = newton_checked(r)
+        if root is not None:
+            out["newton_from_relaxation"], out["newton_agreement"] = root.as_dict(), agreement
+        elif why:
+            out["newton_error"] = why
     out["wall_s"] = time.perf_counter() - t0
     if args.json:
         print(json.dumps(out, indent=2))

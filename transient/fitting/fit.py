@@ -197,13 +197,12 @@ class _Model:
                     self.warnings.append(
                         f"{failure}; its state was found by relaxation, then Newton from the relaxed state"
                     )
-                    self.states[i] = state
-                    return state
-                try:  # the check failed: a warning beside the warm solve's value
-                    state = resolve(previous, p)
-                except NonConvergence as warm:
-                    raise FitFailed(f"{failure}; and from its last state: {warm}") from None
-                self.warnings.append(f"{failure}; its prediction is the warm solve's, on the grid it started from")
+                else:  # the check failed: a warning beside the warm solve's value
+                    try:
+                        state = resolve(previous, p)
+                    except NonConvergence as warm:
+                        raise FitFailed(f"{failure}; and from its last state: {warm}") from None
+                    self.warnings.append(f"{failure}; its prediction is the warm solve's, on the grid it started from")
         self.states[i] = state
         return state
 
@@ -222,6 +221,8 @@ def _from_relaxation(sc: Scenario, failure: str):
         r = relax(sc)
     except TransientError as e:
         raise FitFailed(f"{failure}; its relaxation failed: {e}") from None
+    if r.status == "interrupted":  # the fit's interrupt, as `transient steady` passes it on: named by the fit
+        raise KeyboardInterrupt
     if r.status != "steady":
         raise FitFailed(f"{failure}; its relaxation ended {r.status}: {r.message}")
     try:

@@ -98,9 +98,7 @@ class Scenario:
     def where(self, key: str) -> str:
         """'file:line' of a key ("section.key"); the file alone if the key is not written in it, and
         'file (set in code)' for a key `replace` set."""
-        if key in self.in_code:
-            return f"{self.path} (set in code)"
-        return _where(self.path, self.source, key)
+        return _located(self.path, self.source, self.in_code, key)
 
     def error(self, e: SettingError) -> ScenarioError:
         """A setting error as a ScenarioError naming this file and the key's line."""
@@ -202,6 +200,12 @@ def where_in(path: str, text: str, key: str) -> str:
 
 def _where(path: str, text: str, key: str) -> str:
     return where_in(path, text, key.split(".")[-1])
+
+
+def _located(path: str, source: str, in_code: frozenset[str], key: str) -> str:
+    """Where a key ("section.key", or a top-level name) is set: 'path (set in code)' for one in `in_code`, else its
+    line in the file text `source` (`where_in`)."""
+    return f"{path} (set in code)" if key in in_code else _where(path, source, key)
 
 
 def read_toml(path: str) -> tuple[dict, str]:
@@ -327,9 +331,7 @@ def load(path: str) -> Scenario:
 def _from_table(path: str, table: dict, text: str, source: str, in_code: frozenset[str] = frozenset()) -> Scenario:
     """A Scenario from a merged table, checked; errors name `path` and the key's line in `source` (the file's text;
     "" for a table built in code), or say "set in code" for the keys in `in_code`."""
-
-    def where(key: str) -> str:  # key: "section.key", or a top-level name
-        return f"{path} (set in code)" if key in in_code else _where(path, source, key)
+    where = lambda key: _located(path, source, in_code, key)  # noqa: E731
 
     for key, value in table.items():
         if key in TOP_LEVEL:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 from .. import defaults
+from ..errors import NonConvergence, NoSteadyState
 from ..integration.outcomes import Status
 from ..io.scenario import Scenario
 from ..models import contact, scenes
@@ -83,6 +84,16 @@ def newton_from(r: RunResult):
     return contact.from_profile(p, laws.get(p.wall_law).name, r.grid_x, r.final_pressure, s.u_c, s.h_f, beta)
 
 
+def newton_checked(r: RunResult) -> tuple:
+    """`newton_from(r)` reported: (root, the relaxed state's `differences` from it, ""), or (None, None, why Newton
+    failed), or (None, None, "") where the run kept no profile."""
+    try:
+        root = newton_from(r)
+    except (NonConvergence, NoSteadyState) as e:
+        return None, None, f"{type(e).__name__}: {e}"
+    return (None, None, "") if root is None else (root, differences(r.steady, root), "")
+
+
 def _lubricated_start(scenario: Scenario) -> Scenario:
     """The scenario, or, where its default start is refused as beyond lubrication, the same started at half the
     largest gap allowed (`plans.MAX_GAP_OVER_RADIUS`)."""
@@ -104,4 +115,4 @@ def _relaxed(scenario: Scenario) -> RunResult:
     return r
 
 
-__all__ = ["differences", "newton_from", "relax"]
+__all__ = ["differences", "newton_checked", "newton_from", "relax"]

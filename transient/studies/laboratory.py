@@ -77,7 +77,7 @@ def solve_point(flat: dict) -> dict:
     t0 = time.perf_counter()
     try:
         s = steady_state(p)
-        row.update(method=f"newton_{s.method}", status="steady", u_c=s.u_c, h_f=s.h_f, h_min=s.h_min, omega=s.omega)
+        row.update(method=f"newton_{s.method}", status="steady", **_values(s))
     except (NonConvergence, NoSteadyState) as e:
         row["error"] = f"{type(e).__name__}: {e}"
         row.update(_relaxed(flat, row["error"]))
@@ -90,7 +90,7 @@ def _relaxed(flat: dict, error: str) -> dict:
     direct solve failed, kept in the row's."""
     from ..io.scenario import Scenario
     from ..simulation import relax
-    from ..simulation.relaxation import differences, newton_from
+    from ..simulation.relaxation import newton_checked
 
     table = {
         "cylinder": {"radius_m": flat["radius"], "density_kg_m3": FIXED["cylinder_density"]},
@@ -110,13 +110,9 @@ def _relaxed(flat: dict, error: str) -> dict:
     row = {"method": "relaxation", "status": str(r.status), **_values(r.steady)}
     if r.status != "steady":
         return row
-    try:
-        root = newton_from(r)
-    except (NonConvergence, NoSteadyState) as e:
-        return {**row, "error": f"{error}; Newton from the relaxed state: {type(e).__name__}: {e}"}
+    root, d, why = newton_checked(r)
     if root is None:
-        return row
-    d = differences(r.steady, root)
+        return {**row, "error": f"{error}; Newton from the relaxed state: {why}"} if why else row
     return {
         **row,
         "method": "relaxation_newton",
