@@ -17,7 +17,7 @@ ALLOWED = {
     "post": {"io", "physics", "errors", "discretisation", "models.steady"},
     "simulation": {"physics", "discretisation", "integration", "models", "io", "errors"},
     "sweeps": {"io", "simulation", "process", "errors"},
-    "fitting": {"physics", "discretisation", "models", "io", "simulation", "errors"},
+    "fitting": {"physics", "discretisation", "integration", "models", "io", "simulation", "errors"},
     "studies": {
         "physics",
         "discretisation",

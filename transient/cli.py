@@ -541,9 +541,11 @@ def _synthesize(args) -> int:
             raise SettingError("--vary", spec, "KEY=V1,V2,... (numbers)") from None
         if not eq or not vary[key.strip()]:
             raise SettingError("--vary", spec, "KEY=V1,V2,... (numbers)")
-    if not 0 <= args.noise < 1:
-        raise SettingError("--noise", args.noise, "[0, 1) (relative)")
-    rows = synthesize(scenario, vary, args.columns, args.noise, args.seed, args.output)
+    if args.series is not None and not args.series > 0:
+        raise SettingError("--series", args.series, "(0, inf) s")
+    if not 0 < args.noise < 1:
+        raise SettingError("--noise", args.noise, "(0, 1) (relative; the sigma_ columns must be > 0)")
+    rows = synthesize(scenario, vary, args.columns, args.noise, args.seed, args.output, series_s=args.series)
     print(f"{len(rows)} rows written to {args.output}")
     return 0
 
@@ -752,9 +754,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "synthesize",
         help="synthetic measurements: a scenario's steady states over rows, with seeded noise (CSV for `fit`)",
-        description="Solve the scenario's steady state at every combination of the --vary values and write the "
-        "measured columns, each with relative Gaussian noise (seeded) and its sigma_ column, as the CSV `transient "
-        "fit` reads. Exit 0 when written, 1 when a steady state fails, 2 on bad input.",
+        description="Solve the scenario's steady state (with --series, run it to T seconds and take 10 evenly spaced "
+        "samples) at every combination of the --vary values and write the measured columns, each with relative "
+        "Gaussian noise (seeded) and its sigma_ column, as the CSV `transient fit` reads. Exit 0 when written, 1 when "
+        "a steady state or a run fails, 2 on bad input.",
     )
     p.add_argument("scenario", help="the scenario (TOML)")
     p.add_argument("--vary", nargs="+", required=True, metavar="KEY=V1,V2", help="scenario keys and their values")
@@ -767,6 +770,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--noise", type=float, default=0.01, help="relative standard deviation of the noise (default 0.01)")
     p.add_argument("--seed", type=int, default=0, help="the noise's seed (default 0)")
+    p.add_argument("--series", type=float, metavar="T", help="series data: samples of each run up to T seconds")
     p.add_argument("-o", "--output", required=True, help="the CSV to write")
     p.set_defaults(func=_synthesize)
 

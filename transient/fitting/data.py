@@ -1,8 +1,10 @@
-"""Measurements to fit: a CSV with one row per experiment (`read_data`).
+"""Measurements to fit: a CSV with one row per experiment, or per sample of one (`read_data`).
 
 Columns: the scenario keys the experiments vary ("incline.angle_deg", any numeric key a sweep may vary), the
 measured quantities `u_c_m_s`, `omega_rad_s`, `h_f_m`, `h_min_m` (any subset; an empty cell: not measured in that
-row), and optional `sigma_<measured>` (the measurement's standard deviation, same unit, > 0).
+row), and optional `sigma_<measured>` (the measurement's standard deviation, same unit, > 0). With a `time_s`
+column the data are series: each row is a sample at that time (s, > 0) of the run of its experiment, the rows with
+the same keys' values being one experiment; without it each row is a steady state.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from ..errors import FitError
 
 MEASURED = {"u_c_m_s": "u_c", "omega_rad_s": "omega", "h_f_m": "h_f", "h_min_m": "h_min"}
 """The measured columns and the observable each is (`fitting.sensitivity.QUANTITIES`)."""
+TIME = "time_s"
+"""The column of series data: the sample's time since the run's start [s]."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,11 +34,20 @@ class Data:
     columns: tuple
     values: np.ndarray
     sigma: np.ndarray | None
+    times: np.ndarray | None = None
+    """Series data: the time [s] of each row's sample (None: steady data)."""
 
     @property
     def measured(self) -> np.ndarray:
         """Which entries of `values` are measurements."""
         return np.isfinite(self.values)
+
+    def experiments(self) -> list[np.ndarray]:
+        """Series data: the rows of each experiment (the same keys' values), in the order of their first row."""
+        groups: dict = {}
+        for i, row in enumerate(map(tuple, self.settings)):
+            groups.setdefault(row, []).append(i)
+        return [np.array(g) for g in groups.values()]
 
 
 def _number(path: str, row: int, column: str, text: str, what: str) -> float:
@@ -68,7 +81,7 @@ def read_data(path: str, numeric_keys) -> Data:
     for name in sigmas:
         if name.removeprefix("sigma_") not in columns:
             raise FitError(f"{path}: column {name!r} has no measured column {name.removeprefix('sigma_')!r}")
-    keys = tuple(h for h in header if h not in columns and h not in sigmas)
+    keys = tuple(h for h in header if h not in columns and h not in sigmas and h != TIME)
     for k in keys:
         if k not in numeric_keys:
             raise FitError(
@@ -78,12 +91,17 @@ def read_data(path: str, numeric_keys) -> Data:
     if sigmas and len(sigmas) != len(columns):
         missing = [f"sigma_{c}" for c in columns if f"sigma_{c}" not in sigmas]
         raise FitError(f"{path}: give a sigma_ column for every measured column or for none (missing {missing})")
-    settings, values, sigma = [], [], []
+    settings, values, sigma, times = [], [], [], []
     for i, r in enumerate(rows[1:], start=1):
         if len(r) != len(header):
             raise FitError(f"{path}: row {i} has {len(r)} cells, the header {len(header)}")
         cell = dict(zip(header, (c.strip() for c in r)))
         settings.append([_number(path, i, k, cell[k], "a scenario key's value") for k in keys])
+        if TIME in cell:
+            t = _number(path, i, TIME, cell[TIME], "a time in seconds")
+            if not t > 0:
+                raise FitError(f"{path}: row {i}, column {TIME!r}: {cell[TIME]} is invalid: allowed (0, inf) s")
+            times.append(t)
         v = [math.nan if cell[c] == "" else _number(path, i, c, cell[c], "a measurement") for c in columns]
         if all(math.isnan(x) for x in v):
             raise FitError(f"{path}: row {i} measures nothing (every measured column is empty)")
@@ -100,14 +118,25 @@ def read_data(path: str, numeric_keys) -> Data:
                     raise FitError(f"{path}: row {i}, column 'sigma_{c}': {text} is invalid: allowed (0, inf)")
                 s.append(value)
             sigma.append(s)
-    return Data(
+    data = Data(
         path=path,
         keys=keys,
         settings=np.array(settings, dtype=float).reshape(len(values), len(keys)),
         columns=columns,
         values=np.array(values, dtype=float),
         sigma=np.array(sigma, dtype=float) if sigmas else None,
+        times=np.array(times, dtype=float) if TIME in header else None,
     )
+    if data.times is not None:
+        for rows in data.experiments():
+            t = data.times[rows]
+            if np.any(np.diff(t) <= 0):
+                k = int(np.argmax(np.diff(t) <= 0))
+                raise FitError(
+                    f"{path}: row {rows[k + 1] + 1}, column {TIME!r}: {t[k + 1]:g} s does not follow its experiment's "
+                    f"row {rows[k] + 1} ({t[k]:g} s): give each experiment's samples in increasing time"
+                )
+    return data
 
 
-__all__ = ["MEASURED", "Data", "read_data"]
+__all__ = ["MEASURED", "TIME", "Data", "read_data"]

@@ -27,7 +27,7 @@ from ..errors import (
 from ..io.scenario import Scenario
 from .data import MEASURED, Data
 from .parameters import Free, field_jacobian, value_of
-from .sensitivity import QUANTITIES, sensitivities
+from .sensitivity import FIELDS, QUANTITIES, sensitivities
 
 TOL = 1e-10
 """Levenberg-Marquardt (MINPACK) stops when a step reduces the cost by less than this share of it, or changes the
@@ -163,7 +163,9 @@ class _Model:
         keys = [f.key for f in self.free]
         predictions = np.full(self.data.values.shape, np.nan)
         J = np.zeros(self.data.values.shape + (len(self.free),))
-        for i in range(len(self.rows)):
+        if self.data.times is not None:
+            self._series(values, keys, slopes, predictions, J)
+        for i in range(len(self.rows) if self.data.times is None else 0):
             sc = self._scenario(i, values, self.laws[i])
             state = self._solve(i, sc, fresh)
             try:
@@ -176,6 +178,23 @@ class _Model:
         r = (predictions - self.data.values) / np.where(self.mask, self.weight, 1.0)
         Jr = J / np.where(self.mask, self.weight, 1.0)[..., None]
         return r[self.mask], Jr[self.mask], predictions
+
+    def _series(self, values: dict, keys: list, slopes: np.ndarray, predictions: np.ndarray, J: np.ndarray) -> None:
+        """Series data: each experiment's run at the free keys' values, with its forward sensitivities
+        (`forward.series_sensitivities`), into the rows of its samples."""
+        from .forward import series_sensitivities
+
+        for rows in self.data.experiments():
+            i = int(rows[0])
+            sc = self._scenario(i, values, self.laws[i])
+            try:
+                s = series_sensitivities(sc, self.data.times[rows], field_jacobian(sc, keys))
+            except (FitError, FitFailed) as e:
+                raise FitFailed(
+                    f"the experiment of row {i + 1} of {self.data.path} at {self.values_text(sc)}: {e}"
+                ) from None
+            predictions[rows] = s.values[:, self.index]
+            J[rows] = s.jacobian[:, self.index, :] * slopes
 
     def _solve(self, i: int, sc: Scenario, fresh: bool):
         from ..models.steady import resolve, steady_state
@@ -255,6 +274,16 @@ def fit(
     overlap = sorted({f.key for f in free} & set(data.keys))
     if overlap:
         raise FitError(f"{overlap} are both free and set by the data's columns")
+    if data.times is not None:
+        from .forward import HELD
+
+        D = field_jacobian(scenario, [f.key for f in free])
+        for f, column in zip(free, D.T):
+            if any(column[FIELDS.index(name)] != 0.0 for name in HELD):
+                raise FitError(
+                    f"--free {f.key}: series data are fitted in the units of the base scenario's run, whose length unit "
+                    "l_r = sqrt(2 a h_r) this key sets: hold it (or fit it to steady data)"
+                )
     model = _Model(scenario, data, free)
     n_meas = int(model.mask.sum())
     if n_meas < len(free):
@@ -303,8 +332,10 @@ def fit(
     phi, _, states = best
     model.states = states
     last.clear()
-    change = math.inf
-    for _ in range(3):  # the optimum re-solved from scratch; on from there if the warm iterates had drifted
+    if data.times is not None:
+        r, J, predictions = evaluate(phi)
+    change = math.inf if data.times is None else 0.0  # series: every evaluation is a run from the start
+    for _ in range(3 if data.times is None else 0):  # the optimum re-solved from scratch; on if the warm had drifted
         warm = evaluate(phi)[2]
         r, J, predictions = evaluate(phi, fresh=True)
         change = float(np.nanmax(np.abs(predictions / warm - 1.0)))

@@ -191,6 +191,28 @@ class AbstractLaw(abc.ABC):
         """The film's wall law on a run's grid (`physics.wall.AbstractWallLaw`) at the reference compliance
         Lambda_r, for a layer of slenderness h_e/l_r and Poisson ratio nu."""
 
+    def film_operator_tangents(self, wall, grid, slenderness: float, poisson_ratio: float, d_log_C, d_tau, d_nu):
+        """The derivatives of the film's wall law `wall` (`film_operator`'s, with Lambda_r = C p_r l_r^(s-1)/h_r
+        times `contact_factor` at l_r) along changes of ln(C p_r l_r^(s-1)/h_r), of the slenderness h_e/l_r and of
+        nu, one change per entry of the three sequences: a list of pytrees shaped like `wall` (the forward
+        sensitivities of a run, `fitting.forward`). Here: a law whose operator is Lambda_r times one that depends on
+        the grid alone, and whose contact factor is 1."""
+        import jax
+        import jax.numpy as jnp
+
+        if self.shape_dependent:
+            raise NotImplementedError(f"the {self.name} law gives no derivatives of its film operator")
+        zero = jax.tree.map(jnp.zeros_like, wall)
+        return [_with_Lambda(zero, wall.Lambda_r * c) for c in d_log_C]
+
+
+def _with_Lambda(tangent, d_Lambda):
+    """`tangent` (a wall law's pytree) with its Lambda_r's entry set to d_Lambda."""
+    import equinox as eqx
+    import jax.numpy as jnp
+
+    return eqx.tree_at(lambda w: w.Lambda_r, tangent, jnp.asarray(d_Lambda, dtype=float))
+
 
 _REGISTRY: Registry[AbstractLaw] = Registry(
     "wall law", AbstractLaw, order=lambda law: (law.cost, law.name), reserved=("auto", "rigid")

@@ -104,6 +104,39 @@ class ElasticLayerLaw(AbstractLaw):
         )
         return ElasticLayer.build(Lambda_r, A, grid.weights)
 
+    def film_operator_tangents(self, wall, grid, slenderness, poisson_ratio, d_log_C, d_tau, d_nu):
+        """Lambda_r = C p_r l_r/h_r K(tau) and A = op(m(tau, nu))/K(tau) (`film_operator`): dLambda_r = Lambda_r (d ln C
+        + dK/K), dA = (op(m_tau) dtau + op(m_nu) dnu)/K - A dK/K (the operator is linear in its multiplier, so the
+        multiplier's derivatives give the operator's, on the same sampling), d(A^-1) = -A^-1 dA A^-1 and the lift
+        row's w^T d(A^-1)."""
+        import jax.numpy as jnp
+
+        from ...discretisation.influence import layer_multiplier_derivatives, reach_for, truncated_operator
+        from .base import _with_Lambda
+        from .exact import kernel_derivatives
+
+        tau, nu = float(slenderness), float(poisson_ratio)
+        K = float(kernel(tau, nu))
+        K_t, K_nu = (float(v) for v in kernel_derivatives(tau, nu))
+        ops = [
+            truncated_operator(grid, lambda k, i=i: layer_multiplier_derivatives(k, tau, nu)[i], reach_for(tau))
+            for i in (0, 1)
+        ]
+        A, M_inv, row = (np.asarray(a) for a in (wall.Op, wall.M_inv, wall.lift_row))
+        out = []
+        for c, dt, dn in zip(d_log_C, d_tau, d_nu):
+            dK = K_t * dt + K_nu * dn
+            dA = (ops[0] * dt + ops[1] * dn) / K - A * (dK / K)
+            dM_inv = -M_inv @ dA @ M_inv
+            tangent = type(wall)(
+                Lambda_r=jnp.asarray(0.0),
+                Op=jnp.asarray(dA),
+                M_inv=jnp.asarray(dM_inv),
+                lift_row=jnp.asarray(row @ dA @ -M_inv),
+            )
+            out.append(_with_Lambda(tangent, float(wall.Lambda_r) * (c + dK / K)))
+        return out
+
 
 @functools.lru_cache(maxsize=16)
 def _influence(grid, tau: float, nu: float):

@@ -1,0 +1,128 @@
+"""Forward sensitivities of a run (`fitting.forward`): against central differences of the run itself for each wall
+law, the held units against the simulator's own, and a fit of series data recovering the parameters that made
+them."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from transient.errors import FitError
+from transient.fitting import fit, read_data
+from transient.fitting.forward import HeldUnits, _observables, series_sensitivities
+from transient.fitting.parameters import NUMERIC_KEYS
+from transient.fitting.sensitivity import FIELDS
+from transient.fitting.synthetic import synthesize
+from transient.integration.integrate import integrate
+from transient.integration.options import StopRules
+from transient.io.scenario import load
+from transient.simulation.initial import consistent, rigid_pressure_state
+
+from ..helpers import SCENARIOS
+
+TOLERANCES = {"winkler": (1e-10, 3e-3), "incompressible": (1e-9, 1e-2), "elastic_layer": (1e-10, 3e-3)}
+"""Per law, the runs' tolerance in the comparison with differences and the differences' relative step H: the runs'
+noise over the step (measured: ~10 rtol/H) <= 1e-6, the four-point stencil's truncation error ~H^4 <= 1e-8 (the
+incompressible layer's pressure rates reach their round-off below rtol = 1e-9)."""
+TIMES_GAP = np.array([0.5, 1.0, 2.0])
+"""The sample times, in gap times (1/Lambda_r t_r): the approach to the steady state, where the film still moves."""
+
+CASES = {  # law: (scenario, the direction: relative changes of fields, each entering the system its own way)
+    "winkler": ("moderate_compliance", {"shear_modulus": 1.0, "viscosity": 0.5, "angle_deg": 0.3}),
+    "incompressible": ("incompressible_gel", {"layer_thickness": 1.0}),
+    "elastic_layer": ("moderate_compliance", {"poisson_ratio": 1.0, "layer_thickness": 0.5, "shear_modulus": -0.3}),
+}
+
+
+def _scenario(name: str, law: str):
+    """The scenario with the law, the full model on 32 intervals, and its start at twice its closed-form gap (metres)."""
+    sc = load(f"{SCENARIOS}/{name}.toml").replace({"layer.model": law, "solver.model": "full", "solver.grid_n": 32})
+    return sc.replace({"initial.gap_m": 2.0 * HeldUnits(sc).setup.ref.h})
+
+
+def _direction(q0, spec: dict) -> np.ndarray:
+    D = np.zeros((len(FIELDS), 1))
+    for name, c in spec.items():
+        D[FIELDS.index(name), 0] = c * q0[FIELDS.index(name)]
+    return D
+
+
+def _held_run(model: HeldUnits, q, times_s, options):
+    """The observables of the held-units system at q (`HeldUnits.system_at`: the law's own operator, rebuilt),
+    integrated without sensitivities from its own consistent start."""
+    setup, r = model.setup, model.setup.ref
+    system = model.system_at(q)
+    y0 = consistent(system, rigid_pressure_state(system, setup.plan.eta0, setup.grid))
+    taus = times_s / r.t
+    stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
+    saved: list = []
+    outcome = integrate(system, y0, taus, options, stop, recorders=[saved.append], block=len(taus))
+    assert outcome.status.name == "t_end"
+    Y = np.concatenate([b.y for b in saved])
+    scales = np.array([r.u, r.h, setup.scenario.parameters.cylinder.radius])
+    return np.stack([np.asarray(_observables(system, t, y, scales)) for t, y in zip(taus, Y)])
+
+
+@pytest.mark.parametrize("law", list(CASES))
+def test_sensitivities_equal_central_differences_of_the_run(law):
+    """d(u_c, Omega, h_f, h_min)(t)/d(direction) by forward sensitivities against the four-point central differences
+    of the run itself at q +- H, +- 2H along a direction that moves several fields at once (the system rebuilt at
+    each q by the law's own operator, so the exact layer's operator derivatives are checked against its operator),
+    both at the law's TOLERANCES: equal to 1e-6 of each quantity's largest derivative over the times (the
+    differences' own error, from the tolerance and the step)."""
+    name, spec = CASES[law]
+    sc = _scenario(name, law)
+    model = HeldUnits(sc)
+    D = _direction(model.q0, spec)
+    times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
+    rtol, H = TOLERANCES[law]
+    s = series_sensitivities(sc, times, D, rtol=rtol)
+    o = model.setup.options
+    options = dataclasses.replace(o, rtol=rtol, atol=o.atol * rtol / o.rtol)
+    values = _held_run(model, model.q0, times, options)
+    for j in range(D.shape[1]):
+        f = {c: _held_run(model, model.q0 + c * H * D[:, j], times, options) for c in (-2, -1, 1, 2)}
+        fd = (8 * (f[1] - f[-1]) - (f[2] - f[-2])) / (12 * H)
+        err = np.max(np.abs(s.jacobian[:, :, j] - fd), axis=0) / np.max(np.abs(fd), axis=0)
+        print(law, err, np.max(np.abs(s.values / values - 1)))
+        assert np.all(err < 1e-6), (law, j, err)
+    # the same equations without the sensitivities, on their own steps: each run's global error is some hundreds of
+    # its rtol (1.1e-8 between the Winkler layer's two at 1e-10)
+    np.testing.assert_allclose(s.values, values, rtol=1000 * rtol)
+
+
+def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
+    """Series of u_c and h_f sampled from the simulator's own run (`transient.run`, in its own reference units and
+    grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit starts from twice the
+    modulus and a third more viscous oil and must recover both to 1e-6: the held units' model differs from the
+    simulator's run by its spatial error on another set of nodes (~1e-8 of u_c and h_f)."""
+    sc = _scenario("moderate_compliance", "winkler")
+    path = str(tmp_path / "series.csv")
+    synthesize(sc, {"incline.angle_deg": [10.0]}, columns=("u_c_m_s", "h_f_m"), noise=1e-9, series_s=1.0, path=path)
+    data = read_data(path, NUMERIC_KEYS)
+    assert data.times is not None and len(data.times) == 10
+    p = sc.parameters
+    start = sc.replace({"layer.shear_modulus_Pa": 2 * p.layer.shear_modulus, "liquid.viscosity_Pa_s": 1.3})
+    r = fit(data, start, ["layer.shear_modulus_Pa", "liquid.viscosity_Pa_s"])
+    assert abs(r.estimate["layer.shear_modulus_Pa"] / p.layer.shear_modulus - 1) < 1e-6
+    assert abs(r.estimate["liquid.viscosity_Pa_s"] / p.liquid.viscosity - 1) < 1e-6
+    assert np.isfinite(r.covariance).all()
+
+
+def test_series_data_are_checked_by_row_and_column(tmp_path):
+    """A non-positive time, an experiment's samples out of order, and a radius set free for series data are refused
+    with the row, the column or the key named."""
+    bad = tmp_path / "bad.csv"
+    bad.write_text("incline.angle_deg,time_s,u_c_m_s\n10,0.1,1e-3\n10,0,1e-3\n")
+    with pytest.raises(FitError, match=r"row 2, column 'time_s': 0 is invalid"):
+        read_data(str(bad), NUMERIC_KEYS)
+    bad.write_text("incline.angle_deg,time_s,u_c_m_s\n10,0.2,1e-3\n12,0.1,1e-3\n10,0.1,1e-3\n")
+    with pytest.raises(FitError, match=r"row 3, column 'time_s': 0.1 s does not follow its experiment's row 1"):
+        read_data(str(bad), NUMERIC_KEYS)
+    good = tmp_path / "good.csv"
+    good.write_text("incline.angle_deg,time_s,u_c_m_s\n10,0.1,1e-3\n10,0.2,1e-3\n")
+    sc = load(f"{SCENARIOS}/moderate_compliance.toml")
+    with pytest.raises(FitError, match="cylinder.radius_m"):
+        fit(str(good), sc, ["cylinder.radius_m"])
+    with pytest.raises(FitError, match="holds the radius"):
+        series_sensitivities(sc, [0.1], np.eye(len(FIELDS))[:, [FIELDS.index("radius")]])

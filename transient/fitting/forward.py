@@ -1,0 +1,275 @@
+"""Forward sensitivities of a run: u_c, Omega, h_f and h_min at given times and their derivatives with respect to
+the physical parameters, the run's equations and their tangent equations integrated together (docs/fitting.md
+section 5).
+
+The run is held in the base scenario's reference units (its plan's h_r, u_r, l_r and t_r) and on its grid; only
+the pressure unit p_r = mu u_r l_r/h_r^2 follows the viscosity. In these units the film system depends on the
+parameters q through its loads and its wall law (Lambda_r, and the exact layer's operator), and the start is held
+in seconds and metres at the base scenario's values (the initial gap, the load ramp, the contact gap), whatever
+the scenario wrote them in. The cylinder's radius fixes l_r = sqrt(2 a h_r): it is held too. With y' = f(y, q),
+the sensitivity S = dy/dq d along a direction d of the parameters obeys S' = f_y S + f_q d from S(0) = dy_0/dq d;
+the state (y, S_1, ..., S_k) is integrated as one system by the run's method, its error control covering the
+sensitivities, so they are as accurate as the trajectory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from .. import _jax
+from ..errors import FitError, FitFailed
+from ..integration.integrate import integrate
+from ..integration.options import StopRules
+from ..io.scenario import Scenario
+from ..models import scenes
+from ..models.systems import FilmSystem
+from ..physics import laws
+from ..physics.params import Parameters
+from .sensitivity import FIELDS, field_values
+
+HELD = ("radius",)
+"""Fields a transient sensitivity holds: the radius sets the length unit l_r = sqrt(2 a h_r) of the grid."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SeriesSensitivity:
+    """The observables (`QUANTITIES`, SI) at `times` [s], values[i, m], and their derivatives along the directions,
+    jacobian[i, m, j] = d quantity_m(t_i)/d direction_j; `steps` the integrator's accepted steps."""
+
+    times: np.ndarray
+    values: np.ndarray
+    jacobian: np.ndarray
+    steps: int
+
+
+class TangentSystem(eqx.Module):
+    """A film system with the sensitivities of its state along k directions: state (y, S_1, ..., S_k), where
+    `tangents` holds the derivatives of the system's inexact arrays along each direction (leading axis k)."""
+
+    system: Any
+    tangents: Any
+
+    def _parts(self, Y):
+        k = jax.tree.leaves(self.tangents)[0].shape[0]
+        n = Y.shape[0] // (k + 1)
+        return Y[:n], Y[n:].reshape(k, n)
+
+    def rhs(self, tau, Y, args=None):
+        y, S = self._parts(Y)
+        arrays, static = eqx.partition(self.system, eqx.is_inexact_array)
+        f, along_y = jax.linearize(lambda y: self.system.rhs(tau, y), y)
+
+        def through_system(a):  # the system's own rhs differentiates in (y, tau) only: here through the elimination
+            s = eqx.combine(a, static)
+            return s._rates(*s.solve(tau, y))
+
+        along_q = jax.linearize(through_system, arrays)[1]
+        dS = jax.vmap(lambda s, t: along_y(s) + along_q(t))(S, self.tangents)
+        return jnp.concatenate([f, dS.reshape(-1)])
+
+    def steady_measure(self, tau, Y):
+        return self.system.steady_measure(tau, self._parts(Y)[0])
+
+    def min_gap(self, tau, Y):
+        return self.system.min_gap(tau, self._parts(Y)[0])
+
+
+class HeldUnits:
+    """A scenario's film system in its own reference units, at other parameters: `system(q)` at the values q of
+    `FIELDS`, `tangents(directions)` its exact derivatives, `start_tangents` its initial state's (module
+    docstring). `setup` is the base scenario's build (the full model)."""
+
+    def __init__(self, scenario: Scenario):
+        from ..simulation.setup import build
+
+        sc = scenario if scenario.solver.model == "full" else scenario.replace({"solver.model": "full"})
+        p = sc.parameters
+        kind = scenes.get(sc.scene.kind)
+        if not p.layer.compliant:
+            raise FitError("a transient fit needs a compliant layer (layer.thickness_m > 0)")
+        if kind.kinematics_given:
+            raise FitError(f"scene.kind = {sc.scene.kind!r} prescribes the motion: a transient fit needs its loads")
+        if sc.initial.kind not in ("rest", "rigid_pressure"):
+            raise FitError(
+                f"initial.kind = {sc.initial.kind!r}: a transient fit starts from 'rest' or 'rigid_pressure'"
+            )
+        self.setup = setup = build(sc)
+        self.parameters, self.law, ref = p, laws.get(p.wall_law), setup.ref
+        self.q0 = field_values(p)
+        self.system: FilmSystem = setup.system  # type: ignore[assignment]
+        full, start = np.asarray(setup.plan.full), np.asarray(setup.plan.start)
+        self.start_loaded = bool(np.any(start != 0.0))  # the rigid-pressure start: the loads from t = 0
+        self._torque = full[2] * p.liquid.viscosity  # the applied torque's share, over the viscosity
+        self._ref = ref
+
+    def _scalars(self, q, xp=jnp) -> dict:
+        """The numbers the system takes from q (JAX-traceable): ln(C p_r l_r^(s-1)/h_r), tau = h_e/l_r, nu and
+        the full loads."""
+        p: Parameters = self.parameters.traced(**dict(zip(FIELDS, q)))
+        r, law = self._ref, self.law
+        mu = p.liquid.viscosity
+        p_r = mu * r.u * r.l / r.h**2
+        W, alpha = p.weight, p.incline.alpha
+        C = law.compliance_constant(p)
+        full = [W * xp.cos(alpha) / (p_r * r.l), W * xp.sin(alpha) / (mu * r.u * r.l / r.h), self._torque / mu]
+        return {
+            "log_C": xp.log(C * p_r * r.l ** (law.length_power - 1) / r.h),
+            "tau": p.layer.thickness / r.l,
+            "nu": p.layer.poisson_ratio,
+            "full": xp.stack(full) if xp is jnp else np.array(full, dtype=float),
+        }
+
+    def system_at(self, q) -> FilmSystem:
+        """The system at parameters q (values of `FIELDS`), built as a run builds its own (the law's operator)."""
+        q = np.asarray(q, dtype=float)
+        s = self._scalars(q, np)
+        p = self.parameters.traced(**dict(zip(FIELDS, (float(v) for v in q))))
+        Lambda_r = float(np.exp(s["log_C"])) * self.law.contact_factor(p, self._ref.l)
+        wall = self.law.film_operator(Lambda_r, self.setup.grid, float(s["tau"]), float(s["nu"]))
+        full = jnp.asarray(s["full"])
+        start = full if self.start_loaded else self.system.loads.start
+        return eqx.tree_at(lambda m: (m.film.wall, m.loads.start, m.loads.end), self.system, (wall, start, full))
+
+    def tangents(self, directions: np.ndarray):
+        """The derivatives of `system_at` at the base values along each column of `directions` (FIELDS x k), as
+        one pytree of the system's inexact arrays stacked along a leading axis k."""
+        directions = np.asarray(directions, dtype=float)
+        k = directions.shape[1]
+        d = [jax.jvp(self._scalars, (jnp.asarray(self.q0),), (jnp.asarray(directions[:, j]),))[1] for j in range(k)]
+        grid, s0 = self.setup.grid, self._scalars(self.q0, np)
+        walls = self.law.film_operator_tangents(
+            self.system.film.wall,
+            grid,
+            float(s0["tau"]),
+            float(s0["nu"]),
+            [float(x["log_C"]) for x in d],
+            [float(x["tau"]) for x in d],
+            [float(x["nu"]) for x in d],
+        )
+        arrays = eqx.partition(self.system, eqx.is_inexact_array)[0]
+        zero = jax.tree.map(jnp.zeros_like, arrays)
+        out = []
+        for j in range(k):
+            full = d[j]["full"]
+            start = full if self.start_loaded else zero.loads.start
+            out.append(eqx.tree_at(lambda m: (m.film.wall, m.loads.start, m.loads.end), zero, (walls[j], start, full)))
+        return jax.tree.map(lambda *a: jnp.stack(a), *out)
+
+    def start_tangents(self, tangents) -> np.ndarray:
+        """dy_0 along each direction (k x state): the start's pressure (the rigid-wall lubrication pressure of the
+        loads, or none at rest) and its symmetric correction alpha/H^2, which makes the lift equal the load at t = 0
+        (`simulation.initial.consistent`), differentiated by the implicit function theorem on that equation."""
+        setup = self.setup
+        rest = setup.scenario.initial.kind == "rest"
+        args = (self.system, tangents, jnp.asarray(setup.y0), jnp.asarray(setup.grid.X), jnp.asarray(setup.plan.eta0))
+        return np.asarray(
+            _jax.aot(f"forward_start_{rest}", _start_tangents_at_rest if rest else _start_tangents, *args)[0](*args)
+        )
+
+
+def _start_tangents_at_rest(system, tangents, y0, X, eta0):
+    return _start_tangents(system, tangents, y0, X, eta0, rest=True)
+
+
+def _start_tangents(system, tangents, y0, X, eta0, rest=False):
+    """`HeldUnits.start_tangents` as one program."""
+    from ..simulation.initial import _rigid_start
+
+    n = system.n_nodes
+    arrays, static = eqx.partition(system, eqx.is_inexact_array)
+
+    def base(a):
+        s = eqx.combine(a, static)
+        P = jnp.zeros(n) if rest else _rigid_start(X, eta0, s.loads, s.prescribed, s.scene, s.scene_args)
+        return jnp.concatenate([P, jnp.zeros(3)])
+
+    def residual(y, a):
+        o = eqx.combine(a, static).observe(0.0, y)
+        return o["lift"] - o["load_lift"]
+
+    shape = jnp.zeros_like(y0).at[:n].set(1.0 / (eta0 + X**2) ** 2)
+    per_shape = jax.jvp(lambda y: residual(y, arrays), (y0,), (shape,))[1]
+
+    def one(t):
+        d_base = jax.jvp(base, (arrays,), (t,))[1]
+        d_r = jax.jvp(residual, (y0, arrays), (d_base, t))[1]
+        return d_base - (d_r / per_shape) * shape
+
+    return jax.vmap(one)(tangents)
+
+
+def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | None = None) -> SeriesSensitivity:
+    """The observables of the scenario's run at `times_s` (> 0, increasing, seconds) and their derivatives along
+    the columns of `directions` (FIELDS x k; the radius's row zero: `HELD`), by forward sensitivities in the held
+    units (module docstring); `rtol` the integrator's relative tolerance (default the scenario's), atol scaled with
+    it. FitFailed where the run stops before the last time (contact, step limit, a non-finite state)."""
+    times_s = np.asarray(times_s, dtype=float)
+    directions = np.asarray(directions, dtype=float).reshape(len(FIELDS), -1)
+    if times_s.ndim != 1 or not len(times_s) or np.any(times_s <= 0) or np.any(np.diff(times_s) <= 0):
+        raise FitError("the times of a transient sensitivity must be positive and increasing")
+    for name in HELD:
+        if np.any(directions[FIELDS.index(name)] != 0.0):
+            raise FitError(f"a transient fit holds the {name} (it sets the grid's length unit): it cannot be free")
+    model = HeldUnits(scenario)
+    setup, system = model.setup, model.system
+    q0 = model.q0
+    # relative directions: the sensitivities then have the state's own size, and the error control is balanced
+    rel = np.max(np.abs(directions / np.where(q0 == 0.0, 1.0, q0)[:, None]), axis=0)
+    scale = np.where(rel > 0.0, 1.0 / np.where(rel > 0.0, rel, 1.0), 1.0)
+    tangents = model.tangents(directions * scale)
+    S0 = model.start_tangents(tangents)
+    Y0 = np.concatenate([np.asarray(setup.y0), S0.reshape(-1)])
+    options = dataclasses.replace(setup.options, linear_solver="dense")
+    if rtol is not None:
+        options = dataclasses.replace(options, rtol=rtol, atol=setup.options.atol * rtol / setup.options.rtol)
+    taus = times_s / setup.ref.t
+    stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
+    saved: list = []
+    augmented = TangentSystem(system, tangents)
+    outcome = integrate(augmented, Y0, taus, options, stop, recorders=[saved.append], block=len(taus))
+    ts = np.concatenate([b.t for b in saved]) if saved else np.zeros(0)
+    if outcome.status.name != "t_end" or len(ts) != len(taus):
+        raise FitFailed(
+            f"the run with sensitivities ended {outcome.status.name} at t = {outcome.t * setup.ref.t:.6g} s "
+            f"({outcome.message}), before the last time {times_s[-1]:.6g} s"
+        )
+    Ys = np.concatenate([b.y for b in saved])
+    values, jac = _observe(augmented, setup, ts, Ys)
+    return SeriesSensitivity(times=times_s, values=values, jacobian=jac / scale, steps=outcome.steps)
+
+
+def _observables(system, tau, y, scales):
+    u_r, h_r, radius = scales
+    o = system.observe(tau, y)
+    u, omega = 0.5 * (o["V"] + o["W"]) * u_r, 0.5 * (o["V"] - o["W"]) * u_r / radius
+    return jnp.stack([u, omega, o["eta"] * h_r, o["min_gap"] * h_r])
+
+
+def _observe(augmented: TangentSystem, setup, ts, Ys):
+    """(values, jacobian) of `QUANTITIES` at the saved states: the observables and their tangents along each
+    direction (through the state's sensitivities and the system's own), as one program."""
+    r = setup.ref
+    scales = jnp.asarray([r.u, r.h, setup.scenario.parameters.cylinder.radius])
+    args = (augmented, jnp.asarray(ts), jnp.asarray(Ys), scales)
+    values, jac = _jax.aot("forward_observe", _observe_all, *args)[0](*args)
+    return np.asarray(values), np.asarray(jac)
+
+
+def _observe_all(augmented, ts, Ys, scales):
+    arrays, static = eqx.partition(augmented.system, eqx.is_inexact_array)
+
+    def at(tau, Y):
+        y, S = augmented._parts(Y)
+        value, tangent = jax.linearize(lambda y, a: _observables(eqx.combine(a, static), tau, y, scales), y, arrays)
+        return value, jax.vmap(tangent)(S, augmented.tangents).T
+
+    return jax.vmap(at)(ts, Ys)
+
+
+__all__ = ["HELD", "HeldUnits", "SeriesSensitivity", "TangentSystem", "series_sensitivities"]
