@@ -20,22 +20,28 @@ from transient.simulation.initial import consistent, rigid_pressure_state
 
 from ..helpers import SCENARIOS
 
-TOLERANCES = {"winkler": (1e-10, 3e-3), "incompressible": (1e-9, 1e-2), "elastic_layer": (1e-10, 3e-3)}
-"""Per law, the runs' tolerance in the comparison with differences and the differences' relative step H: the runs'
-noise over the step (measured: ~10 rtol/H) <= 1e-6, the four-point stencil's truncation error ~H^4 <= 1e-8 (the
-incompressible layer's pressure rates reach their round-off below rtol = 1e-9)."""
+QUANTITIES = ("u_c", "omega", "h_f", "h_min")
+CASES = {  # (scenario, law, direction (relative changes of fields), rtol, H, the quantities compared)
+    "winkler": ("moderate_compliance", "winkler", {"shear_modulus": 1.0, "viscosity": 0.5, "angle_deg": 0.3}, 1e-10, 3e-3,
+                QUANTITIES),
+    "incompressible": ("incompressible_gel", "incompressible", {"layer_thickness": 1.0}, 1e-9, 1e-2, QUANTITIES),
+    "incompressible_loads": ("incompressible_gel", "incompressible", {"cylinder_density": 1.0, "viscosity": 0.5},
+                             1e-9, 1e-2, ("u_c", "omega", "h_f")),
+    "elastic_layer": ("moderate_compliance", "elastic_layer",
+                      {"poisson_ratio": 1.0, "layer_thickness": 0.5, "shear_modulus": -0.3}, 1e-10, 3e-3, QUANTITIES),
+}  # fmt: skip
+"""Per case the runs' tolerance and the differences' relative step H: the runs' noise over the step (measured:
+~10 rtol/H) <= 1e-6, the four-point stencil's truncation error ~H^4 <= 1e-8. The incompressible layer's pressure
+rates reach their round-off below rtol = 1e-9; along its loads, the differences of h_min at that tolerance are
+themselves noisy (3.5e-6 and 5.0e-6 from the sensitivity at H and H/3; at rtol 1e-10, 7.7e-7, but the run takes
+121 000 steps), so h_min is compared in the other cases only."""
 TIMES_GAP = np.array([0.5, 1.0, 2.0])
 """The sample times, in gap times (1/Lambda_r t_r): the approach to the steady state, where the film still moves."""
 
-CASES = {  # law: (scenario, the direction: relative changes of fields, each entering the system its own way)
-    "winkler": ("moderate_compliance", {"shear_modulus": 1.0, "viscosity": 0.5, "angle_deg": 0.3}),
-    "incompressible": ("incompressible_gel", {"layer_thickness": 1.0}),
-    "elastic_layer": ("moderate_compliance", {"poisson_ratio": 1.0, "layer_thickness": 0.5, "shear_modulus": -0.3}),
-}
-
 
 def _scenario(name: str, law: str):
-    """The scenario with the law, the full model on 32 intervals, and its start at twice its closed-form gap (metres)."""
+    """The scenario with the law, the full model on 32 intervals, and its start at twice its closed-form gap (in
+    metres)."""
     sc = load(f"{SCENARIOS}/{name}.toml").replace({"layer.model": law, "solver.model": "full", "solver.grid_n": 32})
     return sc.replace({"initial.gap_m": 2.0 * HeldUnits(sc).setup.ref.h})
 
@@ -63,19 +69,18 @@ def _held_run(model: HeldUnits, q, times_s, options):
     return np.stack([np.asarray(_observables(system, t, y, scales)) for t, y in zip(taus, Y)])
 
 
-@pytest.mark.parametrize("law", list(CASES))
-def test_sensitivities_equal_central_differences_of_the_run(law):
+@pytest.mark.parametrize("case", list(CASES))
+def test_sensitivities_equal_central_differences_of_the_run(case):
     """d(u_c, Omega, h_f, h_min)(t)/d(direction) by forward sensitivities against the four-point central differences
     of the run itself at q +- H, +- 2H along a direction that moves several fields at once (the system rebuilt at
     each q by the law's own operator, so the exact layer's operator derivatives are checked against its operator),
-    both at the law's TOLERANCES: equal to 1e-6 of each quantity's largest derivative over the times (the
-    differences' own error, from the tolerance and the step)."""
-    name, spec = CASES[law]
+    both at the case's rtol: equal to 1e-6 of each quantity's largest derivative over the times (the differences'
+    own error, from the tolerance and the step; `CASES`)."""
+    name, law, spec, rtol, H, compared = CASES[case]
     sc = _scenario(name, law)
     model = HeldUnits(sc)
     D = _direction(model.q0, spec)
     times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
-    rtol, H = TOLERANCES[law]
     s = series_sensitivities(sc, times, D, rtol=rtol)
     o = model.setup.options
     options = dataclasses.replace(o, rtol=rtol, atol=o.atol * rtol / o.rtol)
@@ -84,8 +89,8 @@ def test_sensitivities_equal_central_differences_of_the_run(law):
         f = {c: _held_run(model, model.q0 + c * H * D[:, j], times, options) for c in (-2, -1, 1, 2)}
         fd = (8 * (f[1] - f[-1]) - (f[2] - f[-2])) / (12 * H)
         err = np.max(np.abs(s.jacobian[:, :, j] - fd), axis=0) / np.max(np.abs(fd), axis=0)
-        print(law, err, np.max(np.abs(s.values / values - 1)))
-        assert np.all(err < 1e-6), (law, j, err)
+        index = [QUANTITIES.index(q) for q in compared]
+        assert np.all(err[index] < 1e-6), (case, j, err)
     # the same equations without the sensitivities, on their own steps: each run's global error is some hundreds of
     # its rtol (1.1e-8 between the Winkler layer's two at 1e-10)
     np.testing.assert_allclose(s.values, values, rtol=1000 * rtol)
@@ -126,3 +131,25 @@ def test_series_data_are_checked_by_row_and_column(tmp_path):
         fit(str(good), sc, ["cylinder.radius_m"])
     with pytest.raises(FitError, match="holds the radius"):
         series_sensitivities(sc, [0.1], np.eye(len(FIELDS))[:, [FIELDS.index("radius")]])
+
+
+def test_a_held_start_is_the_same_release_at_other_parameters():
+    """A start given in the run's own scales (twice the closed-form steady gap, a load ramp of 0.1 gap times from
+    rest) is, once held (`held_start`), the same gap in metres and ramp in seconds at a modulus twice as large; not
+    held, it moves with the closed form (the plans' own numbers: no JAX)."""
+    from transient.fitting.forward import held_start
+    from transient.simulation.plans import plan
+
+    sc = load(f"{SCENARIOS}/moderate_compliance.toml").replace(
+        {"initial.kind": "rest", "initial.gap_over_steady": 2.0, "initial.load_ramp_gap_times": 0.1}
+    )
+    stiffer = {"layer.shear_modulus_Pa": 2 * sc.parameters.layer.shear_modulus}
+
+    def start(s):
+        pl = plan(s)
+        return np.array([pl.eta0 * pl.ref.h, pl.ramp * pl.ref.t, pl.stop.contact_gap * pl.ref.h])
+
+    held = held_start(sc)
+    assert set(held) == {"initial.gap_m", "initial.load_ramp_s", "stop.contact_gap_m"}
+    np.testing.assert_allclose(start(sc.replace({**held, **stiffer})), start(sc), rtol=1e-15)
+    assert abs(start(sc.replace(stiffer))[0] / start(sc)[0] - 1) > 0.1

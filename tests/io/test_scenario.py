@@ -57,6 +57,12 @@ def test_a_scenario_built_in_code_is_checked_as_a_file_is(tmp_path):
     assert moved.parameters.incline.angle_deg == 5.0
     assert moved.parameters.layer.poisson_ratio == base.parameters.layer.poisson_ratio  # E paired with nu
     assert moved.parameters.layer.shear_modulus == pytest.approx(2e5 / 2.5, rel=1e-15)
+    # one thing said two ways (`settings.ALTERNATIVES`): the key set in code replaces the file's other spelling
+    relative = base.replace({"initial.gap_over_steady": 3.0, "stop.t_end_gap_times": 5.0})
+    metres = relative.replace({"initial.gap_m": 4e-6, "stop.t_end_s": 2.0})
+    assert "gap_over_steady" not in metres.table["initial"] and "t_end_gap_times" not in metres.table["stop"]
+    assert (metres.initial.gap_m, metres.stop.t_end_s) == (4e-6, 2.0)
+    assert metres.replace({"initial.gap_over_steady": 3.0}).initial.gap_m is None
     path = tmp_path / "moved.toml"
     path.write_text(moved.resolved_toml())
     again = load(str(path))

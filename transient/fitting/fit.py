@@ -97,6 +97,7 @@ class FitResult:
                 "path": self.data.path,
                 "keys": list(self.data.keys),
                 "settings": self.data.settings.tolist(),
+                "times_s": None if self.data.times is None else self.data.times.tolist(),
                 "columns": list(self.data.columns),
                 "values": _nan_to_none(self.data.values),
                 "predictions": _nan_to_none(self.predictions),
@@ -140,6 +141,11 @@ class _Model:
             raise FitError(f"{data.path}: a measurement of 0 cannot be weighted by its own size; give sigma_ columns")
         self.rejected: list = []
         self.warnings: list = []
+        self.held: list = []  # series: each experiment's start in metres and seconds, at the scenario's values
+        if data.times is not None:
+            from .forward import held_start
+
+            self.held = [held_start(self._scenario(int(rows[0]), start, None)) for rows in data.experiments()]
 
     def _scenario(self, i: int, values: dict, law: str | None) -> Scenario:
         changes = {**self.rows[i], **values}
@@ -184,9 +190,9 @@ class _Model:
         (`forward.series_sensitivities`), into the rows of its samples."""
         from .forward import series_sensitivities
 
-        for rows in self.data.experiments():
+        for rows, held in zip(self.data.experiments(), self.held):
             i = int(rows[0])
-            sc = self._scenario(i, values, self.laws[i])
+            sc = self._scenario(i, {**values, **held}, self.laws[i])
             try:
                 s = series_sensitivities(sc, self.data.times[rows], field_jacobian(sc, keys))
             except (FitError, FitFailed) as e:

@@ -1,6 +1,6 @@
 """Forward sensitivities of a run: u_c, Omega, h_f and h_min at given times and their derivatives with respect to
-the physical parameters, the run's equations and their tangent equations integrated together (docs/fitting.md
-section 5).
+the physical parameters, the run's equations and their tangent equations integrated together (docs/fitting.md,
+"Series data").
 
 The run is held in the base scenario's reference units (its plan's h_r, u_r, l_r and t_r) and on its grid; only
 the pressure unit p_r = mu u_r l_r/h_r^2 follows the viscosity. In these units the film system depends on the
@@ -9,7 +9,7 @@ in seconds and metres at the base scenario's values (the initial gap, the load r
 the scenario wrote them in. The cylinder's radius fixes l_r = sqrt(2 a h_r): it is held too. With y' = f(y, q),
 the sensitivity S = dy/dq d along a direction d of the parameters obeys S' = f_y S + f_q d from S(0) = dy_0/dq d;
 the state (y, S_1, ..., S_k) is integrated as one system by the run's method, its error control covering the
-sensitivities, so they are as accurate as the trajectory.
+sensitivities (the BDF's Newton convergence test does not: `TangentSystem.newton_weights`).
 """
 
 from __future__ import annotations
@@ -72,6 +72,12 @@ class TangentSystem(eqx.Module):
         along_q = jax.linearize(through_system, arrays)[1]
         dS = jax.vmap(lambda s, t: along_y(s) + along_q(t))(S, self.tangents)
         return jnp.concatenate([f, dS.reshape(-1)])
+
+    def newton_weights(self, size: int):
+        """The BDF's Newton convergence test covers y, not the sensitivities (their equations are linear, and their
+        errors stay under the error control; docs/fitting.md, "Series data")."""
+        n = size // (jax.tree.leaves(self.tangents)[0].shape[0] + 1)
+        return jnp.concatenate([jnp.ones(n), jnp.zeros(size - n)])
 
     def steady_measure(self, tau, Y):
         return self.system.steady_measure(tau, self._parts(Y)[0])
@@ -204,6 +210,21 @@ def _start_tangents(system, tangents, y0, X, eta0, rest=False):
     return jax.vmap(one)(tangents)
 
 
+def held_start(scenario: Scenario) -> dict:
+    """The scenario's start in metres and seconds, as the keys that say so (the initial gap, the load ramp, the
+    contact gap), at its own parameters: set on the scenario at other parameters, the start is the same physical
+    release (a fit holds each experiment's start so, from the scenario it starts from)."""
+    from ..simulation.plans import plan
+
+    pl = plan(scenario)
+    r = pl.ref
+    return {
+        "initial.gap_m": pl.eta0 * r.h,
+        "initial.load_ramp_s": pl.ramp * r.t,
+        "stop.contact_gap_m": pl.stop.contact_gap * r.h,
+    }
+
+
 def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | None = None) -> SeriesSensitivity:
     """The observables of the scenario's run at `times_s` (> 0, increasing, seconds) and their derivatives along
     the columns of `directions` (FIELDS x k; the radius's row zero: `HELD`), by forward sensitivities in the held
@@ -219,7 +240,7 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
     model = HeldUnits(scenario)
     setup, system = model.setup, model.system
     q0 = model.q0
-    # relative directions: the sensitivities then have the state's own size, and the error control is balanced
+    # relative directions: the sensitivities then have the state's own size
     rel = np.max(np.abs(directions / np.where(q0 == 0.0, 1.0, q0)[:, None]), axis=0)
     scale = np.where(rel > 0.0, 1.0 / np.where(rel > 0.0, rel, 1.0), 1.0)
     tangents = model.tangents(directions * scale)
@@ -272,4 +293,11 @@ def _observe_all(augmented, ts, Ys, scales):
     return jax.vmap(at)(ts, Ys)
 
 
-__all__ = ["HELD", "HeldUnits", "SeriesSensitivity", "TangentSystem", "series_sensitivities"]
+__all__ = [
+    "HELD",
+    "HeldUnits",
+    "SeriesSensitivity",
+    "TangentSystem",
+    "held_start",
+    "series_sensitivities",
+]

@@ -52,7 +52,7 @@ def lines(r: FitResult) -> list[str]:
 
 def figure(r: FitResult, path: str) -> str:
     """Write the fit's figure to `path` (PNG): per measured column, data (with sigma bars) and model against the
-    first varied key, the weighted residuals beneath; and the 95 % confidence ellipse of the first two free keys
+    first varied key (series: against time, one line per experiment), the weighted residuals beneath; and the 95 % confidence ellipse of the first two free keys
     (linearised, in their fitting coordinates) where there are two."""
     import matplotlib
 
@@ -64,15 +64,19 @@ def figure(r: FitResult, path: str) -> str:
     region = len(r.free) >= 2 and np.all(np.isfinite(r.covariance[:2, :2]))
     ncol = len(cols) + (1 if region else 0)
     fig, axes = plt.subplots(2, ncol, figsize=(4.2 * ncol, 6.0), squeeze=False, gridspec_kw={"height_ratios": [3, 1]})
-    x = d.settings[:, 0] if d.keys else np.arange(d.values.shape[0])
-    xlabel = d.keys[0] if d.keys else "row"
-    order = np.argsort(x)
+    if d.times is not None:  # series: each experiment's samples against time, its model joined
+        x, xlabel, lines_of = d.times, "time [s]", d.experiments()
+    else:
+        x = d.settings[:, 0] if d.keys else np.arange(d.values.shape[0])
+        xlabel, lines_of = (d.keys[0] if d.keys else "row"), [np.argsort(x)]
     for j, c in enumerate(cols):
         ax, ax_r = axes[0, j], axes[1, j]
         m = np.isfinite(d.values[:, j])
         err = d.sigma[m, j] if d.sigma is not None else None
         ax.errorbar(x[m], d.values[m, j], yerr=err, fmt="o", ms=4, color="k", label="data")
-        ax.plot(x[order], r.predictions[order, j], "s-", ms=3, color="C0", label="fitted model (at the rows)")
+        for k, rows in enumerate(lines_of):
+            label = "fitted model (at the rows)" if k == 0 else None
+            ax.plot(x[rows], r.predictions[rows, j], "s-", ms=3, color="C0", label=label)
         ax.set_ylabel(f"{MEASURED[c]} [{UNITS[c]}]")
         ax.legend(fontsize=8)
         ax_r.axhline(0.0, color="0.6", lw=0.8)

@@ -140,7 +140,9 @@ def _interpolate(t_s, t, h, order, D):
 def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, linear_solver="dense"):
     """Integrate dy/dt = system.rhs through the save times ts, from `history` when it has started (`empty_history`,
     or the one the previous block returned) and else from (t0, y0), stopping at the first accepted step where one of
-    `events` (callables (t, y) -> bool) holds; no step goes past t_bound. Returns (saved times with t1 last, saved
+    `events` (callables (t, y) -> bool) holds; no step goes past t_bound. Newton's convergence test covers the components
+    that `system.newton_weights(n)` marks 1 where the system has that method (a run's sensitivities, whose equations
+    are linear, are left out of it, not of the error tests), else all. Returns (saved times with t1 last, saved
     states, code index into `integrate._CODES`, event flags, accepted steps, rejected steps, the history to go on
     from); unreached saves are inf, and a completed block's t1 is its last save time. `linear_solver`: "dense" or
     "woodbury" (the system's structured solve), as `empty_history` was made for."""
@@ -157,6 +159,13 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
 
     def jac(t, y):
         return linear.jacobian(system, t, y)
+
+    weights = system.newton_weights(n) if hasattr(system, "newton_weights") else None
+
+    def newton_norm(x):
+        """The RMS norm of Newton's convergence test, over the components the system's `newton_weights` marks 1
+        where it has them (a run's sensitivities are left out), else over all."""
+        return _rms(x) if weights is None else jnp.sqrt(jnp.sum(weights * x * x) / jnp.sum(weights))
 
     newton_tol = jnp.maximum(10.0 * jnp.finfo(dtype).eps / rtol, jnp.minimum(0.03, jnp.sqrt(rtol)))
 
@@ -225,7 +234,7 @@ def solve_block(system, tol, y0, t0, ts, t_bound, max_steps, events, history, li
         def newton(k):
             fy = f(t_new, k["y"])
             dy = linear.solve(lu, c * fy - psi - k["d"])
-            dy_norm = _rms(dy / scale)
+            dy_norm = newton_norm(dy / scale)
             started = k["i"] > 0
             rate = dy_norm / k["dy_norm"]
             finite = jnp.all(jnp.isfinite(fy))

@@ -129,7 +129,8 @@ class Scenario:
         """A copy with some keys changed, checked again: `changes` maps "section.key" to a value
         ({"incline.angle_deg": 5.0}); `sections` take whole tables' changes (incline={"angle_deg": 5.0}). Naming an
         elastic constant of the layer drops the ones it replaces: given alone, it is paired with the layer's Poisson
-        ratio (or, for the Poisson ratio, its shear modulus)."""
+        ratio (or, for the Poisson ratio, its shear modulus); naming one key of a pair that says one thing two ways
+        (`settings.ALTERNATIVES`: initial.gap_m or initial.gap_over_steady, ...) drops the other."""
         for name, keys in sections.items():
             if not isinstance(keys, dict):
                 raise ScenarioError(f"{self.path}: {name} = {_brief(keys)}: expected a dict of that section's keys")
@@ -152,6 +153,11 @@ class Scenario:
                 partner = "shear_modulus_Pa" if given == {"poisson_ratio"} else "poisson_ratio"
                 layer[partner] = getattr(self.parameters.layer, partner.removesuffix("_Pa"))
                 in_code |= {f"layer.{partner}"}
+        for pair in st.ALTERNATIVES:  # a key given in code replaces its other spelling in the file
+            for mine, other in (pair, pair[::-1]):
+                section, _, name = mine.partition(".")
+                if name in over.get(section, {}) and isinstance(table.get(section), dict):
+                    table[section].pop(other.partition(".")[2], None)
         for section, keys in over.items():
             if isinstance(table.get(section), dict):
                 table[section].update(keys)

@@ -67,8 +67,8 @@ class InitialSettings(_Section):
     }
 
     def __post_init__(self):
-        _one_of(self, "initial.gap_m", "initial.gap_over_steady")
-        _one_of(self, "initial.load_ramp_s", "initial.load_ramp_gap_times")
+        for a, b in ALTERNATIVES[:2]:
+            _one_of(self, a, b)
         if self.kind == "restart" and not self.restart_file:
             raise SettingError(
                 "initial.restart_file", None, "a trajectory file", "initial.kind = 'restart' needs initial.restart_file"
@@ -228,8 +228,8 @@ class StopSettings(_Section):
     }
 
     def __post_init__(self):
-        _one_of(self, "stop.t_end_s", "stop.t_end_gap_times")
-        _one_of(self, "stop.contact_gap_m", "stop.contact_gap_over_reference")
+        for a, b in ALTERNATIVES[2:]:
+            _one_of(self, a, b)
 
 
 SPACINGS = ("log", "linear")
@@ -255,6 +255,16 @@ class OutputSettings(_Section):
     }
 
 
+ALTERNATIVES = (
+    ("initial.gap_m", "initial.gap_over_steady"),
+    ("initial.load_ramp_s", "initial.load_ramp_gap_times"),
+    ("stop.t_end_s", "stop.t_end_gap_times"),
+    ("stop.contact_gap_m", "stop.contact_gap_over_reference"),
+)
+"""Pairs of keys that say one thing two ways (in SI, or in the run's own scales): a scenario gives at most one of
+each (`Scenario.replace` setting one drops the other)."""
+
+
 def _one_of(settings, a: str, b: str):
     if settings.given(a.split(".")[1]) and settings.given(b.split(".")[1]):
         raise SettingError(a, None, f"one of {a} and {b}", f"{a} and {b} both given: allowed one of them")
@@ -263,4 +273,13 @@ def _one_of(settings, a: str, b: str):
 SECTIONS = {cls.SECTION: cls for cls in (InitialSettings, SceneSettings, SolverSettings, StopSettings, OutputSettings)}
 """Section name -> its settings class."""
 
-__all__ = ["SECTIONS", "InitialSettings", "Key", "OutputSettings", "SceneSettings", "SolverSettings", "StopSettings"]
+__all__ = [
+    "ALTERNATIVES",
+    "SECTIONS",
+    "InitialSettings",
+    "Key",
+    "OutputSettings",
+    "SceneSettings",
+    "SolverSettings",
+    "StopSettings",
+]
