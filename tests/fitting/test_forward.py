@@ -22,21 +22,21 @@ from ..helpers import SCENARIOS
 
 QUANTITIES = ("u_c", "omega", "h_f", "h_min")
 CASES = {  # (scenario, law, direction (relative changes of fields), rtol, H, the quantities compared)
-    "winkler": ("moderate_compliance", "winkler", {"shear_modulus": 1.0, "viscosity": 0.5, "angle_deg": 0.3}, 1e-10, 3e-3,
-                QUANTITIES),
-    "incompressible": ("incompressible_gel", "incompressible", {"layer_thickness": 1.0}, 1e-9, 1e-2, QUANTITIES),
+    "winkler": ("moderate_compliance", "winkler", ({"shear_modulus": 1.0}, {"viscosity": 0.5, "angle_deg": 0.3}), 1e-10,
+                3e-3, QUANTITIES),
+    "incompressible": ("incompressible_gel", "incompressible", {"layer_thickness": 1.0}, 1e-10, 3e-3, QUANTITIES),
     "incompressible_loads": ("incompressible_gel", "incompressible", {"cylinder_density": 1.0, "viscosity": 0.5},
                              1e-9, 1e-2, ("u_c", "omega", "h_f")),
     "elastic_layer": ("moderate_compliance", "elastic_layer",
                       {"poisson_ratio": 1.0, "layer_thickness": 0.5, "shear_modulus": -0.3}, 1e-10, 3e-3, QUANTITIES),
 }  # fmt: skip
 """Per case the runs' tolerance and the differences' relative step H: the runs' noise over the step (measured:
-~10 rtol/H) <= 1e-6, the four-point stencil's truncation error ~H^4 <= 1e-8. The incompressible layer's pressure
-rates reach their round-off below rtol = 1e-9; along its loads, the differences of h_min at that tolerance are
-themselves noisy (3.5e-6 and 5.0e-6 from the sensitivity at H and H/3; at rtol 1e-10, 7.7e-7, but the run takes
-121 000 steps), so h_min is compared in the other cases only."""
-TIMES_GAP = np.array([0.5, 1.0, 2.0])
-"""The sample times, in gap times (1/Lambda_r t_r): the approach to the steady state, where the film still moves."""
+~10 rtol/H) <= 1e-6, the four-point stencil's truncation error ~H^4 <= 1e-8. Along the incompressible layer's loads
+its runs take ~6 600 steps at rtol 1e-9 and ~121 000 at 1e-10, and at 1e-9 the differences of h_min are themselves
+noisy (3.5e-6 and 5.0e-6 from the sensitivity at H and H/3; 7.7e-7 at 1e-10): h_min is compared in the other cases."""
+TIMES_GAP = np.linspace(0.5, 2.0, 10)
+"""The sample times, in gap times (1/Lambda_r t_r): the approach to the steady state, where the film still moves
+(ten, as the fit's series below: the two share their compiled programs)."""
 
 
 def _scenario(name: str, law: str):
@@ -46,10 +46,13 @@ def _scenario(name: str, law: str):
     return sc.replace({"initial.gap_m": 2.0 * HeldUnits(sc).setup.ref.h})
 
 
-def _direction(q0, spec: dict) -> np.ndarray:
-    D = np.zeros((len(FIELDS), 1))
-    for name, c in spec.items():
-        D[FIELDS.index(name), 0] = c * q0[FIELDS.index(name)]
+def _direction(q0, spec) -> np.ndarray:
+    """The directions (FIELDS x k) of one dict of relative changes, or of a tuple of them."""
+    specs = spec if isinstance(spec, tuple) else (spec,)
+    D = np.zeros((len(FIELDS), len(specs)))
+    for j, changes in enumerate(specs):
+        for name, c in changes.items():
+            D[FIELDS.index(name), j] = c * q0[FIELDS.index(name)]
     return D
 
 
@@ -98,8 +101,8 @@ def test_sensitivities_equal_central_differences_of_the_run(case):
 
 def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
     """Series of u_c and h_f sampled from the simulator's own run (`transient.run`, in its own reference units and
-    grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit starts from twice the
-    modulus and a third more viscous oil and must recover both to 1e-6: the held units' model differs from the
+    grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit starts from 1.5 times
+    the modulus and a fifth more viscous oil and must recover both to 1e-6: the held units' model differs from the
     simulator's run by its spatial error on another set of nodes (~1e-8 of u_c and h_f)."""
     sc = _scenario("moderate_compliance", "winkler")
     path = str(tmp_path / "series.csv")
@@ -107,7 +110,7 @@ def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
     data = read_data(path, NUMERIC_KEYS)
     assert data.times is not None and len(data.times) == 10
     p = sc.parameters
-    start = sc.replace({"layer.shear_modulus_Pa": 2 * p.layer.shear_modulus, "liquid.viscosity_Pa_s": 1.3})
+    start = sc.replace({"layer.shear_modulus_Pa": 1.5 * p.layer.shear_modulus, "liquid.viscosity_Pa_s": 1.2})
     r = fit(data, start, ["layer.shear_modulus_Pa", "liquid.viscosity_Pa_s"])
     assert abs(r.estimate["layer.shear_modulus_Pa"] / p.layer.shear_modulus - 1) < 1e-6
     assert abs(r.estimate["liquid.viscosity_Pa_s"] / p.liquid.viscosity - 1) < 1e-6

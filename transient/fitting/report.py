@@ -37,7 +37,10 @@ def lines(r: FitResult) -> list[str]:
         f"  residuals: sum of squares {chi:.4g} over {r.dof} degrees of freedom ({weights}); "
         f"residual scale {math.sqrt(r.scale) if math.isfinite(r.scale) else math.nan:.3g}"
     )
-    out.append(f"  the optimum re-solved from scratch changes the predictions by {r.resolved_change:.2g} (relative)")
+    if r.data.times is None:  # series: every evaluation is already a run from the start
+        out.append(
+            f"  the optimum re-solved from scratch changes the predictions by {r.resolved_change:.2g} (relative)"
+        )
     for w in r.warnings:
         out.append(f"  warning: {w}")
     for u in r.undetermined:
