@@ -729,10 +729,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "fit",
-        help="fit free scenario keys (a coating's modulus, thickness, ...) to measured steady states",
+        help="fit free scenario keys (a coating's modulus, thickness, ...) to measured steady states or series",
         description="Fit the free keys of a scenario to measurements (one CSV row per experiment: the scenario keys it "
-        "varies, the measured u_c_m_s, omega_rad_s, h_f_m, h_min_m, and optional sigma_ columns) by "
-        "Levenberg-Marquardt on exact gradients of the direct steady solve. Prints the estimates with their standard "
+        "varies, the measured u_c_m_s, omega_rad_s, h_f_m, h_min_m, and optional sigma_ columns; with a time_s "
+        "column, one row per sample of an experiment's run) by Levenberg-Marquardt on exact gradients of the direct "
+        "steady solve (series: forward sensitivities through the integrator, the start held in metres and seconds). "
+        "Prints the estimates with their standard "
         "errors, 95 % intervals and correlations, and says which combination the data leave undetermined. Exit 0 "
         "when fitted, 1 when the model failed at every start, 2 on bad input.",
     )
