@@ -81,7 +81,8 @@ class FitError(TransientError, ValueError):
 
 
 class FitFailed(TransientError, RuntimeError):
-    """A fit whose model failed: a row with no steady state at an iterate, in every start."""
+    """A fit whose model failed: a row with no steady state at an iterate, in every start (or a synthetic data set's
+    run that ended before its last sample)."""
 
 
 def check_range(

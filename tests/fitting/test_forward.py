@@ -156,3 +156,17 @@ def test_a_held_start_is_the_same_release_at_other_parameters():
     assert set(held) == {"initial.gap_m", "initial.load_ramp_s", "stop.contact_gap_m"}
     np.testing.assert_allclose(start(sc.replace({**held, **stiffer})), start(sc), rtol=1e-15)
     assert abs(start(sc.replace(stiffer))[0] / start(sc)[0] - 1) > 0.1
+
+
+def test_an_interrupted_run_is_the_callers_interrupt(monkeypatch):
+    """A run with sensitivities that ends interrupted (a fit's SIGINT) raises KeyboardInterrupt: a failed run would be
+    a rejected iterate, and the fit would go on."""
+    from transient.fitting import forward
+    from transient.integration.integrate import Outcome
+    from transient.integration.outcomes import Status
+
+    monkeypatch.setattr(forward, "integrate", lambda *a, **k: Outcome(Status.interrupted, 0.0, np.zeros(1)))
+    name, law, spec, _, _, _ = CASES["winkler"]
+    sc = _scenario(name, law)
+    with pytest.raises(KeyboardInterrupt):
+        series_sensitivities(sc, [0.1, 0.2], _direction(HeldUnits(sc).q0, spec))

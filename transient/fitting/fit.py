@@ -27,7 +27,7 @@ from ..errors import (
 from ..io.scenario import Scenario
 from .data import MEASURED, Data
 from .parameters import Free, field_jacobian, value_of
-from .sensitivity import FIELDS, QUANTITIES, sensitivities
+from .sensitivity import QUANTITIES, sensitivities
 
 TOL = 1e-10
 """Levenberg-Marquardt (MINPACK) stops when a step reduces the cost by less than this share of it, or changes the
@@ -171,16 +171,17 @@ class _Model:
         J = np.zeros(self.data.values.shape + (len(self.free),))
         if self.data.times is not None:
             self._series(values, keys, slopes, predictions, J)
-        for i in range(len(self.rows) if self.data.times is None else 0):
-            sc = self._scenario(i, values, self.laws[i])
-            state = self._solve(i, sc, fresh)
-            try:
-                s = sensitivities(state)
-            except NotDifferentiable as e:
-                raise FitFailed(f"row {i + 1} of {self.data.path}: {e}") from None
-            dy = s.jacobian @ field_jacobian(sc, keys) * slopes
-            predictions[i] = s.values[self.index]
-            J[i] = dy[self.index]
+        else:
+            for i in range(len(self.rows)):
+                sc = self._scenario(i, values, self.laws[i])
+                state = self._solve(i, sc, fresh)
+                try:
+                    s = sensitivities(state)
+                except NotDifferentiable as e:
+                    raise FitFailed(f"row {i + 1} of {self.data.path}: {e}") from None
+                dy = s.jacobian @ field_jacobian(sc, keys) * slopes
+                predictions[i] = s.values[self.index]
+                J[i] = dy[self.index]
         r = (predictions - self.data.values) / np.where(self.mask, self.weight, 1.0)
         Jr = J / np.where(self.mask, self.weight, 1.0)[..., None]
         return r[self.mask], Jr[self.mask], predictions
@@ -281,11 +282,10 @@ def fit(
     if overlap:
         raise FitError(f"{overlap} are both free and set by the data's columns")
     if data.times is not None:
-        from .forward import HELD
+        from .forward import moves_held
 
-        D = field_jacobian(scenario, [f.key for f in free])
-        for f, column in zip(free, D.T):
-            if any(column[FIELDS.index(name)] != 0.0 for name in HELD):
+        for f, moves in zip(free, moves_held(field_jacobian(scenario, [f.key for f in free]))):
+            if moves:
                 raise FitError(
                     f"--free {f.key}: series data are fitted in the units of the base scenario's run, whose length unit "
                     "l_r = sqrt(2 a h_r) this key sets: hold it (or fit it to steady data)"
@@ -338,16 +338,17 @@ def fit(
     phi, _, states = best
     model.states = states
     last.clear()
-    if data.times is not None:
-        r, J, predictions = evaluate(phi)
-    change = math.inf if data.times is None else 0.0  # series: every evaluation is a run from the start
-    for _ in range(3 if data.times is None else 0):  # the optimum re-solved from scratch; on if the warm had drifted
-        warm = evaluate(phi)[2]
-        r, J, predictions = evaluate(phi, fresh=True)
-        change = float(np.nanmax(np.abs(predictions / warm - 1.0)))
-        if change <= RESOLVE_AGREEMENT:
-            break
-        phi, _, _ = _solve(lenient, phi)
+    if data.times is not None:  # series: every evaluation is already a run from the start
+        (r, J, predictions), change = evaluate(phi), 0.0
+    else:
+        change = math.inf
+        for _ in range(3):  # the optimum re-solved from scratch; on from there if the warm iterates had drifted
+            warm = evaluate(phi)[2]
+            r, J, predictions = evaluate(phi, fresh=True)
+            change = float(np.nanmax(np.abs(predictions / warm - 1.0)))
+            if change <= RESOLVE_AGREEMENT:
+                break
+            phi, _, _ = _solve(lenient, phi)
     return _result(model, free, phi, r, J, predictions, tried, change)
 
 

@@ -37,6 +37,12 @@ HELD = ("radius",)
 """Fields a transient sensitivity holds: the radius sets the length unit l_r = sqrt(2 a h_r) of the grid."""
 
 
+def moves_held(directions) -> np.ndarray:
+    """Which columns of `directions` (FIELDS x k) move a `HELD` field."""
+    rows = np.asarray(directions, dtype=float)[[FIELDS.index(name) for name in HELD]]
+    return np.any(rows != 0.0, axis=0)
+
+
 @dataclasses.dataclass(frozen=True)
 class SeriesSensitivity:
     """The observables (`QUANTITIES`, SI) at `times` [s], values[i, m], and their derivatives along the directions,
@@ -128,7 +134,7 @@ class HeldUnits:
             "log_C": xp.log(C * p_r * r.l ** (law.length_power - 1) / r.h),
             "tau": p.layer.thickness / r.l,
             "nu": p.layer.poisson_ratio,
-            "full": xp.stack(full) if xp is jnp else np.array(full, dtype=float),
+            "full": xp.stack(full),
         }
 
     def system_at(self, q) -> FilmSystem:
@@ -173,19 +179,15 @@ class HeldUnits:
         (`simulation.initial.consistent`), differentiated by the implicit function theorem on that equation."""
         setup = self.setup
         rest = setup.scenario.initial.kind == "rest"
-        args = (self.system, tangents, jnp.asarray(setup.y0), jnp.asarray(setup.grid.X), jnp.asarray(setup.plan.eta0))
-        return np.asarray(
-            _jax.aot(f"forward_start_{rest}", _start_tangents_at_rest if rest else _start_tangents, *args)[0](*args)
-        )
+        args = (
+            self.system, tangents, jnp.asarray(setup.y0), jnp.asarray(setup.grid.X), jnp.asarray(setup.plan.eta0), rest
+        )  # fmt: skip
+        return np.asarray(_jax.aot("forward_start", _start_tangents, *args)[0](*args))
 
 
-def _start_tangents_at_rest(system, tangents, y0, X, eta0):
-    return _start_tangents(system, tangents, y0, X, eta0, rest=True)
-
-
-def _start_tangents(system, tangents, y0, X, eta0, rest=False):
+def _start_tangents(system, tangents, y0, X, eta0, rest: bool):
     """`HeldUnits.start_tangents` as one program."""
-    from ..simulation.initial import _rigid_start
+    from ..simulation.initial import _rigid_start, squeeze_shape
 
     n = system.n_nodes
     arrays, static = eqx.partition(system, eqx.is_inexact_array)
@@ -199,7 +201,7 @@ def _start_tangents(system, tangents, y0, X, eta0, rest=False):
         o = eqx.combine(a, static).observe(0.0, y)
         return o["lift"] - o["load_lift"]
 
-    shape = jnp.zeros_like(y0).at[:n].set(1.0 / (eta0 + X**2) ** 2)
+    shape = jnp.zeros_like(y0).at[:n].set(squeeze_shape(X, eta0))
     per_shape = jax.jvp(lambda y: residual(y, arrays), (y0,), (shape,))[1]
 
     def one(t):
@@ -234,15 +236,14 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
     directions = np.asarray(directions, dtype=float).reshape(len(FIELDS), -1)
     if times_s.ndim != 1 or not len(times_s) or np.any(times_s <= 0) or np.any(np.diff(times_s) <= 0):
         raise FitError("the times of a transient sensitivity must be positive and increasing")
-    for name in HELD:
-        if np.any(directions[FIELDS.index(name)] != 0.0):
-            raise FitError(f"a transient fit holds the {name} (it sets the grid's length unit): it cannot be free")
+    if np.any(moves_held(directions)):
+        raise FitError(f"a transient fit holds the {', '.join(HELD)} (the grid's length unit): it cannot be free")
     model = HeldUnits(scenario)
     setup, system = model.setup, model.system
     q0 = model.q0
     # relative directions: the sensitivities then have the state's own size
     rel = np.max(np.abs(directions / np.where(q0 == 0.0, 1.0, q0)[:, None]), axis=0)
-    scale = np.where(rel > 0.0, 1.0 / np.where(rel > 0.0, rel, 1.0), 1.0)
+    scale = 1.0 / np.where(rel > 0.0, rel, 1.0)
     tangents = model.tangents(directions * scale)
     S0 = model.start_tangents(tangents)
     Y0 = np.concatenate([np.asarray(setup.y0), S0.reshape(-1)])
@@ -254,6 +255,8 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
     saved: list = []
     augmented = TangentSystem(system, tangents)
     outcome = integrate(augmented, Y0, taus, options, stop, recorders=[saved.append], block=len(taus))
+    if outcome.status.name == "interrupted":  # the caller's interrupt (a fit's), not a failed run
+        raise KeyboardInterrupt
     ts = np.concatenate([b.t for b in saved]) if saved else np.zeros(0)
     if outcome.status.name != "t_end" or len(ts) != len(taus):
         raise FitFailed(
@@ -296,6 +299,7 @@ def _observe_all(augmented, ts, Ys, scales):
 __all__ = [
     "HELD",
     "HeldUnits",
+    "moves_held",
     "SeriesSensitivity",
     "TangentSystem",
     "held_start",

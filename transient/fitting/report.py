@@ -55,8 +55,8 @@ def lines(r: FitResult) -> list[str]:
 
 def figure(r: FitResult, path: str) -> str:
     """Write the fit's figure to `path` (PNG): per measured column, data (with sigma bars) and model against the
-    first varied key (series: against time, one line per experiment), the weighted residuals beneath; and the 95 % confidence ellipse of the first two free keys
-    (linearised, in their fitting coordinates) where there are two."""
+    first varied key (series: against time, one line per experiment), the weighted residuals beneath; and the 95 %
+    confidence ellipse of the first two free keys (linearised, in their fitting coordinates) where there are two."""
     import matplotlib
 
     matplotlib.use("Agg")

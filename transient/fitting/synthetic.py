@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from ..errors import FitFailed
 from ..io.scenario import Scenario
 from .data import MEASURED, TIME
 
@@ -64,13 +65,18 @@ def _samples(sc: Scenario, series_s: float | None, samples: int) -> list[dict]:
     import tempfile
 
     from ..simulation import run
+    from ..simulation.plans import BLOCK
 
+    if samples < 1 or samples % BLOCK:
+        raise ValueError(f"samples = {samples!r} is invalid: allowed a positive multiple of {BLOCK} (a run's block)")
     sc = sc.replace({"stop.t_end_s": series_s, "output.samples": samples, "output.spacing": "linear"})
     with tempfile.TemporaryDirectory() as folder:
         r = run(sc, out_path=os.path.join(folder, "series.h5"))
+    if r.status.name == "interrupted":
+        raise KeyboardInterrupt
     s = r.series
     if r.status.name != "t_end" or len(s["t"]) != samples + 1:
-        raise RuntimeError(f"the synthetic run ended {r.status.name} ({r.message}) before t = {series_s:g} s")
+        raise FitFailed(f"the synthetic run ended {r.status.name} ({r.message}) before t = {series_s:g} s")
     quantities = {"u_c": s["u_c"], "omega": s["omega"], "h_f": s["h_f"], "h_min": s["min_gap"]}
     return [
         {"time": {TIME: float(s["t"][i])}, **{q: v[i] for q, v in quantities.items()}} for i in range(1, samples + 1)

@@ -61,7 +61,7 @@ def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 12) -> np.n
     y0 = np.asarray(y0, dtype=float)
     n = system.n_nodes
     shape = np.zeros_like(y0)
-    shape[:n] = 1.0 / (y0[n] + np.asarray(system.film.X) ** 2) ** 2
+    shape[:n] = squeeze_shape(np.asarray(system.film.X), y0[n])
     program: list = []
 
     def residual(alpha):
@@ -79,4 +79,10 @@ def consistent(system: FilmSystem, y0: np.ndarray, iterations: int = 12) -> np.n
     return y0 + a1 * shape
 
 
-__all__ = ["consistent", "initial_state", "rigid_pressure_state"]
+def squeeze_shape(X, eta):
+    """The symmetric pressure shape 1/H^2 of a rigid squeeze film at gap eta (NumPy or JAX arrays): what `consistent`
+    adds to make the lift equal the load."""
+    return 1.0 / (eta + X**2) ** 2
+
+
+__all__ = ["consistent", "initial_state", "rigid_pressure_state", "squeeze_shape"]
