@@ -271,11 +271,11 @@ def test_figures(tmp_path):
     ]
     assert rem[0] < 0.015
     assert 6.5 < rem[0] / rem[1] < 9.5
-    c = plots.figure_forces(str(tmp_path / "c.png"))
+    c = {k: np.asarray(v) for k, v in data["drag_lift_vs_compliance.png"].items()}
     assert c["drag"][0] == pytest.approx(cf.drag_series(0.01), rel=1e-7)
     assert c["lift"][0] == pytest.approx(cf.lift_series(0.01), rel=1e-5)
     assert 1.5 < c["Lambda"][np.argmax(c["lift"])] < 3.0
-    d = plots.figure_buoyancy_spin(str(tmp_path / "d.png"))
+    d = {k: np.asarray(v) for k, v in data["buoyancy_spin_vs_modulus.png"].items()}
     rel = d["omega"] / d["omega_closed"] - 1
     assert abs(rel[0]) < 1e-3  # Lambda* = 0.01: the closed form's O(Lambda*^2) error
     assert rel[-1] < -0.1  # the softest layers: the closed form overestimates the spin

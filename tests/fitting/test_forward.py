@@ -56,11 +56,11 @@ def _direction(q0, spec) -> np.ndarray:
     return D
 
 
-def _held_run(model: HeldUnits, q, times_s, options):
-    """The observables of the held-units system at q (`HeldUnits.system_at`: the law's own operator, rebuilt),
-    integrated without sensitivities from its own consistent start."""
+def _held_run(model: HeldUnits, times_s, options):
+    """The observables of the held-units system at the base values (the law's own operator, rebuilt:
+    `HeldUnits.system_at`), integrated without sensitivities from its own consistent start."""
     setup, r = model.setup, model.setup.ref
-    system = model.system_at(q)
+    system = model.system_at(model.q0)
     y0 = consistent(system, rigid_pressure_state(system, setup.plan.eta0, setup.grid))
     taus = times_s / r.t
     stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
@@ -75,28 +75,37 @@ def _held_run(model: HeldUnits, q, times_s, options):
 @pytest.mark.parametrize("case", list(CASES))
 def test_sensitivities_equal_central_differences_of_the_run(case):
     """d(u_c, Omega, h_f, h_min)(t)/d(direction) by forward sensitivities against the four-point central differences
-    of the run itself at q +- H, +- 2H along a direction that moves several fields at once (the system rebuilt at
-    each q by the law's own operator, so the exact layer's operator derivatives are checked against its operator),
-    both at the case's rtol: equal to 1e-6 of each quantity's largest derivative over the times (the differences'
-    own error, from the tolerance and the step; `CASES`)."""
+    of the run itself at q +- H, +- 2H along a direction that moves several fields at once (`HeldUnits.series` at
+    each q: the system rebuilt by the law's own operator, so the exact layer's operator derivatives are checked
+    against its operator; one compiled program for all five runs), all at the case's rtol: equal to 1e-6 of each
+    quantity's largest derivative over the times (the differences' own error, from the tolerance and the step;
+    `CASES`)."""
     name, law, spec, rtol, H, compared = CASES[case]
     sc = _scenario(name, law)
     model = HeldUnits(sc)
     D = _direction(model.q0, spec)
     times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
-    s = series_sensitivities(sc, times, D, rtol=rtol)
-    o = model.setup.options
-    options = dataclasses.replace(o, rtol=rtol, atol=o.atol * rtol / o.rtol)
-    values = _held_run(model, model.q0, times, options)
+    s = model.series(times, D, rtol)
     for j in range(D.shape[1]):
-        f = {c: _held_run(model, model.q0 + c * H * D[:, j], times, options) for c in (-2, -1, 1, 2)}
+        f = {c: model.series(times, D, rtol, q=model.q0 + c * H * D[:, j]).values for c in (-2, -1, 1, 2)}
         fd = (8 * (f[1] - f[-1]) - (f[2] - f[-2])) / (12 * H)
         err = np.max(np.abs(s.jacobian[:, :, j] - fd), axis=0) / np.max(np.abs(fd), axis=0)
         index = [QUANTITIES.index(q) for q in compared]
         assert np.all(err[index] < 1e-6), (case, j, err)
-    # the same equations without the sensitivities, on their own steps: each run's global error is some hundreds of
-    # its rtol (1.1e-8 between the Winkler layer's two at 1e-10)
-    np.testing.assert_allclose(s.values, values, rtol=1000 * rtol)
+
+
+def test_the_run_with_sensitivities_is_the_run_without_them():
+    """The state's part of the run with sensitivities (the exact layer's, one direction) against the film system
+    integrated alone, on its own steps, from its own consistent start, at the same rtol (1e-10): each run's global
+    error is some hundreds of its rtol (1.1e-8 between the Winkler layer's two), so they agree to 1000 rtol."""
+    name, law, spec, rtol, _, _ = CASES["elastic_layer"]
+    sc = _scenario(name, law)
+    model = HeldUnits(sc)
+    times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
+    s = model.series(times, _direction(model.q0, spec), rtol)
+    o = model.setup.options
+    options = dataclasses.replace(o, rtol=rtol, atol=o.atol * rtol / o.rtol)
+    np.testing.assert_allclose(s.values, _held_run(model, times, options), rtol=1000 * rtol)
 
 
 def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):

@@ -250,3 +250,30 @@ def test_the_thinnest_film_is_the_interpolants_minimum(scenario):
     x = np.linspace(X[i - 1], X[i + 1], 200_001)
     dense = np.min(H_f + x**2 + Lam * root.grid.interpolate_opening(opening, x))
     assert film_extent(root.z, root.grid, root.Op, Lam, H_f)[0] == pytest.approx(dense, rel=1e-12)
+
+
+def test_an_interrupted_bracket_leaves_the_next_as_a_fresh_walk_gives_it(monkeypatch):
+    """The sliding solves that bracket the steady compliance are kept per law for the process
+    (`steady._sliding_table`): an interrupt in the middle of their walk must not leave a table that ends there. The
+    next bracket walks again and returns, bit for bit, the compliance a fresh table gives."""
+    from transient.models import steady as st
+
+    st._sliding_table.cache_clear()
+    lam, lift, drag = st._sliding_table("winkler").point(4)
+    target = 0.9 * lam * lift**4 / drag**3  # bracketed near the fifth point: five sliding solves
+    fresh = st._bracket_compliance(target, "winkler", (4, 3))
+    assert fresh > st.laws.get("winkler").leading_order_start  # found by the walk, not the closed form
+    st._sliding_table.cache_clear()
+    real, calls = st.solve, []
+
+    def interrupted(*args, **kwargs):
+        calls.append(None)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(st, "solve", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        st._bracket_compliance(target, "winkler", (4, 3))
+    monkeypatch.setattr(st, "solve", real)
+    assert st._bracket_compliance(target, "winkler", (4, 3)) == fresh

@@ -93,9 +93,9 @@ class TangentSystem(eqx.Module):
 
 
 class HeldUnits:
-    """A scenario's film system in its own reference units, at other parameters: `system(q)` at the values q of
-    `FIELDS`, `tangents(directions)` its exact derivatives, `start_tangents` its initial state's (module
-    docstring). `setup` is the base scenario's build (the full model)."""
+    """A scenario's film system in its own reference units, at other parameters: `system_at(q)` at the values q of
+    `FIELDS`, `tangents(directions, q)` its exact derivatives, `start_tangents` its initial state's, `series` the
+    run and its sensitivities (module docstring). `setup` is the base scenario's build (the full model)."""
 
     def __init__(self, scenario: Scenario):
         from ..simulation.setup import build
@@ -148,15 +148,17 @@ class HeldUnits:
         start = full if self.start_loaded else self.system.loads.start
         return eqx.tree_at(lambda m: (m.film.wall, m.loads.start, m.loads.end), self.system, (wall, start, full))
 
-    def tangents(self, directions: np.ndarray):
-        """The derivatives of `system_at` at the base values along each column of `directions` (FIELDS x k), as
-        one pytree of the system's inexact arrays stacked along a leading axis k."""
+    def tangents(self, directions: np.ndarray, q=None):
+        """The derivatives of `system_at(q)` (q: the base values by default) along each column of `directions`
+        (FIELDS x k), as one pytree of the system's inexact arrays stacked along a leading axis k."""
         directions = np.asarray(directions, dtype=float)
+        system = self.system if q is None else self.system_at(q)
+        q = self.q0 if q is None else np.asarray(q, dtype=float)
         k = directions.shape[1]
-        d = [jax.jvp(self._scalars, (jnp.asarray(self.q0),), (jnp.asarray(directions[:, j]),))[1] for j in range(k)]
-        grid, s0 = self.setup.grid, self._scalars(self.q0, np)
+        d = [jax.jvp(self._scalars, (jnp.asarray(q),), (jnp.asarray(directions[:, j]),))[1] for j in range(k)]
+        grid, s0 = self.setup.grid, self._scalars(q, np)
         walls = self.law.film_operator_tangents(
-            self.system.film.wall,
+            system.film.wall,
             grid,
             float(s0["tau"]),
             float(s0["nu"]),
@@ -164,7 +166,7 @@ class HeldUnits:
             [float(x["tau"]) for x in d],
             [float(x["nu"]) for x in d],
         )
-        arrays = eqx.partition(self.system, eqx.is_inexact_array)[0]
+        arrays = eqx.partition(system, eqx.is_inexact_array)[0]
         zero = jax.tree.map(jnp.zeros_like, arrays)
         out = []
         for j in range(k):
@@ -173,16 +175,54 @@ class HeldUnits:
             out.append(eqx.tree_at(lambda m: (m.film.wall, m.loads.start, m.loads.end), zero, (walls[j], start, full)))
         return jax.tree.map(lambda *a: jnp.stack(a), *out)
 
-    def start_tangents(self, tangents) -> np.ndarray:
-        """dy_0 along each direction (k x state): the start's pressure (the rigid-wall lubrication pressure of the
-        loads, or none at rest) and its symmetric correction alpha/H^2, which makes the lift equal the load at t = 0
-        (`simulation.initial.consistent`), differentiated by the implicit function theorem on that equation."""
+    def start(self, system: FilmSystem) -> np.ndarray:
+        """The initial state of `system` (the base's, or `system_at` another q), as the base run starts its own."""
+        from ..simulation.initial import initial_state
+
+        return self.setup.y0 if system is self.system else initial_state(self.setup.plan, system)
+
+    def start_tangents(self, system: FilmSystem, y0: np.ndarray, tangents) -> np.ndarray:
+        """dy_0 along each direction (k x state) of `system`'s start y0: its pressure (the rigid-wall lubrication
+        pressure of the loads, or none at rest) and its symmetric correction alpha/H^2, which makes the lift equal
+        the load at t = 0 (`simulation.initial.consistent`), differentiated by the implicit function theorem on
+        that equation."""
         setup = self.setup
         rest = setup.scenario.initial.kind == "rest"
-        args = (
-            self.system, tangents, jnp.asarray(setup.y0), jnp.asarray(setup.grid.X), jnp.asarray(setup.plan.eta0), rest
-        )  # fmt: skip
+        args = (system, tangents, jnp.asarray(y0), jnp.asarray(setup.grid.X), jnp.asarray(setup.plan.eta0), rest)
         return np.asarray(_jax.aot("forward_start", _start_tangents, *args)[0](*args))
+
+    def series(self, times_s, directions, rtol: float | None = None, q=None) -> SeriesSensitivity:
+        """`series_sensitivities` of the base scenario's run, or of the run at parameters q (values of `FIELDS`)
+        in the base's held units: one compiled program for every q."""
+        setup = self.setup
+        system = self.system if q is None else self.system_at(q)
+        q = self.q0 if q is None else np.asarray(q, dtype=float)
+        # relative directions: the sensitivities then have the state's own size
+        rel = np.max(np.abs(directions / np.where(q == 0.0, 1.0, q)[:, None]), axis=0)
+        scale = 1.0 / np.where(rel > 0.0, rel, 1.0)
+        tangents = self.tangents(directions * scale, q)
+        y0 = self.start(system)
+        S0 = self.start_tangents(system, y0, tangents)
+        Y0 = np.concatenate([np.asarray(y0), S0.reshape(-1)])
+        options = dataclasses.replace(setup.options, linear_solver="dense")
+        if rtol is not None:
+            options = dataclasses.replace(options, rtol=rtol, atol=setup.options.atol * rtol / setup.options.rtol)
+        taus = times_s / setup.ref.t
+        stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
+        saved: list = []
+        augmented = TangentSystem(system, tangents)
+        outcome = integrate(augmented, Y0, taus, options, stop, recorders=[saved.append], block=len(taus))
+        if outcome.status.name == "interrupted":  # the caller's interrupt (a fit's), not a failed run
+            raise KeyboardInterrupt
+        ts = np.concatenate([b.t for b in saved]) if saved else np.zeros(0)
+        if outcome.status.name != "t_end" or len(ts) != len(taus):
+            raise FitFailed(
+                f"the run with sensitivities ended {outcome.status.name} at t = {outcome.t * setup.ref.t:.6g} s "
+                f"({outcome.message}), before the last time {times_s[-1]:.6g} s"
+            )
+        Ys = np.concatenate([b.y for b in saved])
+        values, jac = _observe(augmented, setup, ts, Ys)
+        return SeriesSensitivity(times=times_s, values=values, jacobian=jac / scale, steps=outcome.steps)
 
 
 def _start_tangents(system, tangents, y0, X, eta0, rest: bool):
@@ -238,34 +278,7 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
         raise FitError("the times of a transient sensitivity must be positive and increasing")
     if np.any(moves_held(directions)):
         raise FitError(f"a transient fit holds the {', '.join(HELD)} (the grid's length unit): it cannot be free")
-    model = HeldUnits(scenario)
-    setup, system = model.setup, model.system
-    q0 = model.q0
-    # relative directions: the sensitivities then have the state's own size
-    rel = np.max(np.abs(directions / np.where(q0 == 0.0, 1.0, q0)[:, None]), axis=0)
-    scale = 1.0 / np.where(rel > 0.0, rel, 1.0)
-    tangents = model.tangents(directions * scale)
-    S0 = model.start_tangents(tangents)
-    Y0 = np.concatenate([np.asarray(setup.y0), S0.reshape(-1)])
-    options = dataclasses.replace(setup.options, linear_solver="dense")
-    if rtol is not None:
-        options = dataclasses.replace(options, rtol=rtol, atol=setup.options.atol * rtol / setup.options.rtol)
-    taus = times_s / setup.ref.t
-    stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
-    saved: list = []
-    augmented = TangentSystem(system, tangents)
-    outcome = integrate(augmented, Y0, taus, options, stop, recorders=[saved.append], block=len(taus))
-    if outcome.status.name == "interrupted":  # the caller's interrupt (a fit's), not a failed run
-        raise KeyboardInterrupt
-    ts = np.concatenate([b.t for b in saved]) if saved else np.zeros(0)
-    if outcome.status.name != "t_end" or len(ts) != len(taus):
-        raise FitFailed(
-            f"the run with sensitivities ended {outcome.status.name} at t = {outcome.t * setup.ref.t:.6g} s "
-            f"({outcome.message}), before the last time {times_s[-1]:.6g} s"
-        )
-    Ys = np.concatenate([b.y for b in saved])
-    values, jac = _observe(augmented, setup, ts, Ys)
-    return SeriesSensitivity(times=times_s, values=values, jacobian=jac / scale, steps=outcome.steps)
+    return HeldUnits(scenario).series(times_s, directions, rtol)
 
 
 def _observables(system, tau, y, scales):

@@ -58,7 +58,8 @@ def solve(evaluate, z0, *, what: str, tol: float = 1e-13, max_iter: int = 40) ->
             z_new = z + step * dz
             r_new, J_new, aux_new = evaluate(z_new)
             r_new = np.asarray(r_new)
-            rn_new = np.linalg.norm(r_new)
+            with np.errstate(over="ignore", invalid="ignore"):  # a residual too large to square is growth
+                rn_new = np.linalg.norm(r_new)
             if np.isfinite(rn_new) and (rn_new <= rn or rn_new < 1e-12 or update <= ROUNDOFF_FLOOR):
                 break
             step *= 0.5

@@ -209,7 +209,7 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
     r = _solve(n, z, grid, sc, Op, z[n + 3], 0.0, f"{law} contact steady state: the shallow start")
     z, iterations = r.z, r.iterations
     logT, goal = math.log(float(r.aux["moment"])), math.log(sc.target)
-    step, done = FIRST_STEP, False
+    step, done, last = FIRST_STEP, False, None  # last: the step before (z, log T) on this grid, for the secant
     while not done:
         to = goal - logT
         trial = logT + math.copysign(min(step, abs(to)), to)
@@ -219,6 +219,8 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
             zt, Opt = st._regrid(z, grid, new_grid), _operator(law, new_grid, sc, nu)
         else:
             new_grid = grid
+            if last is not None:  # the secant through the last two solutions, in log T: a first-order predictor
+                zt = z + (z - last[0]) * ((trial - logT) / (logT - last[1]))
         try:
             r = _solve(
                 n, zt, new_grid, sc, Opt, math.exp(trial), 1.0, f"{law} contact steady state", max_iter=WALK_ITERATIONS
@@ -233,6 +235,7 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
                     e.residual,
                 ) from None
             continue
+        last = (z, logT) if new_grid is grid else None
         z, grid, Op, logT = r.z, new_grid, Opt, trial
         iterations += r.iterations
         step = min(MAX_STEP, 1.5 * step)

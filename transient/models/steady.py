@@ -16,7 +16,10 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import math
+import threading
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -236,6 +239,45 @@ MAX_STEADY_LAMBDA = 100.0
 """Largest steady compliance searched; beyond it the Winkler film model is far outside its validity."""
 
 
+class _SlidingTable:
+    """(Lambda, lift, drag) of the free sliding solves along the continuation path to MAX_STEADY_LAMBDA on its grid
+    (`_walk`): they depend on the law alone, so each law's are solved once in a process, as far as a bracket asks."""
+
+    def __init__(self, law: str):
+        self.law = law
+        self.points: list[tuple[float, float, float]] = []
+        self.failure: NonConvergence | None = None
+        self.walk: Any = None
+        self.lock = threading.Lock()
+
+    def point(self, i: int) -> tuple | None:
+        """The i-th point, None past the path's end; the walk's NonConvergence at the point where it stopped."""
+        with self.lock:
+            while len(self.points) <= i:
+                if self.failure is not None:
+                    raise self.failure
+                if self.walk is None:
+                    n = default_n(MAX_STEADY_LAMBDA, self.law)
+                    self.walk = _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA, self.law), self.law)
+                try:
+                    lam, _, _, _, o = next(self.walk)
+                except StopIteration:
+                    return None
+                except NonConvergence as e:
+                    self.failure = e
+                    raise
+                except BaseException:  # an interrupt ends the walk's generator: the next bracket walks again
+                    self.points, self.walk = [], None
+                    raise
+                self.points.append((lam, o["lift"], o["drag"]))
+            return self.points[i]
+
+
+@functools.cache
+def _sliding_table(law: str) -> _SlidingTable:
+    return _SlidingTable(law)
+
+
 def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4, 3)) -> float:
     """A start for the steady compliance: Lambda where Lambda lift^m/drag^k = target, from
     sliding solves along the continuation path (log-linear interpolation between path points);
@@ -244,21 +286,20 @@ def _bracket_compliance(target: float, law: str = "winkler", powers: tuple = (4,
     Lstar = (target / laws.get(law).lift_1 ** m) ** (1.0 / (m + 1))
     if Lstar <= laws.get(law).leading_order_start:  # where the leading order is a good start for Newton
         return Lstar
-    n = default_n(MAX_STEADY_LAMBDA, law)
-    prev = None
-    walk = _walk(n, "free", _continuation_path(MAX_STEADY_LAMBDA, law), law)
-    while True:
+    prev, table = None, _sliding_table(law)
+    for i in itertools.count():
         try:
-            lam, _, _, _, o = next(walk)
-        except StopIteration:
-            break
+            point = table.point(i)
         except NonConvergence as e:
             raise NoSteadyState(
                 f"no buoyancy steady state found: the loads need Lambda lift^{m}/drag^{k} = {target:.4g}, reached only "
                 f"{prev[1] if prev else 0.0:.4g} before steady sliding stopped converging ({e}); the {law} film has no "
                 f"steady sliding state beyond Lambda ~ {prev[0] if prev else 0.0:.3g} on this path"
             ) from None
-        f = lam * o["lift"] ** m / o["drag"] ** k
+        if point is None:
+            break
+        lam, lift, drag = point
+        f = lam * lift**m / drag**k
         if f >= target:
             if prev is None:
                 return lam
