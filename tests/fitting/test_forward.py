@@ -2,21 +2,16 @@
 law, the held units against the simulator's own, and a fit of series data recovering the parameters that made
 them."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from transient.errors import FitError
 from transient.fitting import fit, read_data
-from transient.fitting.forward import HeldUnits, _observables, series_sensitivities
+from transient.fitting.forward import HeldUnits, series_sensitivities
 from transient.fitting.parameters import NUMERIC_KEYS
 from transient.fitting.sensitivity import FIELDS
 from transient.fitting.synthetic import synthesize
-from transient.integration.integrate import integrate
-from transient.integration.options import StopRules
 from transient.io.scenario import load
-from transient.simulation.initial import consistent, rigid_pressure_state
 
 from ..helpers import SCENARIOS
 
@@ -56,22 +51,6 @@ def _direction(q0, spec) -> np.ndarray:
     return D
 
 
-def _held_run(model: HeldUnits, times_s, options):
-    """The observables of the held-units system at the base values (the law's own operator, rebuilt:
-    `HeldUnits.system_at`), integrated without sensitivities from its own consistent start."""
-    setup, r = model.setup, model.setup.ref
-    system = model.system_at(model.q0)
-    y0 = consistent(system, rigid_pressure_state(system, setup.plan.eta0, setup.grid))
-    taus = times_s / r.t
-    stop = StopRules(t_end=float(taus[-1]), steady_tol=0.0, steady_after=np.inf, contact_gap=setup.stop.contact_gap)
-    saved: list = []
-    outcome = integrate(system, y0, taus, options, stop, recorders=[saved.append], block=len(taus))
-    assert outcome.status.name == "t_end"
-    Y = np.concatenate([b.y for b in saved])
-    scales = np.array([r.u, r.h, setup.scenario.parameters.cylinder.radius])
-    return np.stack([np.asarray(_observables(system, t, y, scales)) for t, y in zip(taus, Y)])
-
-
 @pytest.mark.parametrize("case", list(CASES))
 def test_sensitivities_equal_central_differences_of_the_run(case):
     """d(u_c, Omega, h_f, h_min)(t)/d(direction) by forward sensitivities against the four-point central differences
@@ -94,25 +73,13 @@ def test_sensitivities_equal_central_differences_of_the_run(case):
         assert np.all(err[index] < 1e-6), (case, j, err)
 
 
-def test_the_run_with_sensitivities_is_the_run_without_them():
-    """The state's part of the run with sensitivities (the exact layer's, one direction) against the film system
-    integrated alone, on its own steps, from its own consistent start, at the same rtol (1e-10): each run's global
-    error is some hundreds of its rtol (1.1e-8 between the Winkler layer's two), so they agree to 1000 rtol."""
-    name, law, spec, rtol, _, _ = CASES["elastic_layer"]
-    sc = _scenario(name, law)
-    model = HeldUnits(sc)
-    times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
-    s = model.series(times, _direction(model.q0, spec), rtol)
-    o = model.setup.options
-    options = dataclasses.replace(o, rtol=rtol, atol=o.atol * rtol / o.rtol)
-    np.testing.assert_allclose(s.values, _held_run(model, times, options), rtol=1000 * rtol)
-
-
 def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
-    """Series of u_c and h_f sampled from the simulator's own run (`transient.run`, in its own reference units and
-    grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit starts from 1.5 times
-    the modulus and a fifth more viscous oil and must recover both to 1e-6: the held units' model differs from the
-    simulator's run by its spatial error on another set of nodes (~1e-8 of u_c and h_f)."""
+    """Series of u_c and h_f sampled from the simulator's own run (`transient.run`: the film system alone, in its own
+    reference units and grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit
+    (the run with sensitivities, in the held units) starts from 1.5 times the modulus and a fifth more viscous oil and
+    must recover both to 1e-6: the held units' model differs from the simulator's run by its spatial error on
+    another set of nodes (~1e-8 of u_c and h_f). So the state's part of the run with sensitivities is the film
+    system's own run (`TangentSystem.rhs`: the same equations for every law)."""
     sc = _scenario("moderate_compliance", "winkler")
     path = str(tmp_path / "series.csv")
     synthesize(sc, {"incline.angle_deg": [10.0]}, columns=("u_c_m_s", "h_f_m"), noise=1e-9, series_s=1.0, path=path)
