@@ -73,6 +73,22 @@ def test_sensitivities_equal_central_differences_of_the_run(case):
         assert np.all(err[index] < 1e-6), (case, j, err)
 
 
+def test_a_run_with_sensitivities_is_the_bdfs_whatever_the_scenarios_method():
+    """A scenario that asks for another method (Kvaerno5, whose Newton iteration takes no weights) gets the run with
+    sensitivities of the BDF (`forward.METHOD`): the same values, derivatives and steps, bit for bit, as the
+    scenario that asks for the BDF."""
+    name, law, spec, _, _, _ = CASES["winkler"]
+    sc = _scenario(name, law)
+    model = HeldUnits(sc)
+    times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
+    D = _direction(model.q0, spec)
+    bdf = series_sensitivities(sc, times, D)
+    other = series_sensitivities(sc.replace({"solver.method": "Kvaerno5"}), times, D)
+    assert other.steps == bdf.steps
+    np.testing.assert_array_equal(other.values, bdf.values)
+    np.testing.assert_array_equal(other.jacobian, bdf.jacobian)
+
+
 def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
     """Series of u_c and h_f sampled from the simulator's own run (`transient.run`: the film system alone, in its own
     reference units and grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit

@@ -8,8 +8,8 @@ parameters q through its loads and its wall law (Lambda_r, and the exact layer's
 in seconds and metres at the base scenario's values (the initial gap, the load ramp, the contact gap), whatever
 the scenario wrote them in. The cylinder's radius fixes l_r = sqrt(2 a h_r): it is held too. With y' = f(y, q),
 the sensitivity S = dy/dq d along a direction d of the parameters obeys S' = f_y S + f_q d from S(0) = dy_0/dq d;
-the state (y, S_1, ..., S_k) is integrated as one system by the run's method, its error control covering the
-sensitivities (the BDF's Newton convergence test does not: `TangentSystem.newton_weights`).
+the state (y, S_1, ..., S_k) is integrated as one system by the BDF (`METHOD`, whatever the scenario's method), its
+error control covering the sensitivities (its Newton convergence test does not: `TangentSystem.newton_weights`).
 """
 
 from __future__ import annotations
@@ -35,6 +35,11 @@ from .sensitivity import FIELDS, field_values
 
 HELD = ("radius",)
 """Fields a transient sensitivity holds: the radius sets the length unit l_r = sqrt(2 a h_r) of the grid."""
+
+
+METHOD = "BDF"
+"""The method a run with sensitivities is integrated by, whatever the scenario's: the one whose Newton test leaves
+the sensitivities out (`TangentSystem.newton_weights`)."""
 
 
 def moves_held(directions) -> np.ndarray:
@@ -204,7 +209,7 @@ class HeldUnits:
         y0 = self.start(system)
         S0 = self.start_tangents(system, y0, tangents)
         Y0 = np.concatenate([np.asarray(y0), S0.reshape(-1)])
-        options = dataclasses.replace(setup.options, linear_solver="dense")
+        options = dataclasses.replace(setup.options, method=METHOD, linear_solver="dense")
         if rtol is not None:
             options = dataclasses.replace(options, rtol=rtol, atol=setup.options.atol * rtol / setup.options.rtol)
         taus = times_s / setup.ref.t
@@ -311,6 +316,7 @@ def _observe_all(augmented, ts, Ys, scales):
 
 __all__ = [
     "HELD",
+    "METHOD",
     "HeldUnits",
     "moves_held",
     "SeriesSensitivity",
