@@ -156,9 +156,13 @@ class HeldUnits:
     def tangents(self, directions: np.ndarray, q=None):
         """The derivatives of `system_at(q)` (q: the base values by default) along each column of `directions`
         (FIELDS x k), as one pytree of the system's inexact arrays stacked along a leading axis k."""
+        if q is None:
+            return self._tangents(self.system, self.q0, directions)
+        return self._tangents(self.system_at(q), np.asarray(q, dtype=float), directions)
+
+    def _tangents(self, system: FilmSystem, q: np.ndarray, directions: np.ndarray):
+        """`tangents` of `system`, the system at q."""
         directions = np.asarray(directions, dtype=float)
-        system = self.system if q is None else self.system_at(q)
-        q = self.q0 if q is None else np.asarray(q, dtype=float)
         k = directions.shape[1]
         d = [jax.jvp(self._scalars, (jnp.asarray(q),), (jnp.asarray(directions[:, j]),))[1] for j in range(k)]
         grid, s0 = self.setup.grid, self._scalars(q, np)
@@ -199,13 +203,19 @@ class HeldUnits:
     def series(self, times_s, directions, rtol: float | None = None, q=None) -> SeriesSensitivity:
         """`series_sensitivities` of the base scenario's run, or of the run at parameters q (values of `FIELDS`)
         in the base's held units: one compiled program for every q."""
+        times_s = np.asarray(times_s, dtype=float)
+        directions = np.asarray(directions, dtype=float).reshape(len(FIELDS), -1)
+        if times_s.ndim != 1 or not len(times_s) or np.any(times_s <= 0) or np.any(np.diff(times_s) <= 0):
+            raise FitError("the times of a transient sensitivity must be positive and increasing")
+        if np.any(moves_held(directions)):
+            raise FitError(f"a transient fit holds the {', '.join(HELD)} (the grid's length unit): it cannot be free")
         setup = self.setup
         system = self.system if q is None else self.system_at(q)
         q = self.q0 if q is None else np.asarray(q, dtype=float)
         # relative directions: the sensitivities then have the state's own size
         rel = np.max(np.abs(directions / np.where(q == 0.0, 1.0, q)[:, None]), axis=0)
         scale = 1.0 / np.where(rel > 0.0, rel, 1.0)
-        tangents = self.tangents(directions * scale, q)
+        tangents = self._tangents(system, q, directions * scale)
         y0 = self.start(system)
         S0 = self.start_tangents(system, y0, tangents)
         Y0 = np.concatenate([np.asarray(y0), S0.reshape(-1)])
@@ -277,12 +287,6 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
     the columns of `directions` (FIELDS x k; the radius's row zero: `HELD`), by forward sensitivities in the held
     units (module docstring); `rtol` the integrator's relative tolerance (default the scenario's), atol scaled with
     it. FitFailed where the run stops before the last time (contact, step limit, a non-finite state)."""
-    times_s = np.asarray(times_s, dtype=float)
-    directions = np.asarray(directions, dtype=float).reshape(len(FIELDS), -1)
-    if times_s.ndim != 1 or not len(times_s) or np.any(times_s <= 0) or np.any(np.diff(times_s) <= 0):
-        raise FitError("the times of a transient sensitivity must be positive and increasing")
-    if np.any(moves_held(directions)):
-        raise FitError(f"a transient fit holds the {', '.join(HELD)} (the grid's length unit): it cannot be free")
     return HeldUnits(scenario).series(times_s, directions, rtol)
 
 

@@ -67,8 +67,7 @@ class InitialSettings(_Section):
     }
 
     def __post_init__(self):
-        for a, b in ALTERNATIVES[:2]:
-            _one_of(self, a, b)
+        _one_of_each(self)
         if self.kind == "restart" and not self.restart_file:
             raise SettingError(
                 "initial.restart_file", None, "a trajectory file", "initial.kind = 'restart' needs initial.restart_file"
@@ -228,8 +227,7 @@ class StopSettings(_Section):
     }
 
     def __post_init__(self):
-        for a, b in ALTERNATIVES[2:]:
-            _one_of(self, a, b)
+        _one_of_each(self)
 
 
 SPACINGS = ("log", "linear")
@@ -265,9 +263,11 @@ ALTERNATIVES = (
 each (`Scenario.replace` setting one drops the other)."""
 
 
-def _one_of(settings, a: str, b: str):
-    if settings.given(a.split(".")[1]) and settings.given(b.split(".")[1]):
-        raise SettingError(a, None, f"one of {a} and {b}", f"{a} and {b} both given: allowed one of them")
+def _one_of_each(settings):
+    """At most one key of each of the section's `ALTERNATIVES`."""
+    for a, b in ALTERNATIVES:
+        if a.startswith(f"{settings.SECTION}.") and settings.given(a.split(".")[1]) and settings.given(b.split(".")[1]):
+            raise SettingError(a, None, f"one of {a} and {b}", f"{a} and {b} both given: allowed one of them")
 
 
 SECTIONS = {cls.SECTION: cls for cls in (InitialSettings, SceneSettings, SolverSettings, StopSettings, OutputSettings)}
