@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 
 class TransientError(Exception):
     """Base of the package's errors (the CLI maps each family to an exit code)."""
@@ -49,13 +51,23 @@ class NonConvergence(TransientError, RuntimeError):
 class Unresolved(NonConvergence):
     """A steady solve that converged on every grid it tried, the finest of which still does not resolve it."""
 
-    def __init__(self, what: str, n: int, estimate: float, limit: float):
-        self.iterations, self.residual = 0, estimate
-        TransientError.__init__(
-            self,
-            f"{what}: not resolved: u_c, h_f or Omega still changed by {estimate:.2g} (relative) from the previous grid "
-            f"at n = {n}, the finest tried (allowed {limit:g}); `transient run` relaxes to it",
+    def __init__(self, what: str, n: int, estimate: float | None, limit: float, step: str = "grid"):
+        self.iterations, self.residual = 0, math.inf if estimate is None else estimate
+        change = (
+            f"started at n = {n}, the finest allowed, with no coarser {step} to compare it with"
+            if estimate is None
+            else f"u_c, h_f or Omega still changed by {estimate:.2g} (relative) from the previous {step} at n = {n}, "
+            f"the finest tried (allowed {limit:g})"
         )
+        TransientError.__init__(self, f"{what}: not resolved: {change}; `transient run` relaxes to it")
+
+
+class Unsampled(NonConvergence):
+    """A steady solve whose wall law's operator would need more samples of the pressure than allowed."""
+
+    def __init__(self, what: str):
+        self.iterations, self.residual = 0, float("inf")
+        TransientError.__init__(self, what)
 
 
 class NotSolved(NonConvergence):
@@ -122,5 +134,6 @@ __all__ = [
     "TransientError",
     "TrajectoryFileError",
     "Unresolved",
+    "Unsampled",
     "check_range",
 ]

@@ -7,6 +7,7 @@ from scipy.integrate import quad
 
 from transient.discretisation.grids import Truncated, WholeLine
 from transient.discretisation.influence import layer_multiplier, reach_for, truncated_operator, whole_line_operator
+from transient.physics.laws.elastic_layer import _sampling
 
 
 @pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.3), (1.0, 0.5), (5.0, 0.45)])
@@ -22,6 +23,52 @@ def test_operator_matches_a_quadrature_of_the_multiplier(tau, nu):
     m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
     ref = np.array([quad(lambda k: m(k) * k * np.exp(-k), 0, 60, weight="sin", wvar=x, limit=400)[0] for x in X[sel]])
     assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+@pytest.mark.parametrize("nu", [0.45, 0.5])
+def test_a_thick_layers_operator_samples_a_box_many_thicknesses_wide(nu):
+    # An even pressure carries the k = 0 end of the multiplier, which for a thick layer varies over k ~ 1/tau: the
+    # periodic box must be many thicknesses wide (`BOX_PER_SLENDERNESS`). For P0 = 1/(1 + X^2)^2 (transform
+    # (pi/2)(1 + |k|) e^{-|k|}) the opening is (1/2) int_0^inf m(k) (1 + k) e^{-k} cos(kX) dk, a quadrature
+    # independent of the FFT. Measured at tau = 100: 1e-14 on the layer's own box; 1000 contact lengths (the box
+    # before) gave 4e-5 and 1e-4, so the test fails without the rule. Tolerance 1e-10.
+    tau, grid = 100.0, WholeLine(64)
+    box, spacing = _sampling(grid, tau)
+    A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing)
+    X = grid.X[1:-1]
+    opening = (A @ np.concatenate([[0.0], 1 / (1 + X**2) ** 2, [0.0]]))[1:-1]
+    sel = np.abs(X) < 20
+    m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
+    ref = np.array(
+        [
+            0.5 * quad(lambda k: m(k) * (1 + k) * np.exp(-k), 0, 60, weight="cos", wvar=x, limit=2000, epsabs=1e-14)[0]
+            for x in X[sel]
+        ]
+    )
+    assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+def test_the_operator_is_built_in_blocks_as_in_one_piece():
+    # `whole_line_operators` builds a group of columns and of wavenumbers at a time: against the docstring's formula
+    # A = Re(E diag(mult) F I) formed whole, on blocks of a few columns (BLOCK made small). Round-off only: 1e-13.
+    from transient.discretisation import influence, spectral
+
+    grid, tau, nu, box, spacing = WholeLine(24, 1.2, (-0.5, 0.4, 0.1)), 0.7, 0.4, 300.0, 0.05
+    N = 2 * int(np.ceil(box / (2 * spacing)))
+    x = (np.arange(N) - N // 2) * spacing
+    I = spectral.interpolation_matrix(grid.n, grid.xi_of(x))
+    I[:, 0] = I[:, -1] = 0.0
+    kappa = 2 * np.pi * np.fft.fftfreq(N, d=spacing)
+    X = grid.X[1:-1]
+    E = np.exp(1j * np.outer(X - x[0], kappa)) / N
+    whole = (E @ (np.fft.fft(I, axis=0) * layer_multiplier(kappa, tau, nu)[:, None])).real
+    old = influence.BLOCK
+    try:
+        influence.BLOCK = 3 * N  # three columns at a time, and a few wavenumbers
+        A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing)
+    finally:
+        influence.BLOCK = old
+    assert np.max(np.abs(A[1:-1] - whole)) < 1e-13 * np.max(np.abs(whole))
 
 
 @pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.5), (1.3, 0.35)])
@@ -94,3 +141,13 @@ def test_exact_layer_buoyancy_state_tends_to_winkler():
     for k in range(3):
         assert diffs[0][k] / diffs[1][k] == pytest.approx(4.0, rel=0.1)
         assert diffs[0][k] < 2e-3
+
+
+def test_a_layer_too_thick_for_its_sampling_is_refused_by_name():
+    # 48 tau wide at 0.02 contact lengths: tau = 1e6 would need 2.4e9 samples. The operator is refused, naming its
+    # sample count and h_e/l, instead of being built on a narrower box.
+    from transient.errors import NonConvergence, Unsampled
+
+    with pytest.raises(Unsampled, match=r"h_e/l = 1e\+06.*more than 4194304") as e:
+        _sampling(WholeLine(64), 1e6)
+    assert isinstance(e.value, NonConvergence)

@@ -66,13 +66,13 @@ def test_the_film_tends_to_the_dry_winkler_contact_as_it_slows():
 
 
 def test_the_film_tends_to_the_hertz_contact_of_a_thick_layer_as_it_slows():
-    """A 5 cm exact layer under the 5 mm cylinder (G = 100 kPa, nu = 0.3: h_e/b ~ 310, a half-space to the contact)
+    """A 2 cm exact layer under the 5 mm cylinder (G = 100 kPa, nu = 0.3: h_e/b ~ 125, a half-space to the contact)
     as the incline flattens (10, 3, 1 degrees): the pressure, the film's extent and the thinnest film tend to the
     Hertz contact of a cylinder on a half-space (`physics.contact.hertz`), p = p_0 (1 - x^2/b^2)^(1/2),
     b^2 = 4 a W_n/(pi E*) with E* = 2G/(1 - nu), p_0 = 2 W_n/(pi b): each measure of the difference falls at every
     step (measured: the half-width 0.82, 0.30, 0.12 too wide; the pressure's largest difference 0.73, 0.55, 0.41 of
     p_0; h_min/b 0.041, 0.013, 0.005)."""
-    flat = {**BASE, "wall_law": "elastic_layer", "layer_thickness": 0.05, "shear_modulus": 1e5, "poisson_ratio": 0.3}
+    flat = {**BASE, "wall_law": "elastic_layer", "layer_thickness": 0.02, "shear_modulus": 1e5, "poisson_ratio": 0.3}
     flat.pop("lame_lambda")
     rows = []
     for angle in (10.0, 3.0, 1.0):
@@ -175,3 +175,44 @@ def test_a_thin_gel_whose_contact_walk_fails_is_solved_in_contact_scales_from_it
     for k in ("u_c", "h_f", "beta"):
         assert getattr(s, k) == pytest.approx(getattr(gap, k), rel=1e-8), k
     assert np.all(np.isfinite(sensitivities(s).jacobian))
+
+
+def test_a_sampling_too_coarse_for_the_pressure_is_found_and_refined(monkeypatch):
+    """pdms_film.toml's steady state with the exact layer's operator sampled 16 times more coarsely than its default
+    (`elastic_layer.SPACING`): the refined solve's check of its sampling (one level finer, on its own pressure) finds
+    the difference, refines the sampling until two levels agree, and lands within its reported spatial error of the
+    state at the default sampling (the expected value: the same solver on an adequate sampling, whose own check
+    passed at its first level). Measured: the coarse state on the same grid is off by 0.1; the checked one, on the
+    grid the refinement chose, within 7e-11. Without the check the test fails."""
+    from transient.physics.laws import elastic_layer
+
+    p = scenario.load(f"{SCENARIOS}/pdms_film.toml").parameters
+    fine = contact_steady_state(p)
+    assert fine.root.grid.sampling == 0 and fine.spatial_error <= 1e-6
+    monkeypatch.setattr(elastic_layer, "SPACING", 16 * elastic_layer.SPACING)
+    elastic_layer._sampled.cache_clear()
+    try:
+        coarse = contact_steady_state(p, n=fine.n)
+        s = contact_steady_state(p)
+    finally:
+        elastic_layer._sampled.cache_clear()
+    off = max(abs(coarse.u_c / fine.u_c - 1), abs(coarse.h_min / fine.h_min - 1), abs(coarse.beta / fine.beta - 1))
+    assert off > 1e-3, off  # the coarse sampling alone is visibly wrong
+    assert s.root.grid.sampling >= 1 and s.spatial_error <= 1e-6
+    for k in ("u_c", "h_min", "beta"):
+        assert getattr(s, k) == pytest.approx(getattr(fine, k), rel=2 * 1e-6), k
+
+
+def test_the_finer_opening_is_the_finer_operators_product():
+    """`ElasticLayerLaw.finer_opening` (one column's work on the pressure itself) against the operator built one
+    sampling level finer, times the same pressure: the same sums, to round-off (1e-13)."""
+    import dataclasses
+
+    from transient.discretisation.grids import WholeLine
+    from transient.physics.laws import elastic_layer
+
+    grid, shape = WholeLine(48, 1.3, (-0.6, 0.5, 0.2)), (2.0, 0.45)
+    P = np.concatenate([[0.0], np.exp(-(grid.X[1:-1] ** 2)), [0.0]])
+    finer = elastic_layer._influence(dataclasses.replace(grid, sampling=1), *shape)
+    opening = elastic_layer.ELASTIC_LAYER.finer_opening(grid, shape, P)
+    assert np.max(np.abs(opening - finer @ P)) < 1e-13 * np.max(np.abs(finer @ P))

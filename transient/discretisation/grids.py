@@ -42,11 +42,14 @@ class WholeLine:
     through s = (pi/2) sigma(xi), the inverse of the analytic
         xi(sigma) = [sigma + A (atan((sigma - sigma_a)/eps_a) + atan((sigma - sigma_b)/eps_b)) - m]/N,
     A = CLUSTER_SHARE, sigma_a, eps_a the images of X_a and w (sigma = (2/pi) atan(X/c)), m and N so that
-    xi(+-1) = +-1; () is the plain map sigma = xi."""
+    xi(+-1) = +-1; () is the plain map sigma = xi. `sampling`: how many times the operators that sample a pressure
+    on it (a nonlocal law's, `elastic_layer`) halve their spacing, the steady solve's check of that sampling; -1 a
+    continuation's cheaper sampling, for states that only lead to the next."""
 
     n: int
     c: float = 1.0
     cluster: tuple = ()
+    sampling: int = 0
 
     def __post_init__(self):
         if self.n < 4:
@@ -55,6 +58,8 @@ class WholeLine:
             raise ValueError(f"map scale c = {self.c} is invalid: allowed (0, inf)")
         if self.cluster and not (len(self.cluster) == 3 and self.cluster[2] > 0):
             raise ValueError(f"cluster {self.cluster!r} is invalid: allowed () or (X_a, X_b, width > 0)")
+        if not (isinstance(self.sampling, int) and self.sampling >= -1):
+            raise ValueError(f"sampling = {self.sampling!r} is invalid: allowed an integer in [-1, inf)")
 
     def _cluster_map(self):
         *centres, w = self.cluster

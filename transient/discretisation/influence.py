@@ -54,29 +54,80 @@ def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacin
     return whole_line_operators(grid, lambda kappa: (multiplier(kappa),), box, spacing)[0]
 
 
+BLOCK = 2**26
+"""Doubles in a working block of `whole_line_operators` (the samples of a group of columns; a quarter of it for a
+group of phases): the spectra of all columns are kept (N (n - 1) complex numbers), nothing else of that size."""
+
+
 def whole_line_operators(grid: WholeLine, multipliers, box: float = 1000.0, spacing: float = 0.02) -> list:
     """`whole_line_operator` for each multiplier `multipliers(kappa)` returns (a tuple), sharing the sampling: the
-    operator is linear in its multiplier, so a multiplier's derivative gives the operator's."""
-    N = 2 * int(math.ceil(box / (2 * spacing)))
+    operator is linear in its multiplier, so a multiplier's derivative gives the operator's. The samples are
+    transformed a group of columns at a time, the phases summed a group of wavenumbers at a time (`BLOCK`)."""
+    n = grid.n
+    x, xi, kappa, shift = _samples(grid, box, spacing)
+    factors = [np.asarray(m) * shift for m in multipliers(kappa)]
+    F = np.empty((kappa.size, n - 1), dtype=complex)  # the spectra of the inner columns (the end ones are 0)
+    denominator = spectral.barycentric_denominator(n, xi)
+    width = max(1, BLOCK // x.size)
+    for j in range(1, n, width):
+        columns = slice(j, min(n, j + width))
+        I = spectral.interpolation_columns(n, xi, columns, denominator)
+        F[:, j - 1 : columns.stop - 1] = np.fft.rfft(I, axis=0)
+    out = []
+    for factor in factors:
+        A = np.zeros((n + 1, n + 1))
+        A[:, 1:n] = _at_nodes(grid, kappa, F, factor)
+        out.append(A)
+    return out
+
+
+def whole_line_opening(grid: WholeLine, multiplier, P: np.ndarray, box: float = 1000.0, spacing: float = 0.02):
+    """`whole_line_operator(grid, multiplier, box, spacing) @ P` without forming the operator: one column's work,
+    on the interpolant of the nodal pressure P (its end values, P(+-inf), taken as 0)."""
+    x, xi, kappa, shift = _samples(grid, box, spacing)
+    values = np.asarray(P, dtype=float).copy()
+    values[0] = values[-1] = 0.0
+    F = np.fft.rfft(spectral.interpolate(values, xi))[:, None]
+    return _at_nodes(grid, kappa, F, np.asarray(multiplier(kappa)) * shift)[:, 0]
+
+
+def _samples(grid: WholeLine, box: float, spacing: float) -> tuple:
+    """The uniform samples of a whole-line operator: points x (N of them, N even and quick to transform, so the box
+    may grow a little), their xi, the half spectrum's wavenumbers and the factor each term carries (its weight, and
+    the phase of the samples' start x[0])."""
+    N = _fast_size(2 * int(math.ceil(box / (2 * spacing))))
     x = (np.arange(N) - N // 2) * spacing
-    I = spectral.interpolation_matrix(grid.n, grid.xi_of(x))
-    I[:, 0] = I[:, -1] = 0.0  # the end values are P(+-inf) = 0
     # the samples are real and the multiplier even: the half spectrum (rfft), the others' terms by symmetry (weight 2)
     kappa = 2 * math.pi * np.fft.rfftfreq(N, d=spacing)
     weight = np.full(kappa.size, 2.0)
     weight[0] = weight[-1] = 1.0  # the mean and the Nyquist term (N is even) appear once
-    F = np.fft.rfft(I, axis=0)
+    return x, grid.xi_of(x), kappa, weight * np.exp(-1j * x[0] * kappa) / N
+
+
+def _at_nodes(grid: WholeLine, kappa, F, factor) -> np.ndarray:
+    """Re(sum_kappa e^{i X kappa} factor(kappa) F(kappa, :)) at the grid's nodes (0 at X = +-inf), a group of
+    wavenumbers at a time."""
     X = grid.X
-    inner = np.isfinite(X)
-    phase = np.outer(X[inner], kappa)  # the samples start at x[0]: its phase is in spec
-    cos, sin = np.cos(phase), np.sin(phase)
-    out = []
-    for multiplier in multipliers(kappa):
-        spec = F * (multiplier * weight * np.exp(-1j * x[0] * kappa) / N)[:, None]
-        A = np.zeros((grid.n + 1, grid.n + 1))
-        A[inner] = cos @ spec.real - sin @ spec.imag  # Re(e^{i X kappa} spec): two real products
-        out.append(A)
+    inner = np.flatnonzero(np.isfinite(X))
+    out = np.zeros((X.size, F.shape[1]))
+    reach = max(1, BLOCK // (4 * inner.size))
+    for k in range(0, kappa.size, reach):
+        band = slice(k, k + reach)
+        phase = np.outer(X[inner], kappa[band])
+        spec = F[band] * factor[band, None]
+        out[inner] += np.cos(phase) @ spec.real - np.sin(phase) @ spec.imag  # Re(e^{i X kappa} spec): two products
     return out
+
+
+def _fast_size(m: int) -> int:
+    """The least even size >= m whose prime factors are 2, 3 and 5: large prime factors cost an FFT tens of times
+    more."""
+    from scipy.fft import next_fast_len
+
+    size = next_fast_len(m, real=True)
+    while size % 2:
+        size = next_fast_len(size + 1, real=True)
+    return size
 
 
 def truncated_operator(grid: Truncated, multiplier, reach: float, resolution: int = 4) -> np.ndarray:
@@ -114,6 +165,7 @@ __all__ = [
     "layer_multiplier_derivatives",
     "reach_for",
     "truncated_operator",
+    "whole_line_opening",
     "whole_line_operator",
     "whole_line_operators",
 ]

@@ -72,6 +72,39 @@ def interpolation_matrix(n: int, xi: np.ndarray, points: np.ndarray | None = Non
     return I
 
 
+def interpolation_columns(
+    n: int, xi: np.ndarray, columns: slice, denominator: np.ndarray | None = None, chunk: int = 65536
+) -> np.ndarray:
+    """`interpolation_matrix(n, xi)[:, columns]` (Chebyshev-Lobatto nodes) without forming the other columns; the
+    calls for each group of columns at the same xi may share `barycentric_denominator(n, xi)`."""
+    x, w = _barycentric_weights(n, None)
+    xi = np.asarray(xi, dtype=float)
+    denominator = barycentric_denominator(n, xi, chunk) if denominator is None else denominator
+    out = np.empty((xi.size, len(range(n + 1)[columns])))
+    for i in range(0, xi.size, chunk):
+        d = xi[i : i + chunk, None] - x[None, columns]
+        exact = d == 0.0
+        d[exact] = 1.0
+        rows = w[columns] / d / denominator[i : i + chunk, None]
+        on_node = np.isinf(denominator[i : i + chunk])  # xi is a node: the interpolant is that node's value
+        rows[on_node] = exact[on_node].astype(float)
+        out[i : i + chunk] = rows
+    return out
+
+
+def barycentric_denominator(n: int, xi: np.ndarray, chunk: int = 65536) -> np.ndarray:
+    """sum_k w_k/(xi - x_k) over the Chebyshev-Lobatto nodes at each point xi; inf where xi is a node."""
+    x, w = _barycentric_weights(n, None)
+    xi = np.asarray(xi, dtype=float)
+    out = np.empty(xi.size)
+    for i in range(0, xi.size, chunk):
+        d = xi[i : i + chunk, None] - x[None, :]
+        hit = d == 0.0
+        d[hit] = 1.0
+        out[i : i + chunk] = np.where(hit.any(axis=1), np.inf, (w / d).sum(axis=1))
+    return out
+
+
 def interpolate(values: np.ndarray, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536) -> np.ndarray:
     """Barycentric interpolation of nodal values at points xi (`interpolation_matrix`, applied in chunks of xi)."""
     n = len(values) - 1

@@ -202,9 +202,11 @@ def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
 
 def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
     """Continuation from the shallow start to the asked tangential load on grid n: (z, grid, opening operator,
-    Newton iterations)."""
+    Newton iterations). The steps' operators sample at a continuation's cost (`WholeLine.sampling` -1); the last
+    state is solved again on the grid's own."""
     nu = p.layer.poisson_ratio
     z, grid = _start(p, law, sc, n)
+    grid = dataclasses.replace(grid, sampling=-1)
     Op = _operator(law, grid, sc, nu)
     r = _solve(n, z, grid, sc, Op, z[n + 3], 0.0, f"{law} contact steady state: the shallow start")
     z, iterations = r.z, r.iterations
@@ -214,7 +216,7 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
         to = goal - logT
         trial = logT + math.copysign(min(step, abs(to)), to)
         done_now = abs(trial - goal) < 1e-14
-        new_grid, zt, Opt = _grid_for(z, grid, Op, sc, n, clustered, law, nu), z, Op
+        new_grid, zt, Opt = dataclasses.replace(_grid_for(z, grid, Op, sc, n, clustered, law, nu), sampling=-1), z, Op
         if not _similar(new_grid, grid):
             zt, Opt = st._regrid(z, grid, new_grid), _operator(law, new_grid, sc, nu)
         else:
@@ -240,7 +242,10 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
         iterations += r.iterations
         step = min(MAX_STEP, 1.5 * step)
         done = done_now
-    return z, grid, Op, iterations
+    grid = dataclasses.replace(grid, sampling=0)
+    Op = _operator(law, grid, sc, nu)
+    r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state")
+    return r.z, grid, Op, iterations + r.iterations
 
 
 def state(p: Parameters, sc: Scales, z, n: int, xp=math) -> tuple:
@@ -325,11 +330,14 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool, star
     while True:
         s = _state_of(p, law, sc, z, grid, Op, iterations, change)
         if previous is not None:
-            u, h, b, hm = previous
-            change = max(abs(s.u_c / u - 1), abs(s.beta / b - 1), abs(s.h_f - h) / s.h_min, abs(s.h_min / hm - 1))
-        if fixed or (change is not None and change <= st.EXACT_AGREEMENT):
+            change = _change(previous, s)
+        if fixed:
             return dataclasses.replace(s, spatial_error=change)
-        previous = (s.u_c, s.h_f, s.beta, s.h_min)
+        if change is not None and change <= st.EXACT_AGREEMENT:
+            if not laws.get(law).sampled:
+                return dataclasses.replace(s, spatial_error=change)
+            return _sampling_checked(p, law, sc, z, grid, Op, s, change)
+        previous = s
         finer = st.finer_grid(n, change, f"{law} contact steady state", before)
         before = change
         new_grid = WholeLine(finer, grid.c, grid.cluster)
@@ -337,6 +345,38 @@ def _solve_refined(p: Parameters, law: str, n: int | None, clustered: bool, star
         Op = _operator(law, grid, sc, p.layer.poisson_ratio)
         r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (n = {n})")
         z, iterations = r.z, iterations + r.iterations
+
+
+def _change(a: st.SteadyState, b: st.SteadyState) -> float:
+    """Two solutions' largest relative difference in u_c, a Omega/u_c, h_f (against the thinnest film, as h_f may
+    pass through 0) and h_min."""
+    return max(
+        abs(b.u_c / a.u_c - 1), abs(b.beta / a.beta - 1), abs(b.h_f - a.h_f) / b.h_min, abs(b.h_min / a.h_min - 1)
+    )
+
+
+def _sampling_checked(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, Op, s: st.SteadyState, on_grid: float):
+    """The state s (solution z on grid) with its operator's sampling checked: Newton again with its own pressure's
+    opening sampled one level finer (`AbstractLaw.finer_opening`, a rank-one change of Op exact at that pressure).
+    Where the two agree to EXACT_AGREEMENT, s, its spatial error the larger of the grids' (`on_grid`) and that change;
+    else the operator one level finer (`steady.finer_sampling`), checked in turn."""
+    k, nu, n = laws.get(law), p.layer.poisson_ratio, grid.n
+    iterations = s.iterations
+    while True:
+        P, A = np.asarray(z[: n + 1]), np.asarray(Op)
+        d = np.asarray(k.finer_opening(grid, _shape(law, sc, nu), P)) - A @ P
+        checked = jnp.asarray(A + np.outer(d, P) / (P @ P))
+        r = _solve(n, z, grid, sc, checked, sc.target, 1.0, f"{law} contact steady state (its sampling checked)")
+        change = _change(s, _state_of(p, law, sc, r.z, grid, checked, iterations, None))
+        if change <= st.EXACT_AGREEMENT:
+            return dataclasses.replace(s, spatial_error=max(on_grid, change))
+        grid = st.finer_sampling(grid, change, f"{law} contact steady state")
+        Op = _operator(law, grid, sc, nu)
+        r = _solve(
+            n, r.z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state (n = {n}, sampling {grid.sampling})"
+        )
+        z, iterations = r.z, iterations + r.iterations
+        s = _state_of(p, law, sc, z, grid, Op, iterations, None)
 
 
 def _state_of(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, Op, iterations: int, change) -> st.SteadyState:

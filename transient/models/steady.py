@@ -210,11 +210,12 @@ def _at(evaluate, lam, c, Op, v):
 
 def _walk(n: int, mode: str, path, law: str = "winkler", shape: tuple | None = None, scale: float = 1.0):
     """Newton solves along a path of Lambda values, each started from the last: yields (Lambda, z, grid, iterations,
-    observables at z). `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer)."""
+    observables at z). `scale` converts Lambda to the effective compliance that sets the map scale (elastic_layer).
+    A sampled law's operator (`AbstractLaw.sampled`) samples at a continuation's cost before the last Lambda."""
     evaluate = _compiled(n, mode)
     z = grid = None
-    for lam in path:
-        new_grid = WholeLine(n, map_scale(lam * scale))
+    for i, lam in enumerate(path):
+        new_grid = WholeLine(n, map_scale(lam * scale), sampling=-1 if i < len(path) - 1 else 0)
         z = _initial(new_grid) if z is None else _regrid(z, grid, new_grid)
         grid, c = new_grid, new_grid.c
         Op = _operator(law, grid, shape)
@@ -589,6 +590,18 @@ def finer_grid(n: int, change: float | None, what: str, before: float | None = N
     return finer
 
 
+SAMPLING_MAX = 3
+"""The most halvings of a sampled operator's spacing (`AbstractLaw.sampled`) a refined steady solve tries."""
+
+
+def finer_sampling(grid: WholeLine, change: float | None, what: str) -> WholeLine:
+    """The grid with its operator's sampling spacing halved once more, or `Unresolved` past SAMPLING_MAX (`change`:
+    the last two samplings' difference)."""
+    if grid.sampling >= SAMPLING_MAX:
+        raise Unresolved(what, grid.n, change, EXACT_AGREEMENT, "sampling of the layer's operator (spacing halved)")
+    return dataclasses.replace(grid, sampling=grid.sampling + 1)
+
+
 def _exact_layer_then_contact(params: Parameters, n: int | None = None) -> SteadyState:
     """`exact_layer_steady_state`, then, for a refined solve (n None), the contact-scaled state started from it
     (`contact.from_gap`): the walk in contact scales failed before (from its shallow start), and a contact-scaled
@@ -637,7 +650,7 @@ def _exact_layer_gap(params: Parameters, n: int | None = None, tol: float = 1e-1
     path = [x / scale for x in _continuation_path(Lam0 * scale, law.name)]
     *_, (lam, z, grid, _, _) = _walk(n, "free", path, law.name, (tau, nu), scale)
     z = np.concatenate([z, [math.log(lam)]])
-    iterations, previous, change, before = 0, None, None, None
+    iterations, previous, change, before, on_grid = 0, None, None, None, None
     while True:
         z, tau, o, passes = _exact_layer_fixed_point(p, law, n, grid, z, tau, tol)
         iterations += passes
@@ -646,9 +659,17 @@ def _exact_layer_gap(params: Parameters, n: int | None = None, tol: float = 1e-1
         now = np.array([u_c, h_f, beta])
         if previous is not None:
             change = float(np.max(np.abs(now / previous - 1.0)))
-        if fixed or (change is not None and change <= EXACT_AGREEMENT):
+        if fixed:
+            break
+        agreed = change is not None and change <= EXACT_AGREEMENT
+        if agreed and (grid.sampling > 0 or not law.sampled):
+            change = change if on_grid is None else max(change, on_grid)
             break
         previous = now
+        if agreed or grid.sampling > 0:  # the grids agree: check the operator's sampling at half its spacing
+            on_grid = change if on_grid is None else on_grid
+            grid = finer_sampling(grid, change, "exact-layer steady state")
+            continue
         finer = finer_grid(n, change, "exact-layer steady state", before)
         before = change
         new_grid = WholeLine(finer, grid.c)
@@ -730,6 +751,7 @@ __all__ = [
     "exact_layer_steady_state",
     "film_extent",
     "finer_grid",
+    "finer_sampling",
     "gap_steady_state",
     "residual_functions",
     "resolve",

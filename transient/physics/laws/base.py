@@ -54,6 +54,9 @@ class AbstractLaw(abc.ABC):
     shape_dependent: bool = False
     """Its opening per unit Lambda depends on the layer's slenderness h_e/l and Poisson ratio (the exact layer), so
     that its steady operator changes with the gap (`steady_operator`'s `shape`)."""
+    sampled: bool = False
+    """Its steady operator samples the pressure on a uniform grid (`WholeLine.sampling`): a refined steady solve
+    also checks that sampling, halving its spacing until two agree."""
     steady_first: str = "gap"
     """The steady solver tried first: "gap" (scaled by l = sqrt(2 a h_f)) or "contact" (by the dry contact)."""
     start_compliance: float = 0.3
@@ -178,6 +181,11 @@ class AbstractLaw(abc.ABC):
     def steady_operator(self, grid, shape: tuple | None = None):
         """The opening per unit Lambda as a matrix on a `WholeLine` grid's nodes (a JAX array); `shape` = (h_e/l,
         nu) where `shape_dependent`."""
+
+    def finer_opening(self, grid, shape: tuple | None, P):
+        """The opening per unit Lambda of the nodal pressure P on a `WholeLine` grid, its sampling one level finer
+        than the grid's (numpy), without building that operator: a refined steady solve's check, where `sampled`."""
+        raise NotImplementedError(f"the {self.name} law's steady operator samples nothing")
 
     def steady_operator_derivatives(self, grid, shape: tuple) -> tuple | None:
         """(d/d(h_e/l), d/d nu) of `steady_operator` at `shape` (JAX arrays; the fit's sensitivities), where the law

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -11,8 +12,17 @@ import numpy as np
 from .base import AbstractLaw, register
 from .exact import exact_multiplier, kernel
 
-SAMPLES_MAX = 2**17
-"""Most uniform samples of the pressure's interpolant for the whole-line operator (`steady_operator`)."""
+SAMPLES_MAX = 2**22
+"""Most uniform samples of the pressure's interpolant for the whole-line operator (`steady_operator`): past it the
+operator is refused (`Unsampled`), not built on a narrower box or a coarser spacing than its accuracy needs."""
+SPACING = 0.02
+"""The whole-line operator's sampling spacing in map scales (`_sampling`), before the steady solve's check."""
+PER_BOUNDARY_LAYER = 4
+"""Samples per boundary-layer width of a clustered grid, where that is finer than SPACING."""
+BOX_PER_SLENDERNESS = 48.0
+"""The whole-line operator's sampling box is at least this many layer thicknesses wide (h_e/l of them, in contact
+lengths): the box is periodic, and the images of the opening fall off exponentially over the layer's thickness
+(tests/discretisation/test_influence.py: against a quadrature of the multiplier, independent of the FFT)."""
 
 
 class ElasticLayerLaw(AbstractLaw):
@@ -28,6 +38,7 @@ class ElasticLayerLaw(AbstractLaw):
     thin = False
     shape_dependent = True
     steady_first = "contact"  # its gap scales need a fixed point on h_e/l; the contact's are known beforehand
+    sampled = True
 
     def compliance_constant(self, p):
         return (1.0 - p.layer.poisson_ratio) / p.layer.shear_modulus
@@ -82,6 +93,13 @@ class ElasticLayerLaw(AbstractLaw):
 
         tau, nu = shape
         return jnp.asarray(_influence(grid, float(tau), float(nu)))
+
+    def finer_opening(self, grid, shape, P):
+        from ...discretisation.influence import layer_multiplier, whole_line_opening
+
+        tau, nu = (float(v) for v in shape)
+        finer = dataclasses.replace(grid, sampling=max(grid.sampling, 0) + 1)
+        return whole_line_opening(finer, lambda k: layer_multiplier(k, tau, nu), P, *_sampling(finer, tau))
 
     def steady_operator_derivatives(self, grid, shape):
         import jax.numpy as jnp
@@ -138,14 +156,16 @@ class ElasticLayerLaw(AbstractLaw):
         return out
 
 
-@functools.lru_cache(maxsize=16)
 def _influence(grid, tau: float, nu: float):
-    """The layer's operator on a `WholeLine` grid: `whole_line_operator`'s sampling (spacing 0.02, box 1000) in units
-    of the map scale where it is above 1 (the pressure's width: the contact-scaled solver's shallow states), at a
-    quarter of a clustered grid's boundary-layer width where that is finer, over at most SAMPLES_MAX samples."""
+    """The layer's operator on a `WholeLine` grid, on `_sampling`'s box and spacing."""
+    return _sampled(dataclasses.replace(grid, sampling=0), tau, nu, *_sampling(grid, tau))
+
+
+@functools.lru_cache(maxsize=16)
+def _sampled(grid, tau: float, nu: float, box: float, spacing: float):
     from ...discretisation.influence import layer_multiplier, whole_line_operator
 
-    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), *_sampling(grid))
+    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing)
 
 
 @functools.lru_cache(maxsize=4)
@@ -153,14 +173,27 @@ def _influence_derivatives(grid, tau: float, nu: float):
     """(d/dtau, d/dnu) of `_influence`, on its sampling."""
     from ...discretisation.influence import layer_multiplier_derivatives, whole_line_operators
 
-    return whole_line_operators(grid, lambda k: layer_multiplier_derivatives(k, tau, nu), *_sampling(grid))
+    return whole_line_operators(grid, lambda k: layer_multiplier_derivatives(k, tau, nu), *_sampling(grid, tau))
 
 
-def _sampling(grid) -> tuple[float, float]:
-    """(box, spacing) of `_influence`."""
+def _sampling(grid, tau: float) -> tuple[float, float]:
+    """(box, spacing) of `_influence` for a layer of slenderness tau, in contact lengths. The spacing: SPACING map
+    scales (c, where above 1: the pressure's width in the contact-scaled solver's shallow states), or a
+    PER_BOUNDARY_LAYER-th of a clustered grid's boundary-layer width where finer, halved `grid.sampling` times. The
+    box: 1000 map scales (the pressure's tail ~ X^-3 is ~ 16/box^3 of its peak there) or BOX_PER_SLENDERNESS tau,
+    the wider, but for a continuation's sampling (-1), which keeps the first. `Unsampled` past SAMPLES_MAX samples."""
+    from ...errors import Unsampled
+
     c = max(grid.c, 1.0)
-    spacing = min(0.02 * c, grid.cluster[2] / 4) if grid.cluster else 0.02 * c
-    return min(1000.0 * c, SAMPLES_MAX * spacing), spacing
+    spacing = SPACING * c if not grid.cluster else min(SPACING * c, grid.cluster[2] / PER_BOUNDARY_LAYER)
+    spacing /= 2 ** max(grid.sampling, 0)
+    box = 1000.0 * c if grid.sampling < 0 else max(1000.0 * c, BOX_PER_SLENDERNESS * tau)
+    if box / spacing > SAMPLES_MAX:
+        raise Unsampled(
+            f"the elastic layer's operator would need {box / spacing:.3g} samples of the pressure (box {box:.4g}, "
+            f"spacing {spacing:.3g} contact lengths, for h_e/l = {tau:.4g}), more than {SAMPLES_MAX}"
+        )
+    return box, spacing
 
 
 ELASTIC_LAYER = register(ElasticLayerLaw())
