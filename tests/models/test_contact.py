@@ -135,6 +135,9 @@ def test_a_near_miss_at_the_finest_grid_earns_one_grid_more():
     ):
         with pytest.raises(transient.errors.Unresolved):
             st.finer_grid(n, change, "a miss", before)
+    # a solve started on the finest grid (`contact.from_gap` from a gap state at n = 324) has nothing to compare with
+    with pytest.raises(transient.errors.Unresolved, match="no coarser grid to compare it with"):
+        st.finer_grid(st.EXACT_N_MAX, None, "a start")
 
 
 def test_a_thick_layers_thinnest_film_converges_with_the_grid():
