@@ -291,10 +291,10 @@ def series_sensitivities(scenario: Scenario, times_s, directions, rtol: float | 
 
 
 def _observables(system, tau, y, scales):
-    u_r, h_r, radius = scales
-    o = system.observe(tau, y)
-    u, omega = 0.5 * (o["V"] + o["W"]) * u_r, 0.5 * (o["V"] - o["W"]) * u_r / radius
-    return jnp.stack([u, omega, o["eta"] * h_r, o["min_gap"] * h_r])
+    """`QUANTITIES` at one state, in SI, as a run records them (`observation.kinematics`)."""
+    from ..simulation.observation import kinematics
+
+    return jnp.stack(kinematics(system.observe(tau, y), *scales))
 
 
 def _observe(augmented: TangentSystem, setup, ts, Ys):

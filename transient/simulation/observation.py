@@ -17,6 +17,13 @@ if TYPE_CHECKING:
     from .setup import Setup
 
 
+def kinematics(obs: dict, u_r, h_r, radius) -> tuple:
+    """(u_c [m/s], omega [rad/s], h_f [m], min_gap [m]) of observations in reference units, with the reference speed
+    u_r [m/s], gap h_r [m] and the cylinder's radius [m]: numpy or JAX arrays alike (the fit's series trace it)."""
+    V, W = obs["V"], obs["W"]
+    return 0.5 * (V + W) * u_r, 0.5 * (V - W) * u_r / radius, obs["eta"] * h_r, obs["min_gap"] * h_r
+
+
 def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
     """Observations (reference units) -> the SI series of storage.SERIES.
 
@@ -34,13 +41,14 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
         res_lift = (obs["lift"] - obs["load_lift"]) / abs(end[0])
         res_drag = (obs["drag"] - obs["load_drag"]) / abs(end[1])
         drag_scale = abs(end[1])
+    u_c, omega, h_f, min_gap = kinematics(obs, r.u, r.h, a)
     return {
         "t": ts * r.t,
         "x": obs["Xc"] * r.l,
-        "h_f": obs["eta"] * r.h,
+        "h_f": h_f,
         "theta": obs["theta"],
-        "u_c": 0.5 * (obs["V"] + obs["W"]) * r.u,
-        "omega": 0.5 * (obs["V"] - obs["W"]) * r.u / a,
+        "u_c": u_c,
+        "omega": omega,
         "dh_f_dt": obs["deta"] * r.h / r.t,
         "lift": obs["lift"] * r.lift,
         "drag": obs["drag"] * r.shear_force,
@@ -48,7 +56,7 @@ def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
         "load_lift": obs["load_lift"] * r.lift,
         "load_drag": obs["load_drag"] * r.shear_force,
         "load_torque": -obs["load_torque"] * r.torque,  # the external torque (hydrodynamic + external = 0)
-        "min_gap": obs["min_gap"] * r.h,
+        "min_gap": min_gap,
         "steady_measure": obs["steady_measure"],
         "residual_lift": res_lift,
         "residual_drag": res_drag,
@@ -99,4 +107,4 @@ def observe(system: AbstractSystem, ts, ys, program: list | None = None) -> dict
     return {key: v[:k] for key, v in out.items()}
 
 
-__all__ = ["observe", "observer", "to_si"]
+__all__ = ["kinematics", "observe", "observer", "to_si"]
