@@ -61,25 +61,22 @@ def _barycentric_weights(n: int, points: np.ndarray | None):
 def interpolation_matrix(n: int, xi: np.ndarray, points: np.ndarray | None = None) -> np.ndarray:
     """I (len(xi) x (n + 1)) with I v the interpolant of nodal values v at the points xi (second barycentric form);
     nodes as in `_barycentric_weights`."""
-    x, w = _barycentric_weights(n, points)
-    d = np.asarray(xi, dtype=float)[:, None] - x[None, :]
-    exact = d == 0.0
-    d[exact] = 1.0
-    k = w / d
-    I = k / k.sum(axis=1, keepdims=True)
-    hit = exact.any(axis=1)
-    I[hit] = exact[hit].astype(float)
-    return I
+    return interpolation_columns(n, xi, slice(None), points=points)
 
 
 def interpolation_columns(
-    n: int, xi: np.ndarray, columns: slice, denominator: np.ndarray | None = None, chunk: int = 65536
+    n: int,
+    xi: np.ndarray,
+    columns: slice,
+    denominator: np.ndarray | None = None,
+    points: np.ndarray | None = None,
+    chunk: int = 65536,
 ) -> np.ndarray:
-    """`interpolation_matrix(n, xi)[:, columns]` (Chebyshev-Lobatto nodes) without forming the other columns; the
-    calls for each group of columns at the same xi may share `barycentric_denominator(n, xi)`."""
-    x, w = _barycentric_weights(n, None)
+    """`interpolation_matrix(n, xi, points)[:, columns]` without forming the other columns; the calls for each group
+    of columns at the same xi may share `barycentric_denominator(n, xi, points)`."""
+    x, w = _barycentric_weights(n, points)
     xi = np.asarray(xi, dtype=float)
-    denominator = barycentric_denominator(n, xi, chunk) if denominator is None else denominator
+    denominator = barycentric_denominator(n, xi, points, chunk) if denominator is None else denominator
     out = np.empty((xi.size, len(range(n + 1)[columns])))
     for i in range(0, xi.size, chunk):
         d = xi[i : i + chunk, None] - x[None, columns]
@@ -92,9 +89,9 @@ def interpolation_columns(
     return out
 
 
-def barycentric_denominator(n: int, xi: np.ndarray, chunk: int = 65536) -> np.ndarray:
-    """sum_k w_k/(xi - x_k) over the Chebyshev-Lobatto nodes at each point xi; inf where xi is a node."""
-    x, w = _barycentric_weights(n, None)
+def barycentric_denominator(n: int, xi: np.ndarray, points: np.ndarray | None = None, chunk: int = 65536):
+    """sum_k w_k/(xi - x_k) over the nodes (`_barycentric_weights`) at each point xi; inf where xi is a node."""
+    x, w = _barycentric_weights(n, points)
     xi = np.asarray(xi, dtype=float)
     out = np.empty(xi.size)
     for i in range(0, xi.size, chunk):

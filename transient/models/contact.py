@@ -203,7 +203,7 @@ def _solve(n, z, grid, sc, Op, target, flag, what, max_iter=40):
 def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
     """Continuation from the shallow start to the asked tangential load on grid n: (z, grid, opening operator,
     Newton iterations). The steps' operators sample at a continuation's cost (`WholeLine.sampling` -1); the last
-    state is solved again on the grid's own."""
+    state is solved again on the grid's own where the law's operator samples (`AbstractLaw.sampled`)."""
     nu = p.layer.poisson_ratio
     z, grid = _start(p, law, sc, n)
     grid = dataclasses.replace(grid, sampling=-1)
@@ -243,6 +243,8 @@ def _walk(p: Parameters, law: str, sc: Scales, n: int, clustered: bool = False):
         step = min(MAX_STEP, 1.5 * step)
         done = done_now
     grid = dataclasses.replace(grid, sampling=0)
+    if not laws.get(law).sampled:  # its operator samples nothing: the same on every level
+        return z, grid, Op, iterations
     Op = _operator(law, grid, sc, nu)
     r = _solve(n, z, grid, sc, Op, sc.target, 1.0, f"{law} contact steady state")
     return r.z, grid, Op, iterations + r.iterations
@@ -369,7 +371,7 @@ def _sampling_checked(p: Parameters, law: str, sc: Scales, z, grid: WholeLine, O
         r = _solve(n, z, grid, sc, checked, sc.target, 1.0, f"{law} contact steady state (its sampling checked)")
         change = _change(s, _state_of(p, law, sc, r.z, grid, checked, iterations, None))
         if change <= st.EXACT_AGREEMENT:
-            return dataclasses.replace(s, spatial_error=max(on_grid, change))
+            return dataclasses.replace(s, spatial_error=max(on_grid, change), iterations=iterations + r.iterations)
         grid = st.finer_sampling(grid, change, f"{law} contact steady state")
         Op = _operator(law, grid, sc, nu)
         r = _solve(
