@@ -25,27 +25,35 @@ def test_operator_matches_a_quadrature_of_the_multiplier(tau, nu):
     assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
 
 
-@pytest.mark.parametrize("nu", [0.45, 0.5])
-def test_a_thick_layers_operator_samples_a_box_many_thicknesses_wide(nu):
-    # An even pressure carries the k = 0 end of the multiplier, which for a thick layer varies over k ~ 1/tau: the
-    # periodic box must be many thicknesses wide (`BOX_PER_SLENDERNESS`). For P0 = 1/(1 + X^2)^2 (transform
-    # (pi/2)(1 + |k|) e^{-|k|}) the opening is (1/2) int_0^inf m(k) (1 + k) e^{-k} cos(kX) dk, a quadrature
-    # independent of the FFT. Measured at tau = 100: 1e-14 on the layer's own box; 1000 contact lengths (the box
-    # before) gave 4e-5 and 1e-4, so the test fails without the rule. Tolerance 1e-10.
-    tau, grid = 100.0, WholeLine(64)
-    box, spacing = _sampling(grid, tau)
-    A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing)
+@pytest.mark.parametrize("tau, nu", [(50.0, 0.5), (1e4, 0.3), (1e6, 0.5)])
+def test_a_thick_layers_operator_carries_its_low_wavenumbers_and_far_pressure(tau, nu):
+    # An even pressure carries the k = 0 end of the multiplier, which for a thick layer varies over k ~ 1/tau: a
+    # periodic box's sum must be many thicknesses wide (`BOX_PER_SLENDERNESS`, tau = 50), or the low wavenumbers and
+    # the pressure beyond a narrow box taken apart (`discretisation.thick`, tau = 1e4 and 1e6). Two pressures, against
+    # one-dimensional quadratures of the multiplier independent of the FFT, the panels and the real-space tail:
+    # P = 1/(1 + X^2)^2, transform (pi/2)(1 + |k|) e^{-|k|}, and P = (1 + X^2)^(-3/2), transform 2 |k| K_1(|k|), whose
+    # X^-3 tail is the film's. Measured: 1e-14 to 3e-13. On the 1000-length box alone tau = 100 was 4e-5 to 1e-4 off;
+    # without the far pressure, tau = 1e4 was 4e-7 off for the second. Tolerance 1e-10.
+    from scipy.special import k1
+
+    grid = WholeLine(64)
+    A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), *_sampling(grid, tau))
     X = grid.X[1:-1]
-    opening = (A @ np.concatenate([[0.0], 1 / (1 + X**2) ** 2, [0.0]]))[1:-1]
-    sel = np.abs(X) < 20
+    sel = np.flatnonzero(np.abs(X) < 20)[::2]
     m = lambda k: float(layer_multiplier(np.array([k]), tau, nu)[0])  # noqa: E731
-    ref = np.array(
-        [
-            0.5 * quad(lambda k: m(k) * (1 + k) * np.exp(-k), 0, 60, weight="cos", wvar=x, limit=2000, epsabs=1e-14)[0]
-            for x in X[sel]
-        ]
-    )
-    assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
+    for P, transform in (
+        (1 / (1 + X**2) ** 2, lambda k: 0.5 * np.pi * (1 + k) * np.exp(-k)),
+        ((1 + X**2) ** -1.5, lambda k: 2 * k * k1(k) if k > 0 else 2.0),
+    ):
+        opening = (A @ np.concatenate([[0.0], P, [0.0]]))[1:-1]
+        ref = np.array(
+            [
+                quad(lambda k, t=transform: m(k) * t(k), 0, 60, weight="cos", wvar=x, limit=4000, epsabs=1e-15)[0]
+                / np.pi
+                for x in X[sel]
+            ]
+        )
+        assert np.max(np.abs(opening[sel] - ref)) < 1e-10 * np.max(np.abs(ref))
 
 
 def test_the_operator_is_built_in_blocks_as_in_one_piece():
@@ -69,6 +77,22 @@ def test_the_operator_is_built_in_blocks_as_in_one_piece():
     finally:
         influence.BLOCK = old
     assert np.max(np.abs(A[1:-1] - whole)) < 1e-13 * np.max(np.abs(whole))
+
+
+def test_a_thick_layers_operator_is_built_in_blocks_as_in_one_piece():
+    # With the low wavenumbers and the far pressure taken apart (`thick.Thick`), the blocks of columns carry the
+    # samples' moments too: a few columns at a time against all at once. Round-off only: 1e-13.
+    from transient.discretisation import influence
+
+    grid, tau, nu = WholeLine(24, 1.2, (-0.5, 0.4, 0.1)), 1e4, 0.4
+    whole = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), 300.0, 0.05, tau)
+    old = influence.BLOCK
+    try:
+        influence.BLOCK = 3 * 6000  # three columns at a time, and a few wavenumbers
+        A = whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), 300.0, 0.05, tau)
+    finally:
+        influence.BLOCK = old
+    assert np.max(np.abs(A - whole)) < 1e-13 * np.max(np.abs(whole))
 
 
 @pytest.mark.parametrize("tau, nu", [(0.1, 0.3), (1.0, 0.5), (1.3, 0.35)])
@@ -143,11 +167,11 @@ def test_exact_layer_buoyancy_state_tends_to_winkler():
         assert diffs[0][k] < 2e-3
 
 
-def test_a_layer_too_thick_for_its_sampling_is_refused_by_name():
-    # 48 tau wide at 0.02 contact lengths: tau = 1e6 would need 2.4e9 samples. The operator is refused, naming its
-    # sample count and h_e/l, instead of being built on a narrower box.
+def test_a_sampling_too_fine_for_its_box_is_refused_by_name():
+    # A quarter of a boundary layer 1e-4 contact lengths wide over 1000 of them: 4e7 samples. The operator is
+    # refused, naming its sample count and h_e/l, instead of being built on a narrower box or a coarser spacing.
     from transient.errors import NonConvergence, Unsampled
 
-    with pytest.raises(Unsampled, match=r"h_e/l = 1e\+06.*more than 4194304") as e:
-        _sampling(WholeLine(64), 1e6)
+    with pytest.raises(Unsampled, match=r"4e\+07 samples.*h_e/l = 0\.5\b.*more than 4194304") as e:
+        _sampling(WholeLine(64, 1.0, (-0.5, 0.5, 1e-4)), 0.5)
     assert isinstance(e.value, NonConvergence)

@@ -206,15 +206,18 @@ def test_a_sampling_too_coarse_for_the_pressure_is_found_and_refined(monkeypatch
         assert getattr(s, k) == pytest.approx(getattr(fine, k), rel=2 * 1e-6), k
 
 
-def test_the_finer_opening_is_the_finer_operators_product():
+@pytest.mark.parametrize("tau", [2.0, 1e4])
+def test_the_finer_opening_is_the_finer_operators_product(tau):
     """`ElasticLayerLaw.finer_opening` (one column's work on the pressure itself) against the operator built one
-    sampling level finer, times the same pressure: the same sums, to round-off (1e-13)."""
+    sampling level finer, times the same pressure: the same sums, to round-off (1e-13), on a box alone (h_e/l = 2)
+    and with a thick layer's low wavenumbers and far pressure taken apart (1e4)."""
     import dataclasses
 
     from transient.discretisation.grids import WholeLine
     from transient.physics.laws import elastic_layer
 
-    grid, shape = WholeLine(48, 1.3, (-0.6, 0.5, 0.2)), (2.0, 0.45)
+    grid, shape = WholeLine(48, 1.3, (-0.6, 0.5, 0.2)), (tau, 0.45)
+    assert (elastic_layer._sampling(grid, tau)[2] is None) == (tau < 10)
     P = np.concatenate([[0.0], np.exp(-(grid.X[1:-1] ** 2)), [0.0]])
     finer = elastic_layer._influence(dataclasses.replace(grid, sampling=1), *shape)
     opening = elastic_layer.ELASTIC_LAYER.finer_opening(grid, shape, P)

@@ -17,6 +17,7 @@ import numpy as np
 from ..physics.laws import kernel
 from . import spectral
 from .grids import Truncated, WholeLine
+from .thick import Thick
 
 
 def layer_multiplier(kappa, tau: float, nu: float) -> np.ndarray:
@@ -47,11 +48,15 @@ def layer_multiplier_derivatives(kappa, tau: float, nu: float) -> tuple[np.ndarr
     return d_tau, d_nu
 
 
-def whole_line_operator(grid: WholeLine, multiplier, box: float = 1000.0, spacing: float = 0.02) -> np.ndarray:
+def whole_line_operator(
+    grid: WholeLine, multiplier, box: float = 1000.0, spacing: float = 0.02, tau: float | None = None
+) -> np.ndarray:
     """A ((n+1) x (n+1)) with opening_i = sum_j A_ij P_j at the nodes of a `WholeLine` grid (P = 0 at X = +-inf, and
     the opening there 0), for `multiplier(kappa)` (kappa in 1/l). The box [-box/2, box/2) truncates the pressure
-    where it is ~ 16/box^3 of its peak; `spacing` resolves the contact."""
-    return whole_line_operators(grid, lambda kappa: (multiplier(kappa),), box, spacing)[0]
+    where it is ~ 16/box^3 of its peak; `spacing` resolves the contact. `tau`: a layer's slenderness, whose low
+    wavenumbers and far pressure are then taken apart from the box (`thick.Thick`); None: the box alone, which must
+    then be many thicknesses wide."""
+    return whole_line_operators(grid, lambda kappa: (multiplier(kappa),), box, spacing, tau)[0]
 
 
 BLOCK = 2**26
@@ -59,36 +64,55 @@ BLOCK = 2**26
 group of phases): the spectra of all columns are kept (N (n - 1) complex numbers), nothing else of that size."""
 
 
-def whole_line_operators(grid: WholeLine, multipliers, box: float = 1000.0, spacing: float = 0.02) -> list:
+def whole_line_operators(
+    grid: WholeLine, multipliers, box: float = 1000.0, spacing: float = 0.02, tau: float | None = None
+) -> list:
     """`whole_line_operator` for each multiplier `multipliers(kappa)` returns (a tuple), sharing the sampling: the
     operator is linear in its multiplier, so a multiplier's derivative gives the operator's. The samples are
     transformed a group of columns at a time, the phases summed a group of wavenumbers at a time (`BLOCK`)."""
     n = grid.n
     x, xi, kappa, shift = _samples(grid, box, spacing)
-    factors = [np.asarray(m) * shift for m in multipliers(kappa)]
+    thick = None if tau is None else Thick(grid, tau, x, spacing)
+    high = 1.0 if thick is None else thick.high(kappa)
+    factors = [np.asarray(m) * shift * high for m in multipliers(kappa)]
     F = np.empty((kappa.size, n - 1), dtype=complex)  # the spectra of the inner columns (the end ones are 0)
+    moments = None if thick is None else np.empty((thick.E.shape[1], n - 1))
     denominator = spectral.barycentric_denominator(n, xi)
     width = max(1, BLOCK // x.size)
     for j in range(1, n, width):
         columns = slice(j, min(n, j + width))
         I = spectral.interpolation_columns(n, xi, columns, denominator)
         F[:, j - 1 : columns.stop - 1] = np.fft.rfft(I, axis=0)
+        if thick is not None:
+            moments[:, j - 1 : columns.stop - 1] = thick.moments(I)
     out = []
     for factor in factors:
         A = np.zeros((n + 1, n + 1))
         A[:, 1:n] = _at_nodes(grid, kappa, F, factor)
         out.append(A)
+    if thick is not None:
+        tail = spectral.interpolation_columns(n, thick.xi_tail, slice(1, n))
+        for i, A in enumerate(out):
+            A[:, 1:n] += thick.opening(grid, lambda k, i=i: multipliers(k)[i], moments, tail)
     return out
 
 
-def whole_line_opening(grid: WholeLine, multiplier, P: np.ndarray, box: float = 1000.0, spacing: float = 0.02):
-    """`whole_line_operator(grid, multiplier, box, spacing) @ P` without forming the operator: one column's work,
-    on the interpolant of the nodal pressure P (its end values, P(+-inf), taken as 0)."""
+def whole_line_opening(
+    grid: WholeLine, multiplier, P: np.ndarray, box: float = 1000.0, spacing: float = 0.02, tau: float | None = None
+):
+    """`whole_line_operator(grid, multiplier, box, spacing, tau) @ P` without forming the operator: one column's
+    work, on the interpolant of the nodal pressure P (its end values, P(+-inf), taken as 0)."""
     x, xi, kappa, shift = _samples(grid, box, spacing)
+    thick = None if tau is None else Thick(grid, tau, x, spacing)
     values = np.asarray(P, dtype=float).copy()
     values[0] = values[-1] = 0.0
-    F = np.fft.rfft(spectral.interpolate(values, xi))[:, None]
-    return _at_nodes(grid, kappa, F, np.asarray(multiplier(kappa)) * shift)[:, 0]
+    samples = spectral.interpolate(values, xi)[:, None]
+    factor = np.asarray(multiplier(kappa)) * shift * (1.0 if thick is None else thick.high(kappa))
+    out = _at_nodes(grid, kappa, np.fft.rfft(samples, axis=0), factor)[:, 0]
+    if thick is not None:
+        tail = spectral.interpolate(values, thick.xi_tail)[:, None]
+        out += thick.opening(grid, multiplier, thick.moments(samples), tail)[:, 0]
+    return out
 
 
 def _samples(grid: WholeLine, box: float, spacing: float) -> tuple:

@@ -23,6 +23,9 @@ BOX_PER_SLENDERNESS = 48.0
 """The whole-line operator's sampling box is at least this many layer thicknesses wide (h_e/l of them, in contact
 lengths): the box is periodic, and the images of the opening fall off exponentially over the layer's thickness
 (tests/discretisation/test_influence.py: against a quadrature of the multiplier, independent of the FFT)."""
+SPLIT_BOXES = 4.0
+"""Past this many 1000-map-scale boxes the layer's box stays at one, its low wavenumbers and far pressure taken apart
+(`discretisation.thick`): cheaper than the wide box, and as accurate (tests/discretisation/test_influence.py)."""
 
 
 class ElasticLayerLaw(AbstractLaw):
@@ -157,15 +160,15 @@ class ElasticLayerLaw(AbstractLaw):
 
 
 def _influence(grid, tau: float, nu: float):
-    """The layer's operator on a `WholeLine` grid, on `_sampling`'s box and spacing."""
+    """The layer's operator on a `WholeLine` grid, on `_sampling`'s box, spacing and split."""
     return _sampled(dataclasses.replace(grid, sampling=0), tau, nu, *_sampling(grid, tau))
 
 
 @functools.lru_cache(maxsize=16)
-def _sampled(grid, tau: float, nu: float, box: float, spacing: float):
+def _sampled(grid, tau: float, nu: float, box: float, spacing: float, split: float | None):
     from ...discretisation.influence import layer_multiplier, whole_line_operator
 
-    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing)
+    return whole_line_operator(grid, lambda k: layer_multiplier(k, tau, nu), box, spacing, split)
 
 
 @functools.lru_cache(maxsize=4)
@@ -176,24 +179,28 @@ def _influence_derivatives(grid, tau: float, nu: float):
     return whole_line_operators(grid, lambda k: layer_multiplier_derivatives(k, tau, nu), *_sampling(grid, tau))
 
 
-def _sampling(grid, tau: float) -> tuple[float, float]:
-    """(box, spacing) of `_influence` for a layer of slenderness tau, in contact lengths. The spacing: SPACING map
-    scales (c, where above 1: the pressure's width in the contact-scaled solver's shallow states), or a
+def _sampling(grid, tau: float) -> tuple[float, float, float | None]:
+    """(box, spacing, split) of `_influence` for a layer of slenderness tau, in contact lengths. The spacing: SPACING
+    map scales (c, where above 1: the pressure's width in the contact-scaled solver's shallow states), or a
     PER_BOUNDARY_LAYER-th of a clustered grid's boundary-layer width where finer, halved `grid.sampling` times. The
     box: 1000 map scales (the pressure's tail ~ X^-3 is ~ 16/box^3 of its peak there) or BOX_PER_SLENDERNESS tau,
-    the wider, but for a continuation's sampling (-1), which keeps the first. `Unsampled` past SAMPLES_MAX samples."""
+    the wider; past SPLIT_BOXES of the first, the first, with the low wavenumbers and the far pressure taken apart
+    (split = tau, `discretisation.thick`); a continuation's sampling (-1) keeps the first box alone. `Unsampled`
+    past SAMPLES_MAX samples."""
     from ...errors import Unsampled
 
     c = max(grid.c, 1.0)
     spacing = SPACING * c if not grid.cluster else min(SPACING * c, grid.cluster[2] / PER_BOUNDARY_LAYER)
     spacing /= 2 ** max(grid.sampling, 0)
-    box = 1000.0 * c if grid.sampling < 0 else max(1000.0 * c, BOX_PER_SLENDERNESS * tau)
+    box, split = 1000.0 * c, None
+    if grid.sampling >= 0 and BOX_PER_SLENDERNESS * tau > box:
+        box, split = (BOX_PER_SLENDERNESS * tau, None) if BOX_PER_SLENDERNESS * tau <= SPLIT_BOXES * box else (box, tau)
     if box / spacing > SAMPLES_MAX:
         raise Unsampled(
             f"the elastic layer's operator would need {box / spacing:.3g} samples of the pressure (box {box:.4g}, "
             f"spacing {spacing:.3g} contact lengths, for h_e/l = {tau:.4g}), more than {SAMPLES_MAX}"
         )
-    return box, spacing
+    return box, spacing, split
 
 
 ELASTIC_LAYER = register(ElasticLayerLaw())
