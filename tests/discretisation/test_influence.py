@@ -57,8 +57,10 @@ def test_a_thick_layers_operator_carries_its_low_wavenumbers_and_far_pressure(ta
 
 
 def test_the_operator_is_built_in_blocks_as_in_one_piece():
-    # `whole_line_operators` builds a group of columns and of wavenumbers at a time: against the docstring's formula
-    # A = Re(E diag(mult) F I) formed whole, on blocks of a few columns (BLOCK made small). Round-off only: 1e-13.
+    # `whole_line_operators` builds a group of columns at a time and sums the phases at the nodes by a nonuniform FFT
+    # (`_at_nodes`, Gaussian gridding, whose truncation and aliasing errors are ~4e-17): against the docstring's
+    # formula A = Re(E diag(mult) F I) formed whole, with its phases summed directly, on blocks of a few columns
+    # (BLOCK made small). Round-off only: 1e-13.
     from transient.discretisation import influence, spectral
 
     grid, tau, nu, box, spacing = WholeLine(24, 1.2, (-0.5, 0.4, 0.1)), 0.7, 0.4, 300.0, 0.05

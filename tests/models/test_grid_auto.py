@@ -70,3 +70,20 @@ def test_auto_grid_refines_once_when_the_estimate_exceeds_the_accuracy(tmp_path)
         assert f.attrs["status"] == "t_end"
     forced = write_scenario(tmp_path / "f.toml", extends="moderate_compliance.toml", solver={"grid_n": 48})
     assert plan(transient.load_scenario(forced)).grid_reason == "solver.grid_n = 48"
+
+
+def test_a_deep_contact_starts_on_the_finer_grid():
+    """Where the dry contact under the load is wider than the reference length (the deformation deeper than the
+    film) the small-compliance Lambda* says nothing of the film's edges: n = 128 from the start. Measured at n = 64:
+    hydrogel.toml (1.22 reference lengths) and pdms_film.toml (1.10) had spatial error estimates of 2e-3 and 1.5e-3
+    against solver.accuracy = 1e-3, and their runs were repeated at n = 128; centimetre_gel.toml (0.66) and
+    thick_coating.toml (0.34) stay within it at 64."""
+    from pathlib import Path
+
+    from transient.io.scenario import load
+
+    scenarios = Path(__file__).resolve().parents[2] / "scenarios"
+    for name, n in (("hydrogel", 128), ("pdms_film", 128), ("centimetre_gel", 64), ("thick_coating", 64)):
+        pl = plan(load(str(scenarios / f"{name}.toml")))
+        assert pl.grid.n == n, (name, pl.grid_reason)
+        assert ("reference lengths wide" in pl.grid_reason) == (n == 128), (name, pl.grid_reason)

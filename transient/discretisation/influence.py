@@ -128,18 +128,37 @@ def _samples(grid: WholeLine, box: float, spacing: float) -> tuple:
     return x, grid.xi_of(x), kappa, weight * np.exp(-1j * x[0] * kappa) / N
 
 
+SPREAD = 16
+"""Half-width, in steps of the twice-finer grid, of `_at_nodes`' Gaussian: its truncation and aliasing errors are
+e^(-3 pi SPREAD/4) ~ 4e-17 (Gaussian gridding with oversampling 2)."""
+
+
 def _at_nodes(grid: WholeLine, kappa, F, factor) -> np.ndarray:
-    """Re(sum_kappa e^{i X kappa} factor(kappa) F(kappa, :)) at the grid's nodes (0 at X = +-inf), a group of
-    wavenumbers at a time."""
+    """Re(sum_kappa e^{i X kappa} factor(kappa) F(kappa, :)) at the grid's nodes (0 at X = +-inf): a nonuniform FFT
+    (Gaussian gridding). The sum, deconvolved by a Gaussian's transform, is summed by an inverse FFT on a grid twice
+    as fine as the samples, then convolved with that Gaussian at each node; a group of columns at a time. Against
+    the direct sum: ~1e-15 of the operator's largest entry (tests/discretisation/test_influence.py)."""
     X = grid.X
     inner = np.flatnonzero(np.isfinite(X))
+    K = kappa.size  # the half spectrum of N = 2 (K - 1) samples over a box 2 pi/kappa[1] wide
+    N = 2 * (K - 1)
+    M = 2 * N
+    tau = math.pi * SPREAD / (3.0 * N**2)  # the Gaussian e^{-y^2/(4 tau)} in the phase y = 2 pi X/box
+    scale = math.sqrt(math.pi / tau) * np.exp(np.arange(K) ** 2 * tau) * factor
+    u = X[inner] * (M * kappa[1] / (2 * math.pi))  # the nodes in steps of the fine grid, signed (exact near X = 0)
+    start = np.floor(u)
+    offsets = np.arange(1 - SPREAD, SPREAD + 1)
+    gauss = np.exp(-((((u - start)[:, None] - offsets) * (2 * math.pi / M)) ** 2) / (4 * tau)) / M
+    rows = np.mod(start.astype(np.int64)[:, None] + offsets, M)
     out = np.zeros((X.size, F.shape[1]))
-    reach = max(1, BLOCK // (4 * inner.size))
-    for k in range(0, kappa.size, reach):
-        band = slice(k, k + reach)
-        phase = np.outer(X[inner], kappa[band])
-        spec = F[band] * factor[band, None]
-        out[inner] += np.cos(phase) @ spec.real - np.sin(phase) @ spec.imag  # Re(e^{i X kappa} spec): two products
+    width = max(1, BLOCK // M)
+    for j in range(0, F.shape[1], width):
+        columns = slice(j, j + width)
+        b = np.zeros((M // 2 + 1, F[:, columns].shape[1]), dtype=complex)
+        b[:K] = F[:, columns] * scale[:, None]
+        b[0] = 2.0 * b[0].real  # Re(sum_k b_k e^{i k y}) = (M/2) irfft(b with b_0 doubled)
+        fine = np.fft.irfft(b, n=M, axis=0) * (M / 2)
+        out[inner, columns] = np.einsum("ij,ijc->ic", gauss, fine[rows])
     return out
 
 

@@ -19,6 +19,7 @@ from ..io.scenario import Scenario
 from ..models.choice import Choice, choose, local_compliance_max
 from ..models.scenes import get as get_scene
 from ..physics import validity
+from ..physics.contact import contact_half_width
 from ..physics.laws import find, get, reduced_model_laws
 from ..physics.reference import Reference
 
@@ -29,6 +30,11 @@ MAX_BLOCKS = 10  # integration blocks per run: each block restarts the step-size
 # relaxed-state error of n = 64 against the direct steady state (n = 128 agrees to <= 1e-9): 3e-9 at
 # Lambda* = 0.495, 7e-8 at 0.7, 2e-6 at 1 (steady Lambda 0.84, 2.15, 17.5).
 SOFT_LAMBDA_STAR = 0.6
+# Where the dry contact under the normal load is wider than this many reference lengths, n = 128 too: the
+# deformation is deeper than the film, its boundary layers narrower than l, and the small-compliance Lambda* is no
+# estimate there. The shipped scenarios on either side: hydrogel (1.22) and pdms_film (1.10) were repeated at
+# n = 128 after a first pass at 64, centimetre_gel (0.66) and thick_coating (0.34) are within solver.accuracy at 64.
+DEEP_SPREAD = 1.0
 DEFAULT_GAP_OVER_STEADY = 2.0
 DEFAULT_T_END_GAP_TIMES = 100.0
 DEFAULT_CONTACT_GAP_OVER_REFERENCE = defaults.CONTACT_GAP_OVER_REFERENCE
@@ -83,11 +89,14 @@ class Plan:
         return self.scenario.output.save_pressure
 
 
-def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "rigid") -> tuple[int | None, str]:
+def auto_grid_n(
+    discretisation: str, Lambda_max: float | None, law: str = "rigid", spread: float | None = None
+) -> tuple[int | None, str]:
     """The a priori grid size for solver.grid_n = "auto" (None: the grid's own default) and why. `Lambda_max` is the
     largest local compliance expected along the run (`models.choice.local_compliance_max`): a start below the steady
-    gap sharpens the pressure beyond what Lambda* says. `simulation.run` then checks the run's spatial error
-    estimate against solver.accuracy and refines once if it is above."""
+    gap sharpens the pressure beyond what Lambda* says. `spread`: the dry contact's half-width under the normal load
+    in reference lengths, where the scene's steady state carries that load (None elsewhere). `simulation.run` then
+    checks the run's spatial error estimate against solver.accuracy and refines once if it is above."""
     if discretisation != "spectral":
         return None, "auto: the finite-volume default"
     registered = find(law)  # None for "rigid"
@@ -96,6 +105,11 @@ def auto_grid_n(discretisation: str, Lambda_max: float | None, law: str = "rigid
         return own
     if Lambda_max is not None and Lambda_max > SOFT_LAMBDA_STAR:
         return 128, f"auto: n = 128, the local compliance reaching {Lambda_max:.3g} > {SOFT_LAMBDA_STAR:g}"
+    if spread is not None and spread > DEEP_SPREAD:
+        return 128, (
+            f"auto: n = 128, the dry contact {spread:.3g} reference lengths wide (> {DEEP_SPREAD:g}: a deep contact, "
+            "whose film's edges are finer than the local compliance says)"
+        )
     lam = "a rigid wall" if Lambda_max is None else f"the local compliance at most {Lambda_max:.3g}"
     return 64, f"auto: n = 64, {lam}"
 
@@ -160,7 +174,9 @@ def _plan(scenario: Scenario, out_path: str | None) -> Plan:
         prescribed = (times / ref.t, gaps / ref.h, speeds / ref.u)
     if sv.grid_n == "auto":
         lam = local_compliance_max(ref.Lambda, tuple(full), eta0, scene.kind, prescribed) if compliant else None
-        grid_n, grid_reason = auto_grid_n(sv.discretisation, lam, p.wall_law)
+        loaded = compliant and kind.buoyancy_steady and prescribed is None
+        spread = contact_half_width(p, p.wall_law) / ref.l if loaded else None
+        grid_n, grid_reason = auto_grid_n(sv.discretisation, lam, p.wall_law, spread)
     else:
         grid_n, grid_reason = int(sv.grid_n), f"solver.grid_n = {sv.grid_n}"
     grid = make_grid(sv.discretisation, grid_n, sv.domain_half_width, sv.map_scale)
