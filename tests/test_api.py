@@ -18,6 +18,7 @@ def test_public_names():
         "load",
         "load_scenario",
         "run",
+        "steady",
         "steady_state",
         "sliding_coefficients",
         "ParameterError",
@@ -37,7 +38,7 @@ def test_public_names():
     )
     public = {n for n in fresh.stdout.split() if not n.startswith("_")} - {"errors"}  # the error module, public too
     assert public == set(transient.__all__) - {"__version__"}, "the namespace is what __all__ exports"
-    for name in ("RunResult", "Scenario", "Trajectory", "SweepResult"):  # the result types, exported
+    for name in ("RunResult", "Relaxed", "Scenario", "Trajectory", "SweepResult"):  # the result types, exported
         assert isinstance(getattr(transient, name), type), name
     from importlib.metadata import version
 
@@ -102,3 +103,31 @@ def test_check_loads_no_jax():
     paths = [os.path.join(SCENARIOS, f) for f in ("moderate_compliance.toml", "incompressible_gel.toml")]
     out = subprocess.run([sys.executable, "-c", code, *paths], capture_output=True, text=True, check=True).stdout
     assert json.loads(out.splitlines()[-1]) == {"rc": 0, "mods": []}
+
+
+def test_steady_of_a_scenario_is_the_direct_solve_or_its_relaxation(tmp_path, monkeypatch):
+    """`transient.steady` is what `transient steady` prints: the direct solve's `SteadyState` (the same as
+    `steady_state` of the scenario's parameters, bitwise), or, with the direct solve made to fail, the relaxation
+    (`Relaxed`) whose record is the command's JSON; where no relaxation applies (a held cylinder's scene carries no
+    loads to a steady state) the direct solve's error itself."""
+    import transient.models.steady as steady
+    from transient.errors import NonConvergence, NotSolved
+
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml")
+    direct = transient.steady(path)
+    assert isinstance(direct, transient.SteadyState)
+    assert direct.u_c == transient.steady_state(transient.load_scenario(path).parameters).u_c
+
+    def fails(p, n=None):
+        raise NotSolved([("gap scales", NonConvergence("a stand-in", 3, 0.5))])
+
+    monkeypatch.setattr(steady, "steady_state", fails)
+    relaxed = transient.steady(path)
+    assert isinstance(relaxed, transient.Relaxed) and relaxed.succeeded
+    record = relaxed.as_dict()
+    assert record["method"] == "relaxation" and "a stand-in" in record["direct_error"]
+    assert record["u_c"] == relaxed.run.steady.u_c and abs(record["u_c"] / direct.u_c - 1) < 1e-6
+    assert record["newton_from_relaxation"]["method"] == "contact"
+    held = write_scenario(tmp_path / "h.toml", "moderate_compliance.toml", scene={"kind": "held"})
+    with pytest.raises(NotSolved, match="a stand-in"):
+        transient.steady(held)

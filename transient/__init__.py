@@ -5,6 +5,8 @@ The public API (imported on first use, so `import transient` loads neither JAX n
 - `load_scenario(path)` -> `Scenario` (validated parameters and typed run settings)
 - `run(scenario_or_path, out_path=None, quiet=True)` -> `RunResult` (integrates, writes HDF5)
 - `load(path)` -> `Trajectory` (an HDF5 trajectory read back)
+- `steady(scenario_or_path)` -> `SteadyState`, or `Relaxed` where the direct solve failed and the scenario's run
+  relaxed instead (what `transient steady` does)
 - `steady_state(parameters)`, `sliding_coefficients(Lambda)`: the direct steady solves
 - `load_sweep(path)` -> `SweepResult` (a sweep's table: `columns`, `to_xarray()`)
 - `Parameters` and its parts, `closed_forms`, and the error types of `transient.errors`
@@ -76,9 +78,23 @@ def run(scenario, out_path: str | None = None, quiet: bool = True):
     return result
 
 
+def steady(scenario):
+    """The steady state of a scenario (a `Scenario` or a path to its TOML file): the direct solve, a `SteadyState`;
+    or, where it fails for a compliant layer whose steady state carries the loads, the relaxation of its run to its
+    steady stop (no file) and Newton from the relaxed film, a `Relaxed` (`succeeded`, `run`, `root`, `as_dict()`).
+    `NoSteadyState` or `NonConvergence` where neither gives one."""
+    from .io.scenario import validate
+
+    scenario = load_scenario(scenario) if _is_path(scenario) else validate(scenario)
+    from .simulation import steady as _steady
+
+    return _steady(scenario)
+
+
 __all__ = [
     "Cylinder",
     "FitResult",
+    "Relaxed",
     "RunResult",
     "Scenario",
     "SweepResult",
@@ -107,6 +123,7 @@ __all__ = [
     "load_sweep",
     "run",
     "sliding_coefficients",
+    "steady",
     "steady_state",
 ]
 __getattr__, __dir__ = _exports(
@@ -114,6 +131,7 @@ __getattr__, __dir__ = _exports(
     {
         "FitResult": ".fitting",
         "fit": ".fitting",
+        "Relaxed": ".simulation",
         "RunResult": ".simulation",
         "Scenario": ".io.scenario",
         "SolverStats": ".io.records",

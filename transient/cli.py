@@ -18,23 +18,27 @@ def _steady(args) -> int:
     from .errors import NonConvergence, NoSteadyState
     from .integration import interrupts
     from .io.scenario import load, unused_settings
-    from .models import scenes
-    from .models.steady import steady_state
     from .physics import laws
-    from .simulation.plans import plan
+    from .simulation import Relaxed, steady
+
+    def relaxing(e):
+        print(f"transient steady: the direct Newton solve failed ({e}); relaxing instead", file=sys.stderr)
 
     interrupts.stage("jax")
     scenario = load(args.scenario)
     t0 = time.perf_counter()
     try:
-        if scenario.parameters.layer.compliant:
-            plan(scenario)  # the run settings too: a bad file is reported by every verb
-        s = steady_state(scenario.parameters)
+        s = steady(scenario, on_relax=relaxing)
     except (NoSteadyState, NonConvergence) as e:
-        if not scenario.parameters.layer.compliant or not scenes.get(scenario.scene.kind).buoyancy_steady:
-            print(f"transient steady: {e}", file=sys.stderr)
-            return 1
-        return _relaxed(args, scenario, e, t0)
+        print(f"transient steady: {e}", file=sys.stderr)
+        return 1
+    if isinstance(s, Relaxed):
+        if s.run.status == "interrupted":  # the command's interrupt (`main`): its name and exit code, no state printed
+            raise KeyboardInterrupt
+        out = s.as_dict() | {"wall_s": time.perf_counter() - t0}
+        lines = report.relaxed_lines(scenario, out, s.succeeded, s.run.message)
+        print(json.dumps(out, indent=2) if args.json else "\n".join(lines))
+        return 0 if s.succeeded else 1
     for w in unused_settings(scenario, verb="steady"):
         print(f"transient steady: warning: {w}", file=sys.stderr)
     if s.wall_law_error > laws.LAW_TOLERANCE:
@@ -50,48 +54,6 @@ def _steady(args) -> int:
     else:
         print("\n".join(report.steady_lines(scenario, s, out)))
     return 0
-
-
-def _relaxed(args, scenario, failure: Exception, t0: float) -> int:
-    """`steady` where the direct Newton solve failed: the relaxation (`simulation.relax`) reported in its place,
-    saying so; exit 0 if it reached the steady state."""
-    from . import report
-    from .simulation import relax
-    from .simulation.relaxation import newton_checked
-
-    print(f"transient steady: the direct Newton solve failed ({failure}); relaxing instead", file=sys.stderr)
-    r = relax(scenario)
-    if r.status == "interrupted":  # the command's interrupt (`main`): its name and exit code, no state printed
-        raise KeyboardInterrupt
-    s, ok = r.steady, r.status == "steady"
-    out = {
-        "method": "relaxation",
-        "status": str(r.status),
-        "direct_error": f"{type(failure).__name__}: {failure}",
-        "u_c": s.u_c,
-        "h_f": s.h_f,
-        "h_min": s.h_min,
-        "omega": s.omega,
-        "t_final": s.t_final,
-        "steady_measure": float(r.series["steady_measure"][-1]),
-        "steps": r.solver.steps,
-        "grid_n": r.setup.grid.n,
-        "wall_law": scenario.parameters.wall_law,
-        "wall_law_reason": scenario.parameters.wall_law_reason,
-        "parameters": scenario.parameters.flat(),
-    }
-    if ok:  # the relaxed state as Newton's start: a root, refined, differentiable
-        root, agreement, why = newton_checked(r)
-        if root is not None:
-            out["newton_from_relaxation"], out["newton_agreement"] = root.as_dict(), agreement
-        elif why:
-            out["newton_error"] = why
-    out["wall_s"] = time.perf_counter() - t0
-    if args.json:
-        print(json.dumps(out, indent=2))
-    else:
-        print("\n".join(report.relaxed_lines(scenario, out, r.status == "steady", r.message)))
-    return 0 if ok else 1
 
 
 def _run(args) -> int:

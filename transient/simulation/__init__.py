@@ -13,6 +13,7 @@ __all__ = [
     "BLOCK",
     "MAX_BLOCKS",
     "Plan",
+    "Relaxed",
     "RunResult",
     "SOFT_LAMBDA_STAR",
     "Setup",
@@ -28,6 +29,7 @@ __all__ = [
     "relax",
     "run",
     "run_batch",
+    "steady",
     "steady_summary",
     "to_si",
 ]
@@ -54,5 +56,7 @@ __getattr__, __dir__ = exports(
         "run": ".runner",
         "run_batch": ".batch",
         "relax": ".relaxation",
+        "Relaxed": ".relaxation",
+        "steady": ".relaxation",
     },
 )

@@ -1,4 +1,5 @@
-"""The steady state by relaxation: a scenario's transient run to its steady stop, in this process."""
+"""A scenario's steady state (`steady`): the direct solve, or, where it fails, the relaxation, a transient run to its
+steady stop in this process, and Newton from the relaxed film."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from ..errors import NonConvergence, NoSteadyState
 from ..integration.outcomes import Status
 from ..io.scenario import Scenario
 from ..models import contact, scenes
+from ..models.steady import SteadyState
 from ..physics import laws
 from ..physics.reference import Reference
 from . import plans
@@ -94,6 +96,74 @@ def newton_checked(r: RunResult) -> tuple:
     return (None, None, "") if root is None else (root, differences(r.steady, root), "")
 
 
+@dataclasses.dataclass
+class Relaxed:
+    """The steady state of a scenario whose direct solve failed, by relaxation (`steady`): the run (`RunResult`,
+    no file; its `steady` the relaxed state, SI), why the direct solve failed, and Newton from the relaxed film
+    (`newton_checked`): its root with the relaxation's `differences` from it, or why it failed ("" where the run kept
+    no film)."""
+
+    run: RunResult
+    direct_error: str
+    root: SteadyState | None
+    agreement: dict | None
+    newton_error: str
+
+    @property
+    def succeeded(self) -> bool:
+        """Whether the relaxation reached the steady state."""
+        return self.run.status == "steady"
+
+    def as_dict(self) -> dict:
+        """The record `transient steady --json` prints for it (SI)."""
+        r, p = self.run, self.run.setup.scenario.parameters
+        s = r.steady
+        out = {
+            "method": "relaxation",
+            "status": str(r.status),
+            "direct_error": self.direct_error,
+            "u_c": s.u_c,
+            "h_f": s.h_f,
+            "h_min": s.h_min,
+            "omega": s.omega,
+            "t_final": s.t_final,
+            "steady_measure": float(r.series["steady_measure"][-1]),
+            "steps": r.solver.steps,
+            "grid_n": r.setup.grid.n,
+            "wall_law": p.wall_law,
+            "wall_law_reason": p.wall_law_reason,
+            "parameters": p.flat(),
+        }
+        if self.root is not None:
+            out["newton_from_relaxation"], out["newton_agreement"] = self.root.as_dict(), self.agreement
+        elif self.newton_error:
+            out["newton_error"] = self.newton_error
+        return out
+
+
+def steady(scenario: Scenario, on_relax=None) -> SteadyState | Relaxed:
+    """The steady state of a scenario: the direct solve (`models.steady.steady_state`, a `SteadyState`), or, for a
+    compliant layer in a scene whose steady state carries the loads, where that fails, the relaxation (`Relaxed`;
+    `on_relax(error)` is called before it starts). Its run settings are checked first (`plans.plan`), as every
+    command checks them. NoSteadyState or NonConvergence where the direct solve fails and no relaxation applies."""
+    from ..models.steady import steady_state
+
+    compliant = scenario.parameters.layer.compliant
+    if compliant:
+        plans.plan(scenario)
+    try:
+        return steady_state(scenario.parameters)
+    except (NoSteadyState, NonConvergence) as e:
+        if not compliant or not scenes.get(scenario.scene.kind).buoyancy_steady:
+            raise
+        failure = e
+    if on_relax is not None:
+        on_relax(failure)
+    r = relax(scenario)
+    root, agreement, why = newton_checked(r) if r.status == "steady" else (None, None, "")
+    return Relaxed(r, f"{type(failure).__name__}: {failure}", root, agreement, why)
+
+
 def _lubricated_start(scenario: Scenario) -> Scenario:
     """The scenario, or, where its default start is refused as beyond lubrication, the same started at half the
     largest gap allowed (`plans.MAX_GAP_OVER_RADIUS`)."""
@@ -115,4 +185,4 @@ def _relaxed(scenario: Scenario) -> RunResult:
     return r
 
 
-__all__ = ["differences", "newton_checked", "newton_from", "relax"]
+__all__ = ["Relaxed", "differences", "newton_checked", "newton_from", "relax", "steady"]
