@@ -247,15 +247,9 @@ def _figures(args) -> int:
     from .post.plots import WALL_LAW_FIGURE, figure_wall_laws, steady_figures
 
     if args.models:
-        from .studies.hierarchy import MODELS_FIGURE, TRUNCATION_FIGURE, figure_models, figure_truncation
+        from .studies import hierarchy
 
-        os.makedirs(args.output, exist_ok=True)
-        data = figure_models(os.path.join(args.output, MODELS_FIGURE))
-        with open(os.path.join(args.output, "models_error_cost.json"), "w") as f:
-            json.dump(data, f, indent=1)
-        figure_truncation(os.path.join(args.output, TRUNCATION_FIGURE))
-        print(os.path.join(args.output, MODELS_FIGURE))
-        print(os.path.join(args.output, TRUNCATION_FIGURE))
+        print("\n".join(hierarchy.write(args.output)))
         return 0
     if args.regimes:
         from .studies import regimes
@@ -330,6 +324,7 @@ def _table_from_json(args, what: str, md_name: str, keys: tuple, table, readme_t
 
 
 def _bench(args) -> int:
+    from . import report
     from .studies import bench as b
     from .studies.readme import replace_block
 
@@ -363,47 +358,7 @@ def _bench(args) -> int:
         )
         print(json.dumps({k: r[k] for k in keys}, default=json_default))
         return 0
-    print(r["case"])
-    print(
-        f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'total err':>10s} {'wall [s]':>9s} {'compile [s]':>11s}"
-    )
-    for row in r["rows"]:
-        if "rtol" not in row:
-            print(f"{row['name']:16s} {row['status']}")
-            continue
-        err, tot = (f"{row[k]:.2e}" if row.get(k) is not None else "-" for k in ("error", "total_error"))
-        print(
-            f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {tot:>10s} {row['wall_s']:9.3f} "
-            f"{row['compile_s']:11.2f}"
-        )
-    print("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
-    print(
-        f"ratios (above 1: the default is faster; medians of {r['repeats']} runs, spread in brackets): "
-        + ", ".join(
-            f"{k} {v:.3g}" + (" [{:.3g}, {:.3g}]".format(*r["ratio_spread"][k]) if k in r["ratio_spread"] else "")
-            for k, v in r["ratios"].items()
-        )
-    )
-    dom = r["pareto_dominated_default_points"]
-    print(
-        "default on the Pareto front (total error against wall time)"
-        + (
-            ": yes"
-            if not dom
-            else ", except: "
-            + "; ".join(
-                f"rtol {d['rtol']:g} ({d['error']:.2e} in {d['wall_s']:.3f} s) beaten by {d['beaten_by']} ({d['its_error']:.2e} in "
-                f"{d['its_wall_s']:.3f} s)"
-                for d in dom
-            )
-        )
-    )
-    su = r["start_up"]
-    print(
-        f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
-        f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
-        f"(wall {su['wall_s_second_process']:.2f} s)"
-    )
+    print("\n".join(report.bench_lines(r)))
     print(f"charts and table in {args.output}/")
     return 0
 

@@ -199,4 +199,54 @@ def inspect_lines(file: str, tr, a: dict) -> list[str]:
     return lines
 
 
-__all__ = ["closed_label", "inspect_lines", "no_closed_form", "relaxed_lines", "run_lines", "steady_lines"]
+def bench_lines(r: dict) -> list[str]:
+    """`transient bench`'s summary of its result `r` (`studies.bench.bench`): each run, the times to 1e-6, the
+    ratios, the Pareto check and the start-up."""
+    lines = [
+        r["case"],
+        f"{'name':16s} {'rtol':>8s} {'status':>12s} {'error':>10s} {'total err':>10s} {'wall [s]':>9s} {'compile [s]':>11s}",
+    ]
+    for row in r["rows"]:
+        if "rtol" not in row:
+            lines.append(f"{row['name']:16s} {row['status']}")
+            continue
+        err, tot = (f"{row[k]:.2e}" if row.get(k) is not None else "-" for k in ("error", "total_error"))
+        lines.append(
+            f"{row['name']:16s} {row['rtol']:8.0e} {row['status'][:12]:>12s} {err:>10s} {tot:>10s} {row['wall_s']:9.3f} "
+            f"{row['compile_s']:11.2f}"
+        )
+    lines.append("wall time to 1e-6 error: " + ", ".join(f"{k} {v:.3g} s" for k, v in r["time_at_1e-6"].items()))
+    lines.append(
+        f"ratios (above 1: the default is faster; medians of {r['repeats']} runs, spread in brackets): "
+        + ", ".join(
+            f"{k} {v:.3g}" + (" [{:.3g}, {:.3g}]".format(*r["ratio_spread"][k]) if k in r["ratio_spread"] else "")
+            for k, v in r["ratios"].items()
+        )
+    )
+    dom = r["pareto_dominated_default_points"]
+    beaten = "; ".join(
+        f"rtol {d['rtol']:g} ({d['error']:.2e} in {d['wall_s']:.3f} s) beaten by {d['beaten_by']} ({d['its_error']:.2e} in "
+        f"{d['its_wall_s']:.3f} s)"
+        for d in dom
+    )
+    lines.append(
+        "default on the Pareto front (total error against wall time)" + (": yes" if not dom else f", except: {beaten}")
+    )
+    su = r["start_up"]
+    lines.append(
+        f"'transient run' on the default scenario, fresh cache: first process compile {su['compile_s_first_process']:.2f} s "
+        f"(wall {su['wall_s_first_process']:.2f} s), second process compile {su['compile_s_second_process']:.2f} s "
+        f"(wall {su['wall_s_second_process']:.2f} s)"
+    )
+    return lines
+
+
+__all__ = [
+    "bench_lines",
+    "closed_label",
+    "inspect_lines",
+    "no_closed_form",
+    "relaxed_lines",
+    "run_lines",
+    "steady_lines",
+]

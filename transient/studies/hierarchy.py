@@ -175,6 +175,19 @@ def figure_truncation(path: str, data: dict | None = None) -> dict:
     return data
 
 
+def write(outdir: str) -> list[str]:
+    """Both figures under outdir, with the error-and-cost data (models_error_cost.json); their paths."""
+    import json
+    import os
+
+    os.makedirs(outdir, exist_ok=True)
+    paths = [os.path.join(outdir, MODELS_FIGURE), os.path.join(outdir, TRUNCATION_FIGURE)]
+    with open(os.path.join(outdir, "models_error_cost.json"), "w") as f:
+        json.dump(figure_models(paths[0]), f, indent=1)
+    figure_truncation(paths[1])
+    return paths
+
+
 __all__ = [
     "LAMBDA_STARS",
     "MODELS_FIGURE",
@@ -183,4 +196,5 @@ __all__ = [
     "figure_models",
     "figure_truncation",
     "truncation",
+    "write",
 ]
