@@ -60,8 +60,9 @@ def whole_line_operator(
 
 
 BLOCK = 2**26
-"""Doubles in a working block of `whole_line_operators` (the samples of a group of columns; a quarter of it for a
-group of phases): the spectra of all columns are kept (N (n - 1) complex numbers), nothing else of that size."""
+"""Doubles in a working block of `whole_line_operators` (the samples of a group of columns; for `_at_nodes`, the
+twice-finer sums of a group): the spectra of all columns are kept (N (n - 1) complex numbers), nothing else of that
+size."""
 
 
 def whole_line_operators(
@@ -69,7 +70,7 @@ def whole_line_operators(
 ) -> list:
     """`whole_line_operator` for each multiplier `multipliers(kappa)` returns (a tuple), sharing the sampling: the
     operator is linear in its multiplier, so a multiplier's derivative gives the operator's. The samples are
-    transformed a group of columns at a time, the phases summed a group of wavenumbers at a time (`BLOCK`)."""
+    transformed, and summed at the nodes, a group of columns at a time (`BLOCK`)."""
     n = grid.n
     x, xi, kappa, shift = _samples(grid, box, spacing)
     thick = None if tau is None else Thick(grid, tau, x, spacing)
@@ -143,15 +144,15 @@ def _at_nodes(grid: WholeLine, kappa, F, factor) -> np.ndarray:
     K = kappa.size  # the half spectrum of N = 2 (K - 1) samples over a box 2 pi/kappa[1] wide
     N = 2 * (K - 1)
     M = 2 * N
-    tau = math.pi * SPREAD / (3.0 * N**2)  # the Gaussian e^{-y^2/(4 tau)} in the phase y = 2 pi X/box
-    scale = math.sqrt(math.pi / tau) * np.exp(np.arange(K) ** 2 * tau) * factor
+    t_g = math.pi * SPREAD / (3.0 * N**2)  # the Gaussian e^{-y^2/(4 t_g)} in the phase y = 2 pi X/box
+    scale = math.sqrt(math.pi / t_g) * np.exp(np.arange(K) ** 2 * t_g) * factor
     u = X[inner] * (M * kappa[1] / (2 * math.pi))  # the nodes in steps of the fine grid, signed (exact near X = 0)
     start = np.floor(u)
     offsets = np.arange(1 - SPREAD, SPREAD + 1)
-    gauss = np.exp(-((((u - start)[:, None] - offsets) * (2 * math.pi / M)) ** 2) / (4 * tau)) / M
+    gauss = np.exp(-((((u - start)[:, None] - offsets) * (2 * math.pi / M)) ** 2) / (4 * t_g)) / M
     rows = np.mod(start.astype(np.int64)[:, None] + offsets, M)
     out = np.zeros((X.size, F.shape[1]))
-    width = max(1, BLOCK // M)
+    width = max(1, BLOCK // (2 * M))
     for j in range(0, F.shape[1], width):
         columns = slice(j, j + width)
         b = np.zeros((M // 2 + 1, F[:, columns].shape[1]), dtype=complex)

@@ -43,7 +43,7 @@ class Thick:
     spacing h): the window, the low part's panels and the tail's quadrature."""
 
     def __init__(self, grid, tau: float, x: np.ndarray, spacing: float):
-        self.tau, self.spacing = float(tau), float(spacing)
+        self.tau = float(tau)
         box = x.size * spacing
         self.sigma = TAPER / box
         self.mid = FLAT / self.tau + EDGE * self.sigma
