@@ -177,3 +177,22 @@ def test_a_sampling_too_fine_for_its_box_is_refused_by_name():
     with pytest.raises(Unsampled, match=r"4e\+07 samples.*h_e/l = 0\.5\b.*more than 4194304") as e:
         _sampling(WholeLine(64, 1.0, (-0.5, 0.5, 1e-4)), 0.5)
     assert isinstance(e.value, NonConvergence)
+
+
+def test_a_thick_layers_derivative_operators_are_its_operators_derivatives():
+    # The fit differentiates the operator through its multiplier's derivatives (`whole_line_operators`); with the low
+    # wavenumbers and far pressure taken apart, the split's window and tail take them too. Against central differences
+    # of the split operator in h_e/l and nu: the differences fall as h^2 (measured 1.9e-9 and 8.5e-8 at h = 1e-4,
+    # 9e-11 and 8.7e-10 at 1e-5), so at 1e-5 the tolerance is 1e-8.
+    from transient.discretisation.influence import layer_multiplier_derivatives, whole_line_operators
+
+    grid, tau, nu, box, spacing, h = WholeLine(32, 1.0), 1e4, 0.45, 1000.0, 0.05, 1e-5
+    d_tau, d_nu = whole_line_operators(grid, lambda k: layer_multiplier_derivatives(k, tau, nu), box, spacing, tau)
+
+    def A(t, n):
+        return whole_line_operator(grid, lambda k: layer_multiplier(k, t, n), box, spacing, tau)
+
+    fd_tau = (A(tau * (1 + h), nu) - A(tau * (1 - h), nu)) / (2 * h * tau)
+    fd_nu = (A(tau, nu + h) - A(tau, nu - h)) / (2 * h)
+    assert np.max(np.abs(d_tau - fd_tau)) < 1e-8 * np.max(np.abs(fd_tau))
+    assert np.max(np.abs(d_nu - fd_nu)) < 1e-8 * np.max(np.abs(fd_nu))
