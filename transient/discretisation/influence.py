@@ -93,8 +93,8 @@ def whole_line_operators(
         out.append(A)
     if thick is not None:
         tail = spectral.interpolation_columns(n, thick.xi_tail, slice(1, n))
-        for i, A in enumerate(out):
-            A[:, 1:n] += thick.opening(grid, lambda k, i=i: multipliers(k)[i], moments, tail)
+        for A, low in zip(out, thick.openings(grid, multipliers, moments, tail)):
+            A[:, 1:n] += low
     return out
 
 
@@ -112,7 +112,7 @@ def whole_line_opening(
     out = _at_nodes(grid, kappa, np.fft.rfft(samples, axis=0), factor)[:, 0]
     if thick is not None:
         tail = spectral.interpolate(values, thick.xi_tail)[:, None]
-        out += thick.opening(grid, multiplier, thick.moments(samples), tail)[:, 0]
+        out += thick.openings(grid, lambda k: (multiplier(k),), thick.moments(samples), tail)[0][:, 0]
     return out
 
 

@@ -82,29 +82,31 @@ class Thick:
         padded[: self.size] = I
         return np.einsum("bsj,sm->bmj", padded.reshape(self.blocks, self.B, -1), self.T).reshape(-1, I.shape[1])
 
-    def opening(self, grid, multiplier, moments, tail_columns) -> np.ndarray:
-        """The low part's and the tail's opening at the nodes (nodes x columns), for `multiplier` (one of a
-        `multipliers` tuple: a function of kappa), from the samples' `moments` and the pressure's values at the tail
-        points `tail_columns`."""
+    def openings(self, grid, multipliers, moments, tail_columns) -> list[np.ndarray]:
+        """The low part's and the tail's opening at the nodes (nodes x columns) for each multiplier `multipliers`
+        returns (a tuple, as `influence.whole_line_operators` takes), from the samples' `moments` and the pressure's
+        values at the tail points `tail_columns`: the transform, phases and kernel's cosines computed once."""
         X = grid.X
-        out = np.zeros((X.size, moments.shape[1]))
         spectrum = self.E @ moments  # the samples' transform at the panels' kappa
-        f = (self.wq * np.asarray(multiplier(self.kq)) * self.window(self.kq) / math.pi)[:, None]
         phase = np.outer(X[self.low], self.kq)
-        out[self.low] = np.cos(phase) @ (f * spectrum.real) - np.sin(phase) @ (f * spectrum.imag)
-        if self.near.size:
-            out[self.near] += (self.kernel(X[self.near], multiplier) * self.wt) @ tail_columns
-        return out
-
-    def kernel(self, X, multiplier) -> np.ndarray:
-        """G(X_i - x_t) at the nodes X and the tail points."""
-        K = self.K
-        A = 1e3 * K * float(np.asarray(multiplier(np.array([1e3 * K])))[0])  # m = A/|kappa| there
-        f = self.wkt * np.asarray(multiplier(self.kt)) / math.pi
-        cX, sX = np.cos(np.outer(X, self.kt)), np.sin(np.outer(X, self.kt))
+        cos, sin = np.cos(phase), np.sin(phase)
+        windowed = self.wq * self.window(self.kq) / math.pi
+        near = X[self.near]
+        cX, sX = np.cos(np.outer(near, self.kt)), np.sin(np.outer(near, self.kt))
         cx, sx = np.cos(np.outer(self.kt, self.xt)), np.sin(np.outer(self.kt, self.xt))
-        G = (cX * f) @ cx + (sX * f) @ sx
-        return G - A * sici(K * np.abs(X[:, None] - self.xt[None, :]))[1] / math.pi
+        ci = sici(self.K * np.abs(near[:, None] - self.xt[None, :]))[1] / math.pi
+        far = 1e3 * self.K  # there m = A/|kappa|
+        out = []
+        for m_low, m_tail, m_far in zip(multipliers(self.kq), multipliers(self.kt), multipliers(np.array([far]))):
+            f = (windowed * np.asarray(m_low))[:, None]
+            opening = np.zeros((X.size, moments.shape[1]))
+            opening[self.low] = cos @ (f * spectrum.real) - sin @ (f * spectrum.imag)
+            if self.near.size:
+                g = self.wkt * np.asarray(m_tail) / math.pi
+                G = (cX * g) @ cx + (sX * g) @ sx - far * float(np.asarray(m_far)[0]) * ci  # G(X_i - x_t)
+                opening[self.near] += (G * self.wt) @ tail_columns
+            out.append(opening)
+        return out
 
 
 def _panels(tau: float, top: float, span: float) -> tuple[np.ndarray, np.ndarray]:
