@@ -212,6 +212,8 @@ def test_os_errors_exit_2_with_one_line(tmp_path, capsys):
     [
         ({"scene": {"times_s": [0.0, 1.0]}}, "scene.times_s is not used"),
         ({"initial": {"restart_file": "x.h5"}}, "initial.restart_file is not used"),
+        # the default start has its loads full from the first instant: a ramp from them to them does nothing
+        ({"initial": {"load_ramp_s": 3.0}}, "initial.load_ramp_s is not used: the loads start at their full values"),
     ],
 )
 def test_settings_given_but_not_used_are_warned_about(tmp_path, capsys, extra, warning):

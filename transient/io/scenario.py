@@ -458,6 +458,13 @@ def unused_settings(scenario: Scenario, verb: str = "run") -> list[str]:
         out.append(
             f"initial.restart_file is not used: it needs initial.kind = 'restart' (the file has {scenario.initial.kind!r})"
         )
+    if scenario.initial.kind not in ("rest", "restart"):
+        for key in ("initial.load_ramp_s", "initial.load_ramp_gap_times"):
+            if key in given:
+                out.append(
+                    f"{key} is not used: the loads start at their full values (initial.kind = "
+                    f"{scenario.initial.kind!r}); a ramp needs initial.kind = 'rest' or 'restart'"
+                )
     if scene.kinematics_given:
         for key in ("initial.gap_m", "initial.gap_over_steady"):
             if key in given:
