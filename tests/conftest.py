@@ -1,6 +1,12 @@
 import os
+import sys
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+if "numpy" in sys.modules:  # configure() below could no longer give NumPy's BLAS one thread, as the command does
+    raise RuntimeError(
+        "NumPy was imported before tests/conftest.py (by a pytest plugin?): its BLAS would run one thread per core "
+        "in each test process; disable that plugin in pyproject.toml's addopts, as for jaxtyping"
+    )
 
 import pytest  # noqa: E402
 
