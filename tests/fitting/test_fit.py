@@ -7,11 +7,13 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 import transient
 from transient.cli import main
 from transient.errors import FitError
 from transient.fitting import Data, Free, read_data
+from transient.fitting.fit import GOODNESS
 from transient.fitting.parameters import NUMERIC_KEYS
 from transient.io.scenario import load
 from transient.models.steady import steady_state
@@ -55,11 +57,12 @@ def test_fitted_intervals_cover_the_truth_as_often_as_they_say(winkler):
     G = sc.parameters.layer.shear_modulus
     start = sc.replace({"layer.shear_modulus_Pa": 2 * G, "layer.poisson_ratio": sc.parameters.layer.poisson_ratio})
     rng = np.random.default_rng(20261222)
-    z = []
+    z, p = [], []
     trials = 30
     for _ in range(trials):
         values = exact * (1 + NOISE * rng.standard_normal(exact.shape))
         r = transient.fit(_data(exact, values), start, [Free("layer.shear_modulus_Pa")])
+        p.append(r.p_value)
         sd = r.std_error["layer.shear_modulus_Pa"] / r.estimate["layer.shear_modulus_Pa"]  # of log G
         z.append((math.log(r.estimate["layer.shear_modulus_Pa"]) - math.log(G)) / sd)
         lo, hi = r.interval["layer.shear_modulus_Pa"]
@@ -68,6 +71,27 @@ def test_fitted_intervals_cover_the_truth_as_often_as_they_say(winkler):
     for level, q in ((0.95, 1.959963984540054), (0.682689492137086, 1.0)):
         lo, hi = _binomial_region(trials, level)
         assert lo <= int(np.sum(z < q)) <= hi, (level, np.sum(z < q), (lo, hi))
+    # the goodness of fit: with the model right and the sigmas the noise's, each sum of squares is chi-square with
+    # N - k = 5 degrees of freedom (to the model's linearisation over 1 % noise), so its tail probabilities are
+    # uniform on (0, 1): Kolmogorov-Smirnov at level 1 %
+    assert scipy.stats.kstest(p, "uniform").pvalue > 0.01, sorted(p)
+
+
+def test_residuals_the_sigmas_cannot_explain_are_warned_of(winkler):
+    """The viscosity fitted with the modulus held at twice the truth, to noiseless data with 1 % sigmas: no
+    viscosity explains both u_c and Omega at three angles, the sum of squares lies far in its chi-square tail, and
+    the fit says so beside its estimate; fitted together with the modulus, the same data leave no warning (a
+    sum of squares of 0, far in the lower tail, would be warned of as sigmas too large: the data here carry the
+    noise the sigmas state)."""
+    sc, exact = winkler
+    held = sc.replace({"layer.shear_modulus_Pa": 2 * sc.parameters.layer.shear_modulus})
+    values = exact * (1 + NOISE * np.random.default_rng(7).standard_normal(exact.shape))
+    r = transient.fit(_data(exact, values), held, [Free("liquid.viscosity_Pa_s")])
+    assert r.p_value < 1e-12 and math.isfinite(r.estimate["liquid.viscosity_Pa_s"])
+    assert any("larger than the sigmas allow" in w for w in r.warnings), r.warnings
+    r = transient.fit(_data(exact, values), held, [Free("liquid.viscosity_Pa_s"), Free("layer.shear_modulus_Pa")])
+    assert GOODNESS < r.p_value < 1 - GOODNESS
+    assert not any("sigmas" in w for w in r.warnings), r.warnings
 
 
 def test_the_winkler_thickness_modulus_degeneracy_is_named(winkler):

@@ -38,6 +38,10 @@ MAX_EVALUATIONS = 200
 SINGULAR = 1e-7
 """A Jacobian whose smallest singular value is below this share of its largest leaves a combination of the free
 parameters undetermined (exact degeneracies sit at round-off, ~1e-15; a resolved one well above)."""
+GOODNESS = 1e-3
+"""With sigma columns, a sum of squares in either tail of its chi-square distribution (N - k degrees of freedom)
+beyond this probability is warned of: the model at its best does not explain the data within their sigmas, or the
+sigmas are far too large; the intervals assume neither."""
 PENALTY = 1e8
 """The weighted residual of every measurement at an iterate where the model has no value (outside the scenario's
 ranges, or no steady state): the solver rejects the step and shortens the next."""
@@ -81,6 +85,8 @@ class FitResult:
     scenario: Scenario
     resolved_change: float
     weighting: str
+    p_value: float = math.nan
+    """With sigma columns, P(chi-square with `dof` degrees of freedom >= the sum of squares); NaN without."""
     warnings: list = dataclasses.field(default_factory=list)
 
     def as_dict(self) -> dict:
@@ -107,6 +113,7 @@ class FitResult:
             "dof": self.dof,
             "residual_scale": self.scale,
             "weighting": self.weighting,
+            "p_value": None if not math.isfinite(self.p_value) else self.p_value,
             "singular_values": self.singular_values.tolist(),
             "undetermined": self.undetermined,
             "starts": [dataclasses.asdict(s) for s in self.starts],
@@ -409,6 +416,18 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
     }
     residuals = np.full(data.values.shape, np.nan)
     residuals[model.mask] = r
+    p_value = _chi_square_tail(ssr, dof) if model.weighting == "sigma" else math.nan
+    if math.isfinite(p_value) and min(p_value, 1.0 - p_value) < GOODNESS:
+        side = (
+            "larger than the sigmas allow: the model at its best does not explain the data (a key held at a wrong "
+            "value, a wrong wall law or scene), or the sigmas are too small"
+            if p_value < 0.5
+            else "much smaller than the sigmas: the sigmas are too large"
+        )
+        model.warnings.append(
+            f"the residuals are {side} (sum of squares {ssr:.4g} over {dof} degrees of freedom, chi-square "
+            f"P(>=) = {p_value:.2g}); the intervals, which assume the model and the sigmas, mean little"
+        )
     for f, x in zip(free, phi):
         if f.lower is not None and abs(float(x)) > 12.0:  # within ~6e-6 of the span's end
             end = f.lower if x < 0 else f.upper
@@ -438,6 +457,7 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
         scenario=model.scenario.replace(values),
         resolved_change=change,
         weighting=model.weighting,
+        p_value=p_value,
         warnings=list(dict.fromkeys(model.warnings)),
     )
 
@@ -455,6 +475,13 @@ def _combination(free, v, s_max, s) -> dict:
     return {"direction": {f.key: c for f, c in terms}, "relative_singular_value": float(s / s_max), "in_words": words}
 
 
+def _chi_square_tail(ssr: float, dof: int) -> float:
+    """P(X >= ssr) for X chi-square with `dof` degrees of freedom; NaN without a degree of freedom."""
+    from scipy.stats import chi2
+
+    return float(chi2.sf(ssr, dof)) if dof > 0 else math.nan
+
+
 def _t_quantile(p: float, dof: int) -> float:
     """Student's t quantile with `dof` degrees of freedom."""
     from scipy.stats import t
@@ -462,4 +489,4 @@ def _t_quantile(p: float, dof: int) -> float:
     return float(t.ppf(p, dof)) if dof > 0 else math.nan
 
 
-__all__ = ["MAX_EVALUATIONS", "SINGULAR", "TOL", "FitResult", "Free", "Start", "fit"]
+__all__ = ["GOODNESS", "MAX_EVALUATIONS", "SINGULAR", "TOL", "FitResult", "Free", "Start", "fit"]

@@ -36,6 +36,7 @@ def lines(r: FitResult) -> list[str]:
     out.append(
         f"  residuals: sum of squares {chi:.4g} over {r.dof} degrees of freedom ({weights}); "
         f"residual scale {math.sqrt(r.scale) if math.isfinite(r.scale) else math.nan:.3g}"
+        + (f"; chi-square P(>=) = {r.p_value:.2g}" if math.isfinite(r.p_value) else "")
     )
     if r.data.times is None:  # series: every evaluation is already a run from the start
         out.append(
