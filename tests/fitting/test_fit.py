@@ -2,6 +2,7 @@
 intervals that cover the truth as often as they say; the Winkler layer's thickness-modulus degeneracy named; bad
 data refused by row and column; the command's report, record and figure."""
 
+import dataclasses
 import json
 import math
 
@@ -147,6 +148,27 @@ def test_a_row_the_direct_solve_misses_is_relaxed_and_fitted_as_the_others(winkl
     assert relaxed.estimate["liquid.viscosity_Pa_s"] == pytest.approx(
         direct.estimate["liquid.viscosity_Pa_s"], rel=1e-7
     )
+
+
+def test_as_many_keys_as_measurements_without_sigmas_leave_no_error_bars_and_say_so(winkler):
+    """One speed, one free key, no sigmas: the fit matches it (N = k), and with no residual left to size the
+    errors the key has no standard error and its interval no ends (NaN: an interval through an undefined width was
+    once printed [inf, inf]), and the report says why. The same speed with its sign reversed is named."""
+    sc, exact = winkler
+    data = Data("one", ("incline.angle_deg",), np.array([[10.0]]), ("u_c_m_s",), exact[1:2, :1], None)
+    r = transient.fit(
+        data, sc.replace({"liquid.viscosity_Pa_s": 2 * sc.parameters.liquid.viscosity}), [Free("liquid.viscosity_Pa_s")]
+    )
+    assert r.dof == 0 and r.estimate["liquid.viscosity_Pa_s"] == pytest.approx(sc.parameters.liquid.viscosity, rel=1e-7)
+    assert math.isnan(r.std_error["liquid.viscosity_Pa_s"])
+    assert all(math.isnan(end) for end in r.interval["liquid.viscosity_Pa_s"])
+    assert any("no residual is left to size the errors" in w for w in r.warnings), r.warnings
+    assert not any("opposite sign" in w for w in r.warnings)
+    # the speed measured up the slope (the sign convention's commonest slip): no viscosity reverses the model's
+    # speed, and the fit names the row
+    flipped = dataclasses.replace(data, values=-data.values)
+    r = transient.fit(flipped, sc, [Free("liquid.viscosity_Pa_s")])
+    assert any("opposite sign to the fitted model's (row 1 u_c_m_s)" in w for w in r.warnings), r.warnings
 
 
 @pytest.mark.parametrize(

@@ -428,6 +428,21 @@ def _result(model: _Model, free, phi, r, J_phi, predictions, starts, change) -> 
             f"the residuals are {side} (sum of squares {ssr:.4g} over {dof} degrees of freedom, chi-square "
             f"P(>=) = {p_value:.2g}); the intervals, which assume the model and the sigmas, mean little"
         )
+    with np.errstate(invalid="ignore"):
+        signed = np.array([c in ("u_c_m_s", "omega_rad_s") for c in data.columns])  # h_f < 0 is a state
+        opposite = np.argwhere(signed & data.measured & (np.sign(predictions) * np.sign(data.values) < 0))
+    if len(opposite):
+        where = ", ".join(f"row {i + 1} {data.columns[j]}" for i, j in opposite[:4])
+        more = f" and {len(opposite) - 4} more" if len(opposite) > 4 else ""
+        model.warnings.append(
+            f"{len(opposite)} measured value(s) have the opposite sign to the fitted model's ({where}{more}): "
+            "x and u_c point down the slope and Omega > 0 is rolling (docs/model.md section 1)"
+        )
+    if dof <= 0 and model.weighting != "sigma":
+        model.warnings.append(
+            f"{n} measurement(s) for {k} free key(s): no residual is left to size the errors without sigma columns, "
+            "so the keys have no error bars, and nothing checks the model against the data"
+        )
     for f, x in zip(free, phi):
         if f.lower is not None and abs(float(x)) > 12.0:  # within ~6e-6 of the span's end
             end = f.lower if x < 0 else f.upper

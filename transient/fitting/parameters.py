@@ -64,7 +64,8 @@ class Free:
 
 
 def _exp(x: float) -> float:
-    return math.exp(x) if x < 709.0 else math.inf
+    """e^x, inf past float64's range, NaN at NaN."""
+    return math.inf if x >= 709.0 else math.exp(x)
 
 
 def _sigmoid(x: float) -> float:
