@@ -14,6 +14,8 @@ from ..io.scenario import load
 
 MODELS_FIGURE = "models_error_cost.png"
 LAMBDA_STARS = (0.005, 0.01, 0.02, 0.04, 0.08, 0.16, 0.3)
+REFERENCE_TOLERANCES = (1e-10, 1e-13)
+"""(rtol, atol) of the full-model run the errors are measured against."""
 
 _SCENARIO = """extends = "{base}"
 [layer]
@@ -46,15 +48,22 @@ def _scenario(folder: str, lam: float, model: str):
 
 
 def error_and_cost(lambda_stars=LAMBDA_STARS) -> dict:
-    """For each Lambda*: each model's largest relative error against the full model over the run (h_f, u_c; Omega
-    after 20 elastic times; the rigid one over the time before it reaches contact), its steps and integration time."""
+    """For each Lambda*: each model's largest relative error against the full model at REFERENCE_TOLERANCES over
+    the run (h_f, u_c; Omega after 20 elastic times; the rigid one over the time before it reaches contact), and its
+    steps and integration time at the scenario's tolerances (warm: each model's programs loaded by a first,
+    unrecorded run)."""
     from ..simulation import run
 
     rows = []
     with tempfile.TemporaryDirectory() as folder:
+        for m in ("full", "reduced", "rigid"):  # unrecorded: the first run of each loads its programs
+            run(_scenario(folder, lambda_stars[0], m))
         for lam in lambda_stars:
             results = {m: run(_scenario(folder, lam, m)) for m in ("full", "reduced", "rigid")}
-            full = results["full"]
+            # the errors' reference: the full model at REFERENCE_TOLERANCES, whose own spin error at the
+            # defaults (~rtol/Lambda*^2, a difference of two velocities) exceeds the reduced one's at small Lambda*
+            tight = dict(zip(("solver.rtol", "solver.atol"), REFERENCE_TOLERANCES))
+            full = run(_scenario(folder, lam, "full").replace({**tight, "output.path": f"{folder}/reference.h5"}))
             f, ref = full.series, full.setup.ref
             row = {"Lambda_star": lam}
             for m, r in results.items():
@@ -75,8 +84,8 @@ def error_and_cost(lambda_stars=LAMBDA_STARS) -> dict:
 
 
 def figure_models(path: str, data: dict | None = None) -> dict:
-    """Left: the reduced and rigid models' errors against the full one with the choice's estimate 1.5 Lambda*^2;
-    right: steps and integration time of each model."""
+    """Left: the reduced and rigid models' errors against the full one with the choice's estimate 1.5 Lambda*^2,
+    and the full model's own spin error at its default tolerances; right: steps and integration time of each model."""
     from ..models.choice import REDUCED_ERROR_COEFFICIENT
 
     data = data or error_and_cost()
@@ -87,11 +96,12 @@ def figure_models(path: str, data: dict | None = None) -> dict:
     for q, mark in (("h_f", "o"), ("u_c", "s"), ("omega", "^")):
         a1.loglog(lam, [r["reduced"]["errors"][q] for r in rows], mark + "-", label=f"reduced: {q}")
     a1.loglog(lam, [max(r["rigid"]["errors"].values()) for r in rows], "kx--", label="rigid: largest")
+    a1.loglog(lam, [r["full"]["errors"]["omega"] for r in rows], "^--", color="0.5", label="full, default rtol: omega")
     a1.loglog(lam, REDUCED_ERROR_COEFFICIENT * lam**2, "k:", label=f"estimate {REDUCED_ERROR_COEFFICIENT:g} Lambda*^2")
     a1.axhline(1e-3, color="0.6", lw=0.8)
     a1.text(lam[0], 1.15e-3, "default solver.accuracy", color="0.4", fontsize=8)
     a1.set_xlabel("Lambda*")
-    a1.set_ylabel("largest relative error against the full model")
+    a1.set_ylabel("largest relative error against the full model, rtol 1e-10")
     a1.set_title("relaxation from 2 h*, 10 gap times")
     a1.legend(fontsize=8)
     for m, c in (("full", "C0"), ("reduced", "C1"), ("rigid", "C2")):
