@@ -73,6 +73,32 @@ def test_sensitivities_equal_central_differences_of_the_run(case):
         assert np.all(err[index] < 1e-6), (case, j, err)
 
 
+def test_the_series_thinnest_film_is_read_between_the_nodes_as_a_finer_grid_finds_it(tmp_path):
+    """h_min of a run with sensitivities on 32 intervals against the thinnest film of the simulator's run on 128
+    (a convergence study: the 32-interval film's own spatial error is 5.3e-6 of it, 128 against 256 agree to
+    6e-10), tolerance 2e-5; the nodes' least value on 32 intervals stands up to 2.8e-3 above (it converges as n^-2: 8.6e-4
+    at 64, 1.9e-4 at 128), which is what a series once reported. The run on 32 intervals, read the same way,
+    gives the run with sensitivities' value to 1e-9 (two computations of one discrete film)."""
+    from transient.simulation import run
+    from transient.simulation.observation import thinnest_films
+
+    sc = _scenario("moderate_compliance", "winkler")
+    model = HeldUnits(sc)
+    times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
+    h_min = model.series(times, np.zeros((len(FIELDS), 1)), 1e-10).values[:, QUANTITIES.index("h_min")]
+    for n, tol in ((32, 1e-9), (128, 2e-5)):
+        on = {"solver.grid_n": n, "solver.rtol": 1e-10, "solver.atol": 1e-13, "output.path": str(tmp_path / f"{n}.h5")}
+        # 60 linear samples up to the last time hold the ten times (in gap times 0.5 + j/6 = 2 i/60)
+        r = run(sc.replace({**on, "output.samples": 60, "output.spacing": "linear", "stop.t_end_s": float(times[-1])}))
+        at = [int(np.argmin(np.abs(r.series["t"] - t))) for t in times]
+        np.testing.assert_allclose(r.series["t"][at], times, rtol=1e-12)
+        thinnest = thinnest_films(r.setup, r.pressure, r.series["h_f"])[at]
+        assert np.max(np.abs(h_min / thinnest - 1)) < tol, n
+        if n == 32:
+            above = r.series["min_gap"][at] / thinnest - 1  # the nodes' minimum: as the contact passes a node
+            assert np.all(above >= 0) and np.max(above) > 1e-3
+
+
 def test_a_run_with_sensitivities_is_the_bdfs_whatever_the_scenarios_method():
     """A scenario that asks for another method (Kvaerno5, whose Newton iteration takes no weights) gets the run with
     sensitivities of the BDF (`forward.METHOD`): the same values, derivatives and steps, bit for bit, as the
@@ -90,15 +116,18 @@ def test_a_run_with_sensitivities_is_the_bdfs_whatever_the_scenarios_method():
 
 
 def test_a_fit_of_series_data_recovers_the_parameters_that_made_them(tmp_path):
-    """Series of u_c and h_f sampled from the simulator's own run (`transient.run`: the film system alone, in its own
-    reference units and grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value; the fit
+    """Series of u_c, h_f and h_min sampled from the simulator's own run (`transient.run`: the film system alone, in
+    its own reference units and grid) at the scenario's shear modulus and viscosity, with noise 1e-9 of each value
+    (h_min the thinnest film between the nodes in both: the nodes' minimum, on two grids, differs by ~1e-4); the fit
     (the run with sensitivities, in the held units) starts from 1.5 times the modulus and a fifth more viscous oil and
     must recover both to 1e-6: the held units' model differs from the simulator's run by its spatial error on
     another set of nodes (~1e-8 of u_c and h_f). So the state's part of the run with sensitivities is the film
     system's own run (`TangentSystem.rhs`: the same equations for every law)."""
     sc = _scenario("moderate_compliance", "winkler")
     path = str(tmp_path / "series.csv")
-    synthesize(sc, {"incline.angle_deg": [10.0]}, columns=("u_c_m_s", "h_f_m"), noise=1e-9, series_s=1.0, path=path)
+    synthesize(
+        sc, {"incline.angle_deg": [10.0]}, columns=("u_c_m_s", "h_f_m", "h_min_m"), noise=1e-9, series_s=1.0, path=path
+    )
     data = read_data(path, NUMERIC_KEYS)
     assert data.times is not None and len(data.times) == 10
     p = sc.parameters

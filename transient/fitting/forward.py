@@ -31,7 +31,7 @@ from ..models import scenes
 from ..models.systems import FilmSystem
 from ..physics import laws
 from ..physics.params import Parameters
-from .sensitivity import FIELDS, field_values
+from .sensitivity import FIELDS, QUANTITIES, field_values
 
 HELD = ("radius",)
 """Fields a transient sensitivity holds: the radius sets the length unit l_r = sqrt(2 a h_r) of the grid."""
@@ -299,21 +299,38 @@ def _observables(system, tau, y, scales):
 
 def _observe(augmented: TangentSystem, setup, ts, Ys):
     """(values, jacobian) of `QUANTITIES` at the saved states: the observables and their tangents along each
-    direction (through the state's sensitivities and the system's own), as one program."""
+    direction (through the state's sensitivities and the system's own), as one program; h_min the thinnest film
+    between the nodes (`observation.least_film`), its tangent the film's there (the envelope theorem)."""
+    from ..simulation.observation import least_film
+
     r = setup.ref
     scales = jnp.asarray([r.u, r.h, setup.scenario.parameters.cylinder.radius])
     args = (augmented, jnp.asarray(ts), jnp.asarray(Ys), scales)
-    values, jac = _jax.aot("forward_observe", _observe_all, *args)[0](*args)
-    return np.asarray(values), np.asarray(jac)
+    values, jac, H, dH = (np.array(a) for a in _jax.aot("forward_observe", _observe_all, *args)[0](*args))
+    n, h = QUANTITIES.index("h_min"), augmented.system.n_nodes
+    for s in range(len(ts)):
+        least, x = least_film(setup.grid, H[s], float(Ys[s, h]))
+        values[s, n] = least * r.h
+        if x is None:  # the thinnest node itself
+            jac[s, n] = dH[s][:, int(np.argmin(H[s]))] * r.h
+        else:
+            jac[s, n] = [setup.grid.interpolate(d, np.array([x]))[0] * r.h for d in dH[s]]
+    return values, jac
 
 
 def _observe_all(augmented, ts, Ys, scales):
     arrays, static = eqx.partition(augmented.system, eqx.is_inexact_array)
 
+    def observed(y, a, tau):
+        system = eqx.combine(a, static)
+        P, eta, _, _ = system.split(y)
+        return _observables(system, tau, y, scales), system.film.gap(P, eta)
+
     def at(tau, Y):
         y, S = augmented._parts(Y)
-        value, tangent = jax.linearize(lambda y, a: _observables(eqx.combine(a, static), tau, y, scales), y, arrays)
-        return value, jax.vmap(tangent)(S, augmented.tangents).T
+        (value, H), tangent = jax.linearize(lambda y, a: observed(y, a, tau), y, arrays)
+        d_value, d_H = jax.vmap(tangent)(S, augmented.tangents)
+        return value, d_value.T, H, d_H
 
     return jax.vmap(at)(ts, Ys)
 

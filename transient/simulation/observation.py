@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import jax
 import jax.numpy as jnp
@@ -22,6 +22,32 @@ def kinematics(obs: dict, u_r, h_r, radius) -> tuple:
     u_r [m/s], gap h_r [m] and the cylinder's radius [m]: numpy or JAX arrays alike (the fit's series trace it)."""
     V, W = obs["V"], obs["W"]
     return 0.5 * (V + W) * u_r, 0.5 * (V - W) * u_r / radius, obs["eta"] * h_r, obs["min_gap"] * h_r
+
+
+def least_film(grid, H: np.ndarray, eta: float) -> tuple[float, float | None]:
+    """The thinnest film (reference units) of nodal films H at gap eta: the least value of the film's interpolant
+    between the thinnest node's neighbours (`spectral.nested_argmin`; the opening H - eta - X^2 interpolated, X^2
+    exact), with the point X where it lies; the thinnest node's value and None where no point between is thinner.
+    The nodes' minimum (a run's recorded min_gap) stands above it by up to ~1e-3 of it."""
+    from ..discretisation.spectral import nested_argmin
+
+    H, X = np.asarray(H, dtype=float), np.asarray(grid.X)
+    opening = H - eta - X**2
+    i = int(np.argmin(H))
+    x = nested_argmin(lambda x: eta + x**2 + grid.interpolate(opening, x), X[max(i - 1, 0)], X[min(i + 1, len(X) - 1)])
+    least = float(eta + x**2 + grid.interpolate(opening, np.array([x]))[0])
+    return (least, x) if least < H[i] else (float(H[i]), None)
+
+
+def thinnest_films(setup: Setup, pressure: np.ndarray, h_f: np.ndarray) -> np.ndarray:
+    """The thinnest film [m] (`least_film`) at each sample of the full model's run, from its pressures [Pa]
+    (samples x nodes) and gaps h_f [m]."""
+    from ..models.systems import FilmSystem
+
+    r, film = setup.ref, cast(FilmSystem, setup.system).film
+    P, eta = np.asarray(pressure) / r.p, np.asarray(h_f) / r.h
+    H = np.asarray(jax.vmap(film.gap)(jnp.asarray(P), jnp.asarray(eta)))
+    return np.array([least_film(setup.grid, H[s], eta[s])[0] for s in range(len(eta))]) * r.h
 
 
 def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
@@ -107,4 +133,4 @@ def observe(system: AbstractSystem, ts, ys, program: list | None = None) -> dict
     return {key: v[:k] for key, v in out.items()}
 
 
-__all__ = ["kinematics", "observe", "observer", "to_si"]
+__all__ = ["kinematics", "least_film", "observe", "observer", "thinnest_films", "to_si"]

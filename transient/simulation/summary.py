@@ -8,12 +8,12 @@ from typing import cast
 import jax.numpy as jnp
 import numpy as np
 
-from ..discretisation.spectral import nested_argmin
 from ..io.records import SteadySummary
 from ..models import scenes
 from ..models.systems import FilmSystem
 from ..physics import closed_forms as cf
 from ..physics import laws
+from .observation import least_film
 from .setup import Setup
 
 
@@ -38,21 +38,15 @@ def direct_steady(setup: Setup):
 
 
 def thinnest_film(setup: Setup, y) -> float | None:
-    """The thinnest film [m] at the full model's state y (reference units): the least value of the film's
-    interpolant between the thinnest node's neighbours (`spectral.nested_argmin`; the opening interpolated, X^2 exact),
-    which the nodes' minimum (the recorded min_gap) stands above; None for the other models (no film on a grid)."""
+    """The thinnest film [m] at the full model's state y (reference units), between the nodes (`least_film`); None
+    for the other models (no film on a grid)."""
     if setup.plan.model != "full" or not np.all(np.isfinite(y)):
         return None
-    system, grid = cast(FilmSystem, setup.system), setup.grid
+    system = cast(FilmSystem, setup.system)
     n = system.n_nodes
     eta = float(y[n])
     H = np.asarray(system.film.gap(jnp.asarray(y[:n]), jnp.asarray(eta)))
-    X = np.asarray(grid.X)
-    opening = H - eta - X**2
-    i = int(np.argmin(H))
-    x = nested_argmin(lambda x: eta + x**2 + grid.interpolate(opening, x), X[max(i - 1, 0)], X[min(i + 1, n - 1)])
-    least = float(eta + x**2 + grid.interpolate(opening, np.array([x]))[0])
-    return min(least, float(H[i])) * setup.ref.h
+    return least_film(setup.grid, H, eta)[0] * setup.ref.h
 
 
 def final_pressure(setup: Setup, y) -> np.ndarray | None:
