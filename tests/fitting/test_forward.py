@@ -74,9 +74,9 @@ def test_sensitivities_equal_central_differences_of_the_run(case):
 
 
 def test_the_series_thinnest_film_is_read_between_the_nodes_as_a_finer_grid_finds_it(tmp_path):
-    """h_min of a run with sensitivities on 32 intervals against the thinnest film of the simulator's run on 128
-    (a convergence study: the 32-interval film's own spatial error is 5.3e-6 of it, 128 against 256 agree to
-    6e-10), tolerance 2e-5; the nodes' least value on 32 intervals stands up to 2.8e-3 above (it converges as n^-2: 8.6e-4
+    """h_min of a run with sensitivities on 32 intervals against the thinnest film of the simulator's run on 64
+    (a convergence study: the 32-interval film's own spatial error is 5.3e-6 of it, 64 against 256 agree to
+    5e-10), tolerance 2e-5; the nodes' least value on 32 intervals stands up to 2.8e-3 above (it converges as n^-2: 8.6e-4
     at 64, 1.9e-4 at 128), which is what a series once reported. The run on 32 intervals, read the same way,
     gives the run with sensitivities' value to 1e-9 (two computations of one discrete film)."""
     from transient.simulation import run
@@ -85,8 +85,9 @@ def test_the_series_thinnest_film_is_read_between_the_nodes_as_a_finer_grid_find
     sc = _scenario("moderate_compliance", "winkler")
     model = HeldUnits(sc)
     times = TIMES_GAP * model.setup.plan.gap_time * model.setup.ref.t
-    h_min = model.series(times, np.zeros((len(FIELDS), 1)), 1e-10).values[:, QUANTITIES.index("h_min")]
-    for n, tol in ((32, 1e-9), (128, 2e-5)):
+    D = _direction(model.q0, CASES["winkler"][2])  # the winkler case's run: its compiled program
+    h_min = model.series(times, D, CASES["winkler"][3]).values[:, QUANTITIES.index("h_min")]
+    for n, tol in ((32, 1e-9), (64, 2e-5)):
         on = {"solver.grid_n": n, "solver.rtol": 1e-10, "solver.atol": 1e-13, "output.path": str(tmp_path / f"{n}.h5")}
         # 60 linear samples up to the last time hold the ten times (in gap times 0.5 + j/6 = 2 i/60)
         r = run(sc.replace({**on, "output.samples": 60, "output.spacing": "linear", "stop.t_end_s": float(times[-1])}))
