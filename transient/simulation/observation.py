@@ -28,7 +28,7 @@ def least_film(grid, H: np.ndarray, eta: float) -> tuple[float, float | None]:
     """The thinnest film (reference units) of nodal films H at gap eta: the least value of the film's interpolant
     between the thinnest node's neighbours (`spectral.nested_argmin`; the opening H - eta - X^2 interpolated, X^2
     exact), with the point X where it lies; the thinnest node's value and None where no point between is thinner.
-    The nodes' minimum (a run's recorded min_gap) stands above it by up to ~1e-3 of it."""
+    The nodes' minimum (a run's recorded min_gap) stands above it, the more the wider the nodes at the contact."""
     from ..discretisation.spectral import nested_argmin
 
     H, X = np.asarray(H, dtype=float), np.asarray(grid.X)
