@@ -80,7 +80,6 @@ def test_the_series_thinnest_film_is_read_between_the_nodes_as_a_finer_grid_find
     at 64, 1.9e-4 at 128), which is what a series once reported. The run on 32 intervals, read the same way,
     gives the run with sensitivities' value to 1e-9 (two computations of one discrete film)."""
     from transient.simulation import run
-    from transient.simulation.observation import thinnest_films
 
     sc = _scenario("moderate_compliance", "winkler")
     model = HeldUnits(sc)
@@ -93,7 +92,7 @@ def test_the_series_thinnest_film_is_read_between_the_nodes_as_a_finer_grid_find
         r = run(sc.replace({**on, "output.samples": 60, "output.spacing": "linear", "stop.t_end_s": float(times[-1])}))
         at = [int(np.argmin(np.abs(r.series["t"] - t))) for t in times]
         np.testing.assert_allclose(r.series["t"][at], times, rtol=1e-12)
-        thinnest = thinnest_films(r.setup, r.pressure, r.series["h_f"])[at]
+        thinnest = r.series["h_min"][at]
         assert np.max(np.abs(h_min / thinnest - 1)) < tol, n
         if n == 32:
             above = r.series["min_gap"][at] / thinnest - 1  # the nodes' minimum: as the contact passes a node

@@ -232,6 +232,11 @@ class Truncated(_Mapped):
         xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
         return spectral.interpolate(np.asarray(values, dtype=float), np.atleast_1d(xi), self.xi)
 
+    def interpolation_rows(self, X: np.ndarray) -> np.ndarray:
+        """The rows (len(X) x (n + 1)) of `interpolate` at points X (|X| <= X_L)."""
+        xi = np.arctan(np.asarray(X, dtype=float) / self.c) / self.s_L
+        return spectral.interpolation_matrix(self.n, np.atleast_1d(xi), self.xi)
+
 
 @dataclasses.dataclass(frozen=True)
 class FiniteVolume(_Mapped):
@@ -270,6 +275,16 @@ class FiniteVolume(_Mapped):
     def interpolate(self, values: np.ndarray, X: np.ndarray) -> np.ndarray:
         """Piecewise-linear interpolant of the nodal values at points X (|X| <= X_L)."""
         return np.interp(np.asarray(X, dtype=float), self.X, np.asarray(values, dtype=float))
+
+    def interpolation_rows(self, X: np.ndarray) -> np.ndarray:
+        """The rows (len(X) x (n + 1)) of `interpolate` at points X (|X| <= X_L): two hat functions' values each."""
+        X, nodes = np.atleast_1d(np.asarray(X, dtype=float)), self.X
+        j = np.clip(np.searchsorted(nodes, X) - 1, 0, self.n - 1)
+        w = np.clip((X - nodes[j]) / (nodes[j + 1] - nodes[j]), 0.0, 1.0)
+        rows = np.zeros((X.size, self.n + 1))
+        rows[np.arange(X.size), j] = 1.0 - w
+        rows[np.arange(X.size), j + 1] += w
+        return rows
 
 
 @functools.cache

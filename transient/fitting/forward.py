@@ -300,21 +300,21 @@ def _observables(system, tau, y, scales):
 def _observe(augmented: TangentSystem, setup, ts, Ys):
     """(values, jacobian) of `QUANTITIES` at the saved states: the observables and their tangents along each
     direction (through the state's sensitivities and the system's own), as one program; h_min the thinnest film
-    between the nodes (`observation.least_film`), its tangent the film's there (the envelope theorem)."""
-    from ..simulation.observation import least_film
+    between the nodes (`observation.least_films`), its tangent the film's there (the envelope theorem)."""
+    from ..simulation.observation import least_films
 
     r = setup.ref
     scales = jnp.asarray([r.u, r.h, setup.scenario.parameters.cylinder.radius])
     args = (augmented, jnp.asarray(ts), jnp.asarray(Ys), scales)
     values, jac, H, dH = (np.array(a) for a in _jax.aot("forward_observe", _observe_all, *args)[0](*args))
-    n, h = QUANTITIES.index("h_min"), augmented.system.n_nodes
-    for s in range(len(ts)):
-        least, x = least_film(setup.grid, H[s], float(Ys[s, h]))
-        values[s, n] = least * r.h
-        if x is None:  # the thinnest node itself
+    n = QUANTITIES.index("h_min")
+    least, at = least_films(setup.grid, H, Ys[:, augmented.system.n_nodes])
+    values[:, n] = least * r.h
+    for s, x in enumerate(at):
+        if np.isnan(x):  # the thinnest node itself
             jac[s, n] = dH[s][:, int(np.argmin(H[s]))] * r.h
         else:
-            jac[s, n] = [setup.grid.interpolate(d, np.array([x]))[0] * r.h for d in dH[s]]
+            jac[s, n] = setup.grid.interpolation_rows(np.array([x]))[0] @ dH[s].T * r.h
     return values, jac
 
 

@@ -65,14 +65,11 @@ def _samples(sc: Scenario, series_s: float | None, samples: int) -> list[dict]:
     import tempfile
 
     from ..simulation import run
-    from ..simulation.observation import thinnest_films
     from ..simulation.plans import BLOCK
 
     if samples < 1 or samples % BLOCK:
         raise ValueError(f"samples = {samples!r} is invalid: allowed a positive multiple of {BLOCK} (a run's block)")
-    sc = sc.replace(
-        {"stop.t_end_s": series_s, "output.samples": samples, "output.spacing": "linear", "output.save_pressure": True}
-    )
+    sc = sc.replace({"stop.t_end_s": series_s, "output.samples": samples, "output.spacing": "linear"})
     with tempfile.TemporaryDirectory() as folder:
         r = run(sc, out_path=os.path.join(folder, "series.h5"))
     if r.status.name == "interrupted":
@@ -80,9 +77,7 @@ def _samples(sc: Scenario, series_s: float | None, samples: int) -> list[dict]:
     s = r.series
     if r.status.name != "t_end" or len(s["t"]) != samples + 1:
         raise FitFailed(f"the synthetic run ended {r.status.name} ({r.message}) before t = {series_s:g} s")
-    # h_min as the fit's model reads it: the thinnest film between the nodes (the other models: their own min_gap)
-    h_min = s["min_gap"] if r.pressure is None else thinnest_films(r.setup, r.pressure, s["h_f"])
-    quantities = {"u_c": s["u_c"], "omega": s["omega"], "h_f": s["h_f"], "h_min": h_min}
+    quantities = {"u_c": s["u_c"], "omega": s["omega"], "h_f": s["h_f"], "h_min": s["h_min"]}
     return [
         {"time": {TIME: float(s["t"][i])}, **{q: v[i] for q, v in quantities.items()}} for i in range(1, samples + 1)
     ]

@@ -41,6 +41,7 @@ SERIES = {
     "load_drag": "N/m",
     "load_torque": "N m/m",
     "min_gap": "m",
+    "h_min": "m",
     "steady_measure": "1",
     "residual_lift": "1",
     "residual_drag": "1",
@@ -49,7 +50,7 @@ SERIES = {
 }
 """Datasets under /trajectory (1-D, one value per saved time) and their units."""
 
-OPTIONAL_SERIES = ("spatial_error",)
+OPTIONAL_SERIES = ("spatial_error", "h_min")
 """Series that files written before they existed lack (read back only when present)."""
 
 

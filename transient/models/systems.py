@@ -110,6 +110,7 @@ class FilmSystem(AbstractSystem):
             "load_drag": lx,
             "load_torque": lt,
             "min_gap": jnp.min(ev["H"]),
+            "film": ev["H"],  # at the nodes: the thinnest film is read between them (observation.least_films)
             "pressure": P,
             "steady_measure": self._steady_measure(tau, y, dy),
         }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING
 
 import jax
 import jax.numpy as jnp
@@ -24,30 +24,28 @@ def kinematics(obs: dict, u_r, h_r, radius) -> tuple:
     return 0.5 * (V + W) * u_r, 0.5 * (V - W) * u_r / radius, obs["eta"] * h_r, obs["min_gap"] * h_r
 
 
-def least_film(grid, H: np.ndarray, eta: float) -> tuple[float, float | None]:
-    """The thinnest film (reference units) of nodal films H at gap eta: the least value of the film's interpolant
-    between the thinnest node's neighbours (`spectral.nested_argmin`; the opening H - eta - X^2 interpolated, X^2
-    exact), with the point X where it lies; the thinnest node's value and None where no point between is thinner.
-    The nodes' minimum (a run's recorded min_gap) stands above it, the more the wider the nodes at the contact."""
-    from ..discretisation.spectral import nested_argmin
+def least_films(grid, H: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The thinnest film (reference units) of each row of nodal films H (samples x nodes) at gaps eta: the least
+    value of the film's interpolant between the thinnest node's neighbours, by nested samples as
+    `spectral.nested_argmin` takes them (the opening H - eta - X^2 interpolated, X^2 exact), with the point X where
+    it lies; the thinnest node's value and NaN where no point between is thinner. The nodes' minimum (a run's
+    min_gap) stands above it, the more the wider the nodes at the contact."""
+    from ..discretisation.spectral import REFINE_LEVELS, REFINE_SAMPLES
 
-    H, X = np.asarray(H, dtype=float), np.asarray(grid.X)
-    opening = H - eta - X**2
-    i = int(np.argmin(H))
-    x = nested_argmin(lambda x: eta + x**2 + grid.interpolate(opening, x), X[max(i - 1, 0)], X[min(i + 1, len(X) - 1)])
-    least = float(eta + x**2 + grid.interpolate(opening, np.array([x]))[0])
-    return (least, x) if least < H[i] else (float(H[i]), None)
-
-
-def thinnest_films(setup: Setup, pressure: np.ndarray, h_f: np.ndarray) -> np.ndarray:
-    """The thinnest film [m] (`least_film`) at each sample of the full model's run, from its pressures [Pa]
-    (samples x nodes) and gaps h_f [m]."""
-    from ..models.systems import FilmSystem
-
-    r, film = setup.ref, cast(FilmSystem, setup.system).film
-    P, eta = np.asarray(pressure) / r.p, np.asarray(h_f) / r.h
-    H = np.asarray(jax.vmap(film.gap)(jnp.asarray(P), jnp.asarray(eta)))
-    return np.array([least_film(setup.grid, H[s], eta[s])[0] for s in range(len(eta))]) * r.h
+    H, eta, X = np.atleast_2d(np.asarray(H, dtype=float)), np.atleast_1d(np.asarray(eta, dtype=float)), grid.X
+    opening = H - eta[:, None] - X[None, :] ** 2
+    rows = np.arange(len(H))
+    i = np.argmin(H, axis=1)
+    a, b = X[np.maximum(i - 1, 0)], X[np.minimum(i + 1, len(X) - 1)]
+    for _ in range(REFINE_LEVELS):
+        x = np.linspace(a, b, REFINE_SAMPLES, axis=1)
+        weights = grid.interpolation_rows(x.ravel()).reshape(*x.shape, -1)
+        values = eta[:, None] + x**2 + np.einsum("spn,sn->sp", weights, opening)
+        k = np.argmin(values, axis=1)
+        a, b = x[rows, np.maximum(k - 1, 0)], x[rows, np.minimum(k + 1, REFINE_SAMPLES - 1)]
+    least, at = values[rows, k], x[rows, k]
+    node = ~(least < H[rows, i])
+    return np.where(node, H[rows, i], least), np.where(node, np.nan, at)
 
 
 def to_si(setup: Setup, ts: np.ndarray, obs: dict) -> dict:
@@ -100,6 +98,10 @@ def observer(setup: Setup):
         block = to_si(setup, np.asarray(ts), obs)
         full = setup.plan.model == "full"
         block["spatial_error"] = setup.grid.error_estimate(obs["pressure"]) if full else np.zeros(len(ts))
+        if full:  # the slaved models' min_gap is their closed form's
+            block["h_min"] = least_films(setup.grid, obs["film"], obs["eta"])[0] * setup.ref.h
+        else:
+            block["h_min"] = block["min_gap"]
         if setup.save_pressure:
             block["pressure"] = obs["pressure"] * setup.ref.p
         return block
@@ -133,4 +135,4 @@ def observe(system: AbstractSystem, ts, ys, program: list | None = None) -> dict
     return {key: v[:k] for key, v in out.items()}
 
 
-__all__ = ["kinematics", "least_film", "observe", "observer", "thinnest_films", "to_si"]
+__all__ = ["kinematics", "least_films", "observe", "observer", "to_si"]

@@ -13,7 +13,7 @@ from ..models import scenes
 from ..models.systems import FilmSystem
 from ..physics import closed_forms as cf
 from ..physics import laws
-from .observation import least_film
+from .observation import least_films
 from .setup import Setup
 
 
@@ -38,7 +38,7 @@ def direct_steady(setup: Setup):
 
 
 def thinnest_film(setup: Setup, y) -> float | None:
-    """The thinnest film [m] at the full model's state y (reference units), between the nodes (`least_film`); None
+    """The thinnest film [m] at the full model's state y (reference units), between the nodes (`least_films`); None
     for the other models (no film on a grid)."""
     if setup.plan.model != "full" or not np.all(np.isfinite(y)):
         return None
@@ -46,7 +46,7 @@ def thinnest_film(setup: Setup, y) -> float | None:
     n = system.n_nodes
     eta = float(y[n])
     H = np.asarray(system.film.gap(jnp.asarray(y[:n]), jnp.asarray(eta)))
-    return least_film(setup.grid, H, eta)[0] * setup.ref.h
+    return float(least_films(setup.grid, H[None, :], np.array([eta]))[0][0]) * setup.ref.h
 
 
 def final_pressure(setup: Setup, y) -> np.ndarray | None:
