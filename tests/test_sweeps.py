@@ -3,6 +3,7 @@ recomputing, a failing point recorded while the rest go on, a second writer refu
 
 import os
 
+import h5py
 import numpy as np
 import pytest
 
@@ -62,12 +63,12 @@ def test_eight_angles_match_eight_separate_runs_and_a_local_cluster(tmp_path, fa
     checked = [0, 3, 6]
     single = _separate(tmp_path, fast_base, [ANGLES[i] for i in checked])
     alone = load_sweep(run_sweep(sweep, batch=1, out_path=str(tmp_path / "alone.h5")))
-    for k in ("u_c", "h_f", "omega"):
+    for k in ("u_c", "h_f", "h_min", "omega"):
         np.testing.assert_allclose(alone.columns[k][checked], [getattr(s, k) for s in single], rtol=1e-12, atol=0)
         np.testing.assert_allclose(table.columns[k], alone.columns[k], rtol=1e-8, atol=0)
     dask_path = str(tmp_path / "dask.h5")
     on_cluster = load_sweep(run_sweep(sweep, workers=2, dask=True, out_path=dask_path))
-    for k in ("u_c", "h_f", "omega"):
+    for k in ("u_c", "h_f", "h_min", "omega"):
         np.testing.assert_allclose(on_cluster.columns[k], table.columns[k], rtol=1e-12, atol=0)
     ds = table.to_xarray()
     assert ds["u_c"].dims == ("incline.angle_deg",) and ds["u_c"].attrs["units"] == "m/s"
@@ -101,7 +102,8 @@ def test_batch_members_stop_each_by_their_own_rule(tmp_path, fast_base):
 
 def test_interrupted_sweep_resumes_and_computes_each_point_once(tmp_path, monkeypatch):
     """The second chunk's run is interrupted (KeyboardInterrupt); run again, the sweep computes only the points not
-    in its table: every point is run exactly once overall, and the table is complete."""
+    in its table: every point is run exactly once overall, and the table is complete. A table begun before one of
+    the columns existed (here h_min, removed between the two) resumes without it."""
     sweep = load(_sweep_file(tmp_path, os.path.join(SCENARIOS, "stiff_film.toml"), [8.0, 10.0, 12.0, 14.0, 16.0]))
     calls = []
     real = sweep_runner.run_chunk
@@ -118,12 +120,15 @@ def test_interrupted_sweep_resumes_and_computes_each_point_once(tmp_path, monkey
         run_sweep(sweep, workers=1, batch=2)  # chunks [0, 1], [2, 3], [4], here (the patch is in this process)
     partial = load_sweep(sweep.out_path)
     assert [bool(s) for s in partial.columns["status"]] == [True, True, False, False, False]
+    with h5py.File(sweep.out_path, "a") as f:  # as a table begun before the column h_min existed
+        del f["points/h_min"]
     run_sweep(sweep, workers=1, batch=2)  # the lock was released; resume
     ran = [c for c in calls if c != "interrupted"]
     assert sorted(ran) == [0, 1, 2, 3, 4]  # each once
     table = load_sweep(sweep.out_path)
     assert list(table.columns["status"]) == ["steady"] * 5
     assert list(table.columns["model"]) == ["reduced"] * 5
+    assert "h_min" not in table.columns and np.all(np.isfinite(table.columns["h_f"]))
 
 
 def test_a_failing_point_is_recorded_and_the_rest_go_on(tmp_path, capsys):

@@ -22,6 +22,7 @@ DONE = ("steady", "t_end", "contact")  # a point's run ended with a result (not 
 STEADY = {
     "u_c": "m/s",
     "h_f": "m",
+    "h_min": "m",
     "omega": "rad/s",
     "t_final": "s",
     "Lambda": "",
@@ -99,7 +100,7 @@ def append(path: str, sweep, point: dict, row: dict) -> None:
     with h5py.File(path, "a") as f:
         g = f["points"]
         for name in STEADY:
-            if name in row:
+            if name in row and name in g:  # a table begun before a column existed resumes without it
                 g[name][i] = row[name]
         g["wall_s"][i] = row["wall_s"]
         g["attempts"][i] = row.get("attempts", 2)
