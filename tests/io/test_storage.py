@@ -40,6 +40,26 @@ def test_hdf5_layout(tmp_path):
         ):
             assert k in st, k
         assert st["u_c"] == r.series["u_c"][-1]
+        # the thinnest film between the nodes, at most the nodes' least value; the last the summary's
+        h_min, min_gap = f["trajectory/h_min"][()], f["trajectory/min_gap"][()]
+        assert f["trajectory/h_min"].attrs["units"] == "m" and len(h_min) == len(f["trajectory/t"])
+        assert (0 < h_min).all() and (h_min <= min_gap).all() and (h_min < min_gap).any()
+        assert st["h_min"] == pytest.approx(h_min[-1], rel=1e-12)
+
+
+def test_a_file_written_before_the_optional_series_reads_back_without_them(tmp_path):
+    """h_min and spatial_error are newer than the format: a file without them is read, and inspected, without them."""
+    import h5py
+
+    from transient.post import analysis
+
+    r = run(write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output=FAST_OUT), tmp_path / "o.h5")
+    with h5py.File(r.path, "a") as f:
+        for name in storage.OPTIONAL_SERIES:
+            del f["trajectory"][name]
+    tr = storage.load(r.path)
+    assert not set(storage.OPTIONAL_SERIES) & set(tr.series) and tr.series["u_c"][-1] == r.series["u_c"][-1]
+    assert analysis.analyse(tr)["final"]["u_c"] == r.series["u_c"][-1]
 
 
 def test_truncated_file_is_reported(tmp_path):
