@@ -222,7 +222,9 @@ def test_the_fit_command_reports_writes_its_record_and_figure(tmp_path, capsys):
     [
         (["missing.csv", "--free", "liquid.viscosity_Pa_s"], "cannot read the data"),
         (["DATA", "--free", "liquid.viscosity_Pa_s=1:x"], "bounds must read LO:HI"),
-        (["DATA", "--free", "liquid.viscosity_Pa_s=2:3"], "must lie inside finite bounds"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s=2:3"], "viscosity_Pa_s = 1 (the scenario's) must lie inside"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s=5:0.1"], "finite with LO < HI (LO = 5, HI = 0.1)"),
+        (["DATA", "--free", "liquid.viscosity_Pa_s=0.1:inf"], "finite with LO < HI (LO = 0.1, HI = inf)"),
         (["DATA", "--free", "incline.angle_deg"], "are both free and set by the data's columns"),
         (["DATA", "--free", "liquid.viscosity_Pa_s", "liquid.viscosity_Pa_s"], "named twice"),
         (["DATA", "--free", "liquid.viscosity_Pa_s", "--starts", "0"], "starts = 0 is invalid"),

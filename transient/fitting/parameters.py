@@ -90,8 +90,13 @@ def parse_free(spec: str, scenario: Scenario, linear: bool = False) -> Free:
             lower, upper = (float(b) for b in bounds.split(":"))
         except ValueError:
             raise FitError(f"--free {spec!r}: bounds must read LO:HI (two numbers)") from None
-        if not (math.isfinite(lower) and math.isfinite(upper) and lower < value < upper):
-            raise FitError(f"--free {spec!r}: the start {key} = {value:g} must lie inside finite bounds LO < HI")
+        if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
+            raise FitError(f"--free {spec!r}: the bounds must be finite with LO < HI (LO = {lower:g}, HI = {upper:g})")
+        if not lower < value < upper:
+            raise FitError(
+                f"--free {spec!r}: the start {key} = {value:g} (the scenario's) must lie inside the bounds "
+                f"({lower:g}, {upper:g})"
+            )
     elif key.endswith("poisson_ratio"):
         lower, upper = POISSON_BOUNDS
         if not lower < value < upper:
