@@ -158,8 +158,15 @@ best one's neighbourhood, REFINE_LEVELS times: a resolution finer than 1e-6 of t
 
 def nested_argmin(f, a: float, b: float) -> float:
     """Where f (vectorised) is least on [a, b], by nested samples (`REFINE_SAMPLES`, `REFINE_LEVELS`)."""
+    return float(nested_argmins(lambda x: f(x[0])[None, :], np.array([a]), np.array([b]))[0])
+
+
+def nested_argmins(f, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """`nested_argmin` of several functions at once: row r's on [a_r, b_r], f taking points (rows x samples) and
+    returning their values (the same shape)."""
+    rows = np.arange(len(a))
     for _ in range(REFINE_LEVELS):
-        x = np.linspace(a, b, REFINE_SAMPLES)
-        k = int(np.argmin(f(x)))
-        a, b = x[max(k - 1, 0)], x[min(k + 1, REFINE_SAMPLES - 1)]
-    return float(x[k])
+        x = np.linspace(a, b, REFINE_SAMPLES, axis=1)
+        k = np.argmin(f(x), axis=1)
+        a, b = x[rows, np.maximum(k - 1, 0)], x[rows, np.minimum(k + 1, REFINE_SAMPLES - 1)]
+    return x[rows, k]

@@ -26,24 +26,23 @@ def kinematics(obs: dict, u_r, h_r, radius) -> tuple:
 
 def least_films(grid, H: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The thinnest film (reference units) of each row of nodal films H (samples x nodes) at gaps eta: the least
-    value of the film's interpolant between the thinnest node's neighbours, by nested samples as
-    `spectral.nested_argmin` takes them (the opening H - eta - X^2 interpolated, X^2 exact), with the point X where
-    it lies; the thinnest node's value and NaN where no point between is thinner. The nodes' minimum (a run's
-    min_gap) stands above it, the more the wider the nodes at the contact."""
-    from ..discretisation.spectral import REFINE_LEVELS, REFINE_SAMPLES
+    value of the film's interpolant between the thinnest node's neighbours (`spectral.nested_argmins`; the opening
+    H - eta - X^2 interpolated, X^2 exact), with the point X where it lies; the thinnest node's value and NaN where
+    no point between is thinner. The nodes' minimum (a run's min_gap) stands above it, the more the wider the nodes
+    at the contact."""
+    from ..discretisation.spectral import nested_argmins
 
     H, eta, X = np.atleast_2d(np.asarray(H, dtype=float)), np.atleast_1d(np.asarray(eta, dtype=float)), grid.X
     opening = H - eta[:, None] - X[None, :] ** 2
+
+    def film(x):  # rows x points
+        weights = grid.interpolation_rows(x.ravel()).reshape(*x.shape, -1)
+        return eta[:, None] + x**2 + np.einsum("spn,sn->sp", weights, opening)
+
     rows = np.arange(len(H))
     i = np.argmin(H, axis=1)
-    a, b = X[np.maximum(i - 1, 0)], X[np.minimum(i + 1, len(X) - 1)]
-    for _ in range(REFINE_LEVELS):
-        x = np.linspace(a, b, REFINE_SAMPLES, axis=1)
-        weights = grid.interpolation_rows(x.ravel()).reshape(*x.shape, -1)
-        values = eta[:, None] + x**2 + np.einsum("spn,sn->sp", weights, opening)
-        k = np.argmin(values, axis=1)
-        a, b = x[rows, np.maximum(k - 1, 0)], x[rows, np.minimum(k + 1, REFINE_SAMPLES - 1)]
-    least, at = values[rows, k], x[rows, k]
+    at = nested_argmins(film, X[np.maximum(i - 1, 0)], X[np.minimum(i + 1, len(X) - 1)])
+    least = film(at[:, None])[:, 0]
     node = ~(least < H[rows, i])
     return np.where(node, H[rows, i], least), np.where(node, np.nan, at)
 
