@@ -83,7 +83,7 @@ def _run(args) -> int:
             for w in plan(sc, args.output).notices:
                 print(f"transient run: {sc.path}: warning: {w}", file=sys.stderr)
     code = 0
-    for sc in scenarios:
+    for k, sc in enumerate(scenarios):
         if interrupts.requested():
             raise KeyboardInterrupt
         result = run(sc, out_path=args.output, quiet=args.quiet, replace=args.replace)
@@ -92,7 +92,14 @@ def _run(args) -> int:
             print(f"  warning: {w}")
         if result.note:
             print(f"  note: {result.note}")
-        if interrupts.requested():
+        interrupts.stage("report")
+        if interrupts.requested():  # a signal after the run had ended: its result stands, the rest is not run
+            left = len(scenarios) - k - 1
+            print(
+                f"transient run: interrupted by {interrupts.signal_name()} after {sc.path} ended {result.status} "
+                f"(its result is kept){f'; {left} scenario(s) after it not run' if left else ''}",
+                file=sys.stderr,
+            )
             return interrupts.exit_code()
         if not result.status.succeeded:
             code = 1

@@ -102,6 +102,19 @@ def test_a_signal_at_each_stage_ends_interrupted_with_a_valid_file(tmp_path, sta
         assert len(tr.t) == samples
 
 
+@pytest.mark.parametrize("stage", ["report", "report:SIGTERM"])
+def test_a_signal_after_the_run_ended_keeps_its_result_and_says_so(tmp_path, stage):
+    """A signal once the run has ended and its report is printed (the steady cross-check done): the file keeps the
+    run's own outcome, whole, and the command names the signal and what it kept, exit 1 or 143. Before, it exited 1
+    with no word after a report that read as a success."""
+    path = write_scenario(tmp_path / "s.toml", "moderate_compliance.toml", output={"samples": 40})
+    out = tmp_path / "o.h5"
+    proc, signal_name = _signalled(["run", path, "-o", str(out), "--quiet"], stage)
+    assert f"transient run: interrupted by {signal_name} after {path} ended steady (its result is kept)" in proc.stderr
+    tr = storage.load(str(out))
+    assert tr.status == "steady" and len(tr.t) > 11 and np.all(np.isfinite(tr.h_f))
+
+
 @pytest.mark.parametrize("stage", ["newton", "newton:SIGTERM", "jax"])
 def test_a_signal_during_a_steady_solve_ends_it_with_its_name(tmp_path, stage):
     """`transient steady` defers SIGINT and SIGTERM as `run` does, and every Newton iterate of its direct solves

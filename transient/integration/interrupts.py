@@ -15,7 +15,8 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 HOOK_VARIABLE = "TRANSIENT_TEST_SIGINT_AT"
 """Fault injection for tests: `STAGE` or `STAGE:SIGNAL` (a stage `jax`, `startup`, `refined-startup`, `compile`,
-`block`, `finish`, `newton` (each Newton iterate of a steady solve); SIGINT unless a signal is named) at which the process sends itself the signal, so that interrupt
+`block`, `finish`, `newton` (each Newton iterate of a steady solve), `report` (a run's report printed); SIGINT unless a
+signal is named) at which the process sends itself the signal, so that interrupt
 tests do not depend on timing. At `jax` (JAX has just loaded) it arrives inside a garbage-collector callback, as
 it does when JAX's own callbacks run: an exception raised there is lost."""
 
